@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled because Debian's VTK (pulled in by PCL) exports targets that need MPI::MPI_C.
+project(lost3dsg VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(SQLite3 REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CURL REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(MPI COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
+find_package(GTest REQUIRED)
+find_package(Threads REQUIRED)
+
+# Schema migrations (schema/NNN_name.sql) are embedded into the binary at build time.
+file(GLOB LOST3DSG_MIGRATIONS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schema/*.sql)
+list(SORT LOST3DSG_MIGRATIONS)
+set(LOST3DSG_MIGRATIONS_CPP ${CMAKE_BINARY_DIR}/generated/migrations_data.cpp)
+add_custom_command(
+  OUTPUT ${LOST3DSG_MIGRATIONS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LOST3DSG_MIGRATIONS_CPP} "-DFILES=${LOST3DSG_MIGRATIONS}"
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_migrations.cmake
+  DEPENDS ${LOST3DSG_MIGRATIONS} ${CMAKE_SOURCE_DIR}/cmake/embed_migrations.cmake
+  COMMENT "Embedding schema migrations")
+
+# engine: the one library, built from small modules so that each builds and tests on its own.
+# engine/<module>/*.cpp becomes engine_<module>; engine/*.cpp (store, scene update, export) is the
+# core, which links every module. Modules list the modules they use.
+function(lost3dsg_module name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/${name}/*.cpp)
+  if(sources)
+    add_library(engine_${name} STATIC ${sources})
+    target_include_directories(engine_${name} PUBLIC ${CMAKE_SOURCE_DIR})
+    target_link_libraries(engine_${name} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${ARGN})
+  else()
+    add_library(engine_${name} INTERFACE)
+    target_include_directories(engine_${name} INTERFACE ${CMAKE_SOURCE_DIR})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY LOST3DSG_MODULES engine_${name})
+endfunction()
+lost3dsg_module(embedding CURL::libcurl Threads::Threads)
+lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
+lost3dsg_module(sim)
+# Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
+get_target_property(embedding_type engine_embedding TYPE)
+if(embedding_type STREQUAL INTERFACE_LIBRARY)
+  set(embedding_scope INTERFACE)
+else()
+  set(embedding_scope PUBLIC)
+endif()
+target_compile_definitions(engine_embedding ${embedding_scope}
+  LOST3DSG_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+
+file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
+add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
+target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
+get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
+target_link_libraries(engine
+  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json ${modules}
+  PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
+target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+
+# ingest and query sit on top of the engine.
+foreach(layer ingest query)
+  file(GLOB sources CONFIGURE_DEPENDS ${layer}/*.cpp)
+  if(sources)
+    add_library(${layer} STATIC ${sources})
+    target_link_libraries(${layer} PUBLIC engine)
+  else()
+    add_library(${layer} INTERFACE)
+    target_link_libraries(${layer} INTERFACE engine)
+  endif()
+endforeach()
+
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
+add_executable(lost3dsg ${CLI_SOURCES})
+target_link_libraries(lost3dsg PRIVATE engine ingest query CLI11::CLI11)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Sets up lost3dsg on a fresh Debian 12 machine: system packages, models, build.
+# Idempotent: a second run installs nothing, fetches nothing and rebuilds only what changed.
+#   ./setup.sh                 install packages (if missing), fetch models, build into ./build
+# Environment: LOST3DSG_DATA (model folder, default ./data), BUILD_DIR (default ./build),
+#              BUILD_TYPE (default RelWithDebInfo), SKIP_MODELS=1 (no model fetch).
+set -euo pipefail
+cd "$(dirname "$0")"
+
+packages=(
+  build-essential cmake pkg-config git ca-certificates
+  libsqlite3-dev sqlite3 libeigen3-dev nlohmann-json3-dev libcurl4-openssl-dev libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libpcl-dev libopencv-dev libreadline-dev
+  wordnet-base nodejs npm
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+# npm may come from outside Debian (e.g. a preinstalled Node.js); accept any working npm.
+if command -v npm >/dev/null 2>&1; then
+  missing=("${missing[@]/nodejs}"); missing=("${missing[@]/npm}")
+fi
+read -r -a missing <<<"${missing[*]}"
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  sudo_cmd=(); [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+if [ "${SKIP_MODELS:-0}" != 1 ]; then
+  scripts/fetch-models.sh
+fi
+
+build_dir=${BUILD_DIR:-build}
+if [ ! -f "$build_dir/CMakeCache.txt" ]; then
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}"
+fi
+cmake --build "$build_dir" -j"$(nproc)"
