@@ -81,6 +81,9 @@ foreach(layer ingest query)
     target_link_libraries(${layer} INTERFACE engine)
   endif()
 endforeach()
+# RGB-D ingest reads depth images with OpenCV.
+target_link_libraries(ingest PRIVATE ${OpenCV_LIBS})
+target_include_directories(ingest SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})

@@ -1,8 +1,55 @@
-#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+
+namespace lost3dsg::cli {
+
+namespace {
+struct Registration {
+  const char* name;
+  AddCommand add;
+};
+std::vector<Registration>& registry() {
+  static std::vector<Registration> all;
+  return all;
+}
+}  // namespace
+
+bool register_command(const char* name, AddCommand add) {
+  registry().push_back({name, add});
+  return true;
+}
+
+int guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "lost3dsg: error: %s\n", error.what());
+    return 1;
+  }
+}
+
+}  // namespace lost3dsg::cli
 
 int main(int argc, char** argv) {
-  CLI::App app{"lost3dsg: a persistent spatio-semantic scene graph database"};
+  using namespace lost3dsg::cli;
+  CLI::App app{"lost3dsg: a persistent spatio-semantic scene graph database for robots"};
   app.require_subcommand(1);
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  auto commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Registration& a, const Registration& b) { return std::string(a.name) < b.name; });
+  int exit_status = 0;
+  for (const Registration& command : commands) command.add(app, exit_status);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    // CLI11 reports --help as a "success" parse error; usage errors exit 2 (spec).
+    int status = app.exit(error);
+    return status == 0 ? 0 : 2;
+  }
+  return exit_status;
 }

@@ -37,7 +37,7 @@ CREATE TABLE sources (
 CREATE TABLE nodes (
   id             INTEGER PRIMARY KEY,
   layer          TEXT NOT NULL CHECK (layer IN ('room', 'support', 'object')),
-  name           TEXT UNIQUE,                  -- rooms and map surfaces: their map name
+  name           TEXT,                         -- rooms and map surfaces: their map name
   state          TEXT NOT NULL CHECK (state IN ('persistent', 'uncertain', 'removed')),
   parent_id      INTEGER REFERENCES nodes (id),
   label          TEXT NOT NULL,
@@ -52,6 +52,7 @@ CREATE TABLE nodes (
   created_rev    INTEGER NOT NULL REFERENCES revisions (rev),
   updated_rev    INTEGER NOT NULL REFERENCES revisions (rev)
 );
+CREATE UNIQUE INDEX nodes_by_name ON nodes (layer, name) WHERE name IS NOT NULL;
 CREATE INDEX nodes_by_state ON nodes (state, layer);
 CREATE INDEX nodes_by_parent ON nodes (parent_id);
 
@@ -144,3 +145,6 @@ CREATE TABLE dead_letters (
   field       TEXT,            -- the offending field, when one is to blame
   error       TEXT NOT NULL
 );
+
+-- Marks the file as a lost3dsg database ('L3DS'): a foreign SQLite file is refused, not migrated.
+PRAGMA application_id = 1278428243;

@@ -1,0 +1,98 @@
+// lost3dsg ingest DB FILE... : apply JSON Lines streams (spec/frames.md) to a database.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "cli/commands.h"
+#include "cli/options.h"
+#include "engine/scene_update.h"
+#include "ingest/ingest.h"
+
+namespace lost3dsg::cli {
+
+namespace {
+
+struct IngestArgs {
+  std::string db;
+  std::vector<std::string> files;
+  bool verbose = false;
+  bool quiet = false;
+  ProfileOptions profile;
+};
+
+// Prints what one revision did, one line per event: "rev 7 seq 5: spawn #4 hammer: <reason>".
+void print_revision(Store& store, std::int64_t revision) {
+  auto stmt = store.db().prepare(
+      "SELECT r.rev, r.seq, e.kind, e.node_id, n.label, e.reason FROM events e "
+      "JOIN revisions r ON r.rev = e.rev JOIN nodes n ON n.id = e.node_id "
+      "WHERE e.rev = ?1 ORDER BY e.id");
+  stmt.bind(1, revision);
+  while (stmt.step()) {
+    std::string seq = stmt.is_null(1) ? "map" : "seq " + std::to_string(stmt.column_int(1));
+    std::printf("rev %lld %s: %-9s #%lld %s: %s\n", static_cast<long long>(stmt.column_int(0)),
+                seq.c_str(), stmt.column_text(2).c_str(),
+                static_cast<long long>(stmt.column_int(3)), stmt.column_text(4).c_str(),
+                stmt.column_text(5).c_str());
+  }
+}
+
+int run_ingest(const IngestArgs& args) {
+  UpdateConfig config = args.profile.load();
+  Store store = Store::open(args.db, OpenMode::kCreate);
+  SceneUpdater updater(store, config);
+  std::int64_t rejected = 0;
+  for (const std::string& file : args.files) {
+    std::ifstream file_stream;
+    std::istream* in = &std::cin;
+    IngestOptions options{file, {}, !args.quiet, 0};
+    if (file != "-") {
+      file_stream.open(file, std::ios::binary);
+      if (!file_stream) throw std::runtime_error(file + ": cannot read");
+      in = &file_stream;
+      options.base_dir = std::filesystem::path(file).parent_path();
+      options.total_lines = options.progress ? count_lines(file) : 0;
+    }
+    IngestCallbacks callbacks;
+    callbacks.on_reject = [&](const InputError& error) {
+      std::fprintf(stderr, "%s: %s\n", file.c_str(), error.to_string().c_str());
+    };
+    if (args.verbose) {
+      callbacks.on_applied = [&](const ApplyResult& result) { print_revision(store, result.revision); };
+    }
+    IngestSummary summary = ingest_stream(*in, store, updater, options, callbacks);
+    std::fflush(stdout);  // the summary follows the events it summarises
+    rejected += summary.rejected;
+    std::string revisions = summary.applied == 0
+                                ? "no new revision"
+                                : "revisions " + std::to_string(summary.first_revision) + ".." +
+                                      std::to_string(summary.last_revision);
+    std::fprintf(stderr,
+                 "ingest: %s: %lld lines, %lld applied (%s), %lld duplicates skipped, "
+                 "%lld unchanged, %lld rejected, %.2f s\n",
+                 file.c_str(), static_cast<long long>(summary.lines),
+                 static_cast<long long>(summary.applied), revisions.c_str(),
+                 static_cast<long long>(summary.duplicates),
+                 static_cast<long long>(summary.unchanged),
+                 static_cast<long long>(summary.rejected), summary.seconds);
+  }
+  return rejected > 0 ? 1 : 0;
+}
+
+void add_ingest_command(CLI::App& app, int& exit_status) {
+  auto args = std::make_shared<IngestArgs>();
+  CLI::App* command = app.add_subcommand(
+      "ingest", "Apply JSON Lines frames (spec/frames.md) to DB, creating it if missing");
+  command->add_option("DB", args->db, "database file")->required();
+  command->add_option("FILE", args->files, "JSON Lines files; '-' reads standard input")
+      ->required();
+  command->add_flag("-v,--verbose", args->verbose, "print every change (event) as it is made");
+  command->add_flag("-q,--quiet", args->quiet, "no progress line");
+  args->profile.add_to(*command);
+  command->callback([args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });
+}
+
+[[maybe_unused]] const bool registered = register_command("ingest", add_ingest_command);
+
+}  // namespace
+
+}  // namespace lost3dsg::cli

@@ -1,0 +1,39 @@
+#include "cli/options.h"
+
+#include <stdexcept>
+
+namespace lost3dsg::cli {
+
+void ProfileOptions::add_to(CLI::App& command) {
+  command.add_option("--profile", profile, "scene update profile: default or paper")
+      ->capture_default_str();
+  command.add_option("--config", config_file, "JSON file overriding profile thresholds")
+      ->check(CLI::ExistingFile);
+}
+
+UpdateConfig ProfileOptions::load() const { return UpdateConfig::load(profile, config_file); }
+
+void RevisionOptions::add_to(CLI::App& command) {
+  auto* seq = command.add_option("--at-seq", at_seq, "the scene right after the frame with this seq");
+  auto* rev = command.add_option("--at-revision", at_revision, "the scene right after this revision");
+  seq->excludes(rev);
+}
+
+std::int64_t RevisionOptions::resolve(Store& store) const {
+  const std::int64_t head = store.head_revision();
+  if (at_seq) {
+    std::optional<std::int64_t> rev = store.revision_at_seq(*at_seq);
+    if (!rev) throw std::runtime_error("no frame with seq <= " + std::to_string(*at_seq));
+    return *rev;
+  }
+  if (at_revision) {
+    if (*at_revision < 0 || *at_revision > head || !store.has_revision(*at_revision)) {
+      throw std::runtime_error("revision " + std::to_string(*at_revision) +
+                               " does not exist (revisions 0.." + std::to_string(head) + ")");
+    }
+    return *at_revision;
+  }
+  return head;
+}
+
+}  // namespace lost3dsg::cli

@@ -1,0 +1,32 @@
+// cli/options.h: options shared by several commands, parsed the same way everywhere.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "engine/store.h"
+#include "engine/update_config.h"
+
+namespace lost3dsg::cli {
+
+//! --profile NAME and --config FILE.
+struct ProfileOptions {
+  std::string profile = "default";
+  std::string config_file;
+  void add_to(CLI::App& command);
+  UpdateConfig load() const;
+};
+
+//! --at-seq N | --at-revision R (mutually exclusive; neither: the head revision).
+struct RevisionOptions {
+  std::optional<std::int64_t> at_seq;
+  std::optional<std::int64_t> at_revision;
+  void add_to(CLI::App& command);
+  //! The revision asked for; throws std::runtime_error when it does not exist.
+  std::int64_t resolve(Store& store) const;
+};
+
+}  // namespace lost3dsg::cli

@@ -1,0 +1,104 @@
+// engine/scene_graph.h: nodes of the scene graph and the writes of one revision.
+// Contract: every write goes through a RevisionWriter, which keeps `nodes` (current state),
+// `node_versions` (history), `node_boxes` (R*Tree of live boxes), `events` and `observations`
+// consistent inside one transaction. Nothing is visible to readers before commit().
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/frame.h"
+#include "engine/store.h"
+
+namespace lost3dsg {
+
+enum class NodeState { kPersistent, kUncertain, kRemoved };
+const char* to_string(NodeState state);
+
+//! A node as stored: identity plus its state in one version.
+struct Node {
+  std::int64_t id = 0;                      //!< 0 until spawned
+  Layer layer = Layer::kObject;
+  std::optional<std::string> name;          //!< rooms and map surfaces
+  NodeState state = NodeState::kPersistent;
+  std::optional<std::int64_t> parent_id;
+  std::string label;
+  std::optional<std::string> color, material, description;
+  Box box;
+  std::optional<std::int64_t> first_seen_seq, last_seen_seq;
+  std::int64_t observations = 0;
+};
+
+enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent, kMap };
+const char* to_string(EventKind kind);
+
+//! Why a node changed, for the audit trail.
+struct EventRecord {
+  EventKind kind;
+  std::string reason;                       //!< in words: "in view at rev 41, not detected ..."
+  std::optional<std::int64_t> observation_id;
+  nlohmann::json details;                   //!< null, or the figures that decided it
+};
+
+//! Similarity of a detection to the node it was associated with (components may be missing).
+struct MatchScore {
+  std::optional<double> total, label, colour, material, description;
+};
+
+//! What one revision is about: a frame or a map line.
+struct RevisionInfo {
+  std::string kind;                         //!< "frame" or "map"
+  std::optional<std::string> source;
+  std::optional<std::int64_t> seq;
+  std::optional<double> stamp;
+  std::optional<Mode> mode;
+  std::optional<nlohmann::json> camera;
+  std::int64_t n_detections = 0;
+};
+
+//! Loads live (persistent or uncertain) nodes, ordered by id.
+std::vector<Node> load_live_nodes(Store& store);
+//! Loads one node's current state; nullopt if there is no such node.
+std::optional<Node> find_node(Store& store, std::int64_t id);
+
+class RevisionWriter {
+ public:
+  //! Begins the transaction and allocates the next revision.
+  RevisionWriter(Store& store, const RevisionInfo& info);
+  RevisionWriter(const RevisionWriter&) = delete;
+  RevisionWriter& operator=(const RevisionWriter&) = delete;
+
+  std::int64_t revision() const { return rev_; }
+
+  //! Records one detection of this revision's frame; returns the observation id.
+  std::int64_t add_observation(int det_index, const Detection& detection,
+                               std::optional<std::int64_t> node_id, const std::string& decision,
+                               const MatchScore& score);
+  //! Points an observation at its node once the node exists (spawn).
+  void set_observation_node(std::int64_t observation_id, std::int64_t node_id);
+  //! Creates `node` (node.id is assigned) with a spawn-like event.
+  void spawn(Node& node, const EventRecord& event);
+  //! Replaces the node's state; a new version starts at this revision.
+  void update(const Node& node, const EventRecord& event);
+  //! Removes the node from the live scene; its history stays.
+  void remove(std::int64_t node_id, const EventRecord& event);
+  //! Commits everything; without it, the destructor rolls back.
+  void commit();
+
+ private:
+  void write_version(const Node& node);
+  void close_version(std::int64_t node_id);
+  void record_event(std::int64_t node_id, const EventRecord& event);
+  void count(EventKind kind);
+
+  Store& store_;
+  Transaction transaction_;
+  std::int64_t rev_ = 0;
+  std::int64_t counts_[8] = {};
+};
+
+}  // namespace lost3dsg

@@ -1,0 +1,107 @@
+#include "engine/store.h"
+
+#include <fstream>
+#include <stdexcept>
+
+#include "engine/migrations.h"
+
+namespace lost3dsg {
+
+namespace {
+
+constexpr std::int64_t kApplicationId = 1278428243;  // 'L3DS', set by schema/001
+
+std::int64_t pragma_int(Database& db, const char* pragma) {
+  auto stmt = db.prepare(std::string("PRAGMA ") + pragma);
+  stmt.step();
+  return stmt.column_int(0);
+}
+
+// A file is ours, new (empty), or foreign. Read before anything is written, so that a foreign
+// or corrupt file is never modified.
+enum class FileKind { kOurs, kNew, kForeign };
+
+FileKind classify(Database& db) {
+  std::int64_t application_id = pragma_int(db, "application_id");
+  if (application_id == kApplicationId) return FileKind::kOurs;
+  if (application_id != 0) return FileKind::kForeign;
+  auto tables = db.prepare("SELECT count(*) FROM sqlite_master");
+  tables.step();
+  return tables.column_int(0) == 0 && pragma_int(db, "user_version") == 0 ? FileKind::kNew
+                                                                           : FileKind::kForeign;
+}
+
+}  // namespace
+
+Store Store::open(const std::filesystem::path& path, OpenMode mode) {
+  const std::string name = path.string();
+  if (mode != OpenMode::kCreate && !std::filesystem::exists(path)) {
+    throw std::runtime_error(name + ": no such database");
+  }
+  Database::Mode db_mode = mode == OpenMode::kCreate     ? Database::Mode::kReadWriteCreate
+                           : mode == OpenMode::kExisting ? Database::Mode::kReadWrite
+                                                         : Database::Mode::kReadOnly;
+  Database db = Database::open(path, db_mode);
+  FileKind kind;
+  try {
+    kind = classify(db);
+  } catch (const SqliteError& error) {
+    throw std::runtime_error(name + ": not a lost3dsg database (" + error.what() + ")");
+  }
+  if (kind == FileKind::kForeign) {
+    throw std::runtime_error(name + ": not a lost3dsg database (an SQLite file of another "
+                             "application); refusing to touch it");
+  }
+  if (mode == OpenMode::kReadOnly) {
+    if (kind == FileKind::kNew) throw std::runtime_error(name + ": empty, not a lost3dsg database");
+    std::int64_t version = pragma_int(db, "user_version");
+    if (version > latest_schema_version()) migrate(db);  // throws: newer than this build
+    if (version < latest_schema_version()) {
+      throw std::runtime_error(name + ": schema version " + std::to_string(version) +
+                               " is older than this lost3dsg's; open it once for writing "
+                               "(lost3dsg ingest) to upgrade it");
+    }
+    db.exec("PRAGMA query_only = ON");
+  } else {
+    // WAL: readers (shell, export) never block the writer. synchronous=NORMAL in WAL mode is
+    // durable against a crash of the process; a power loss may lose the last commits, never
+    // consistency. Foreign keys guard the references between history tables.
+    db.exec("PRAGMA journal_mode = WAL");
+    db.exec("PRAGMA synchronous = NORMAL");
+    migrate(db);
+  }
+  db.exec("PRAGMA foreign_keys = ON");
+  return Store(std::move(db), path);
+}
+
+std::int64_t Store::head_revision() {
+  auto stmt = db_.prepare("SELECT coalesce(max(rev), 0) FROM revisions");
+  stmt.step();
+  return stmt.column_int(0);
+}
+
+std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
+  auto stmt = db_.prepare(
+      "SELECT rev FROM revisions WHERE kind = 'frame' AND seq <= ?1 ORDER BY seq DESC, rev DESC "
+      "LIMIT 1");
+  stmt.bind(1, seq);
+  if (!stmt.step()) return std::nullopt;
+  return stmt.column_int(0);
+}
+
+std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
+  auto stmt = db_.prepare(
+      "SELECT rev FROM revisions WHERE stamp <= ?1 ORDER BY stamp DESC, rev DESC LIMIT 1");
+  stmt.bind(1, stamp);
+  if (!stmt.step()) return std::nullopt;
+  return stmt.column_int(0);
+}
+
+bool Store::has_revision(std::int64_t rev) {
+  if (rev == 0) return true;
+  auto stmt = db_.prepare("SELECT 1 FROM revisions WHERE rev = ?1");
+  stmt.bind(1, rev);
+  return stmt.step();
+}
+
+}  // namespace lost3dsg

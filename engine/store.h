@@ -1,0 +1,46 @@
+// engine/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
+// Opening migrates the schema; revisions are resolved here. Writes happen through the scene
+// update (engine/scene_update.h), one transaction per revision. A Store belongs to one thread.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "engine/sqlite.h"
+
+namespace lost3dsg {
+
+enum class OpenMode {
+  kCreate,    //!< read-write; creates the file if missing
+  kExisting,  //!< read-write; the file must exist
+  kReadOnly,  //!< no query can modify the database (SQLITE_OPEN_READONLY and query_only)
+};
+
+class Store {
+ public:
+  //! Opens `path` and brings its schema up to date (except read-only). Throws std::runtime_error
+  //! naming the file when it is not a lost3dsg database (a foreign SQLite or non-SQLite file is
+  //! left unmodified), or when it comes from a newer lost3dsg.
+  static Store open(const std::filesystem::path& path, OpenMode mode);
+
+  Database& db() { return db_; }
+  const std::filesystem::path& path() const { return path_; }
+
+  //! The latest committed revision; 0 for an empty database.
+  std::int64_t head_revision();
+  //! The revision right after the last frame with seq <= `seq` was applied; nullopt if none.
+  std::optional<std::int64_t> revision_at_seq(std::int64_t seq);
+  //! The last revision whose frame stamp is <= `stamp` (Unix seconds); nullopt if none.
+  std::optional<std::int64_t> revision_at_stamp(double stamp);
+  //! Whether revision `rev` exists (0, the empty scene, always does).
+  bool has_revision(std::int64_t rev);
+
+ private:
+  Store(Database db, std::filesystem::path path) : db_(std::move(db)), path_(std::move(path)) {}
+  Database db_;
+  std::filesystem::path path_;
+};
+
+}  // namespace lost3dsg

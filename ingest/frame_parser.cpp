@@ -1,0 +1,334 @@
+#include "ingest/frame_parser.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+namespace lost3dsg {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr std::size_t kMaxValueChars = 80;
+constexpr double kQuaternionTolerance = 1e-2;  // |q| outside 1 +- this is "far from 1"
+
+std::string shorten(const json& value) {
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
+  if (text.size() > kMaxValueChars) text = text.substr(0, kMaxValueChars - 3) + "...";
+  return text;
+}
+
+// Thrown inside the parser only; parse_line() turns it into its result.
+struct Rejection {
+  std::string field, value, message;
+};
+
+[[noreturn]] void reject(const std::string& field, const json& value, const std::string& message) {
+  throw Rejection{field, shorten(value), message};
+}
+
+// A JSON object being read, with the path of its fields for messages.
+class Reader {
+ public:
+  Reader(const json& object, std::string path) : object_(object), path_(std::move(path)) {}
+
+  std::string field(const std::string& name) const {
+    return path_.empty() ? name : path_ + "." + name;
+  }
+  const json* find(const std::string& name) const {
+    auto it = object_.find(name);
+    return it == object_.end() || it->is_null() ? nullptr : &*it;
+  }
+  const json& require(const std::string& name) const {
+    const json* value = find(name);
+    if (value == nullptr) reject(field(name), nullptr, "required field is missing");
+    return *value;
+  }
+
+  double number(const std::string& name, const json& value) const {
+    if (!value.is_number()) reject(field(name), value, "must be a number");
+    double x = value.get<double>();
+    if (!std::isfinite(x)) reject(field(name), value, "must be finite");
+    return x;
+  }
+  double number(const std::string& name) const { return number(name, require(name)); }
+
+  std::int64_t integer(const std::string& name) const {
+    const json& value = require(name);
+    if (!value.is_number_integer()) reject(field(name), value, "must be an integer");
+    return value.get<std::int64_t>();
+  }
+
+  std::string string(const std::string& name) const {
+    const json& value = require(name);
+    if (!value.is_string()) reject(field(name), value, "must be a string");
+    return value.get<std::string>();
+  }
+  std::optional<std::string> optional_string(const std::string& name) const {
+    const json* value = find(name);
+    if (value == nullptr) return std::nullopt;
+    if (!value->is_string()) reject(field(name), *value, "must be a string");
+    return value->get<std::string>();
+  }
+
+  template <int N>
+  Eigen::Matrix<double, N, 1> vector(const std::string& name) const {
+    const json& value = require(name);
+    if (!value.is_array() || value.size() != N) {
+      reject(field(name), value, "must be an array of " + std::to_string(N) + " numbers");
+    }
+    Eigen::Matrix<double, N, 1> result;
+    for (int i = 0; i < N; ++i) {
+      result[i] = number(name + "[" + std::to_string(i) + "]", value[i]);
+    }
+    return result;
+  }
+
+  Box box() const {
+    Box box{vector<3>("min"), vector<3>("max")};
+    for (int axis = 0; axis < 3; ++axis) {
+      if (box.max[axis] < box.min[axis]) {
+        reject(field("max"), object_["max"], "max is below min on axis " + std::string(1, "xyz"[axis]));
+      }
+    }
+    return box;
+  }
+
+ private:
+  const json& object_;
+  std::string path_;
+};
+
+const json& require_object(const json& value, const std::string& field) {
+  if (!value.is_object()) reject(field, value, "must be an object");
+  return value;
+}
+
+const json& require_array(const Reader& reader, const std::string& name) {
+  const json& value = reader.require(name);
+  if (!value.is_array()) reject(reader.field(name), value, "must be an array");
+  return value;
+}
+
+std::string trimmed(const std::string& text) {
+  auto begin = text.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return "";
+  return text.substr(begin, text.find_last_not_of(" \t\r\n") - begin + 1);
+}
+
+// "unknown", "" (after trimming) or absent mean missing: never a value to match on.
+std::optional<std::string> attribute(const Reader& reader, const std::string& name) {
+  std::optional<std::string> text = reader.optional_string(name);
+  if (!text) return std::nullopt;
+  std::string value = trimmed(*text);
+  std::string lower = value;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower.empty() || lower == "unknown") return std::nullopt;
+  return value;
+}
+
+Mode parse_mode(const Reader& reader, const std::string& name) {
+  std::string text = reader.string(name);
+  if (text == "exploration") return Mode::kExploration;
+  if (text == "tracking") return Mode::kTracking;
+  reject(reader.field(name), text, "must be \"exploration\" or \"tracking\"");
+}
+
+Camera parse_camera(const json& value) {
+  Reader camera(require_object(value, "camera"), "camera");
+  Camera result;
+  Eigen::Vector3d position = camera.vector<3>("position");
+  Eigen::Vector4d q = camera.vector<4>("orientation");  // [qx, qy, qz, qw]
+  if (std::abs(q.norm() - 1.0) > kQuaternionTolerance) {
+    reject(camera.field("orientation"), value["orientation"],
+           "quaternion norm " + std::to_string(q.norm()) + " is far from 1");
+  }
+  Eigen::Quaterniond orientation(q[3], q[0], q[1], q[2]);
+  result.world_T_camera = Eigen::Translation3d(position) * orientation.normalized();
+  if (const json* intrinsics = camera.find("intrinsics")) {
+    Reader pinhole(require_object(*intrinsics, "camera.intrinsics"), "camera.intrinsics");
+    std::int64_t width = pinhole.integer("width"), height = pinhole.integer("height");
+    if (width <= 0) reject(pinhole.field("width"), width, "must be positive");
+    if (height <= 0) reject(pinhole.field("height"), height, "must be positive");
+    result.intrinsics.width = static_cast<int>(width);
+    result.intrinsics.height = static_cast<int>(height);
+    for (auto [name, target] : {std::pair{"fx", &result.intrinsics.fx},
+                                std::pair{"fy", &result.intrinsics.fy}}) {
+      *target = pinhole.number(name);
+      if (*target <= 0) reject(pinhole.field(name), *target, "must be positive");
+    }
+    result.intrinsics.cx = pinhole.number("cx");
+    result.intrinsics.cy = pinhole.number("cy");
+  }
+  if (camera.find("range")) {
+    Eigen::Vector2d range = camera.vector<2>("range");
+    if (range[0] < 0 || range[1] <= range[0]) {
+      reject(camera.field("range"), value["range"], "must be [near, far] with 0 <= near < far");
+    }
+    result.near = range[0];
+    result.far = range[1];
+  }
+  return result;
+}
+
+DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseContext& context) {
+  std::filesystem::path path = context.base_dir / depth.string("path");
+  double scale = depth.number("scale");
+  if (scale <= 0) reject(depth.field("scale"), scale, "must be positive");
+  cv::Mat image = cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
+  if (image.empty()) reject(depth.field("path"), value["path"], "cannot read " + path.string());
+  if (image.type() != CV_16UC1) {
+    reject(depth.field("path"), value["path"], "must be a 16-bit single-channel PNG");
+  }
+  DepthGrid grid{image.rows, image.cols, {}};
+  grid.data.reserve(static_cast<std::size_t>(image.rows) * image.cols);
+  for (int r = 0; r < image.rows; ++r) {
+    for (int c = 0; c < image.cols; ++c) {
+      grid.data.push_back(static_cast<float>(image.at<std::uint16_t>(r, c) * scale));
+    }
+  }
+  return grid;
+}
+
+DepthGrid parse_depth(const json& value, const ParseContext& context) {
+  Reader depth(require_object(value, "depth"), "depth");
+  if (depth.find("path")) return parse_depth_image(depth, value, context);
+  std::int64_t rows = depth.integer("rows"), cols = depth.integer("cols");
+  if (rows <= 0 || rows > 4096) reject(depth.field("rows"), rows, "must be in 1..4096");
+  if (cols <= 0 || cols > 4096) reject(depth.field("cols"), cols, "must be in 1..4096");
+  const json& data = require_array(depth, "data");
+  if (static_cast<std::int64_t>(data.size()) != rows * cols) {
+    reject(depth.field("data"), data,
+           "must hold rows x cols = " + std::to_string(rows * cols) + " values, has " +
+               std::to_string(data.size()));
+  }
+  DepthGrid grid{static_cast<int>(rows), static_cast<int>(cols), {}};
+  grid.data.reserve(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    if (data[i].is_null()) {
+      grid.data.push_back(0.0f);
+      continue;
+    }
+    double d = depth.number("data[" + std::to_string(i) + "]", data[i]);
+    if (d < 0) reject(depth.field("data[" + std::to_string(i) + "]"), data[i], "must be >= 0");
+    grid.data.push_back(static_cast<float>(d));
+  }
+  return grid;
+}
+
+Detection parse_detection(const json& value, const std::string& path) {
+  Reader reader(require_object(value, path), path);
+  Detection detection;
+  detection.label = trimmed(reader.string("label"));
+  if (detection.label.empty()) reject(reader.field("label"), value["label"], "must be non-empty");
+  detection.color = attribute(reader, "color");
+  detection.material = attribute(reader, "material");
+  detection.description = attribute(reader, "description");
+  detection.box = reader.box();
+  if (reader.find("confidence")) {
+    double confidence = reader.number("confidence");
+    if (confidence < 0 || confidence > 1) {
+      reject(reader.field("confidence"), confidence, "must be in [0, 1]");
+    }
+    detection.confidence = confidence;
+  }
+  if (std::optional<std::string> layer = reader.optional_string("layer")) {
+    if (*layer == "object") {
+      detection.layer = Layer::kObject;
+    } else if (*layer == "support") {
+      detection.layer = Layer::kSupport;
+    } else {
+      reject(reader.field("layer"), *layer, "must be \"object\" or \"support\"");
+    }
+  }
+  detection.truth = reader.optional_string("truth");
+  return detection;
+}
+
+Frame parse_frame(const Reader& line, const json& object, const ParseContext& context) {
+  Frame frame;
+  frame.seq = line.integer("seq");
+  frame.stamp = line.number("stamp");
+  if (std::optional<std::string> source = line.optional_string("source")) frame.source = *source;
+  if (line.find("mode")) frame.mode = parse_mode(line, "mode");
+  if (const json* camera = line.find("camera")) frame.camera = parse_camera(*camera);
+  if (const json* depth = line.find("depth")) frame.depth = parse_depth(*depth, context);
+  if (frame.depth && !frame.camera) {
+    reject("depth", object["depth"], "a depth image needs the frame's camera");
+  }
+  if (line.find("detections")) {
+    const json& detections = require_array(line, "detections");
+    for (std::size_t i = 0; i < detections.size(); ++i) {
+      frame.detections.push_back(
+          parse_detection(detections[i], "detections[" + std::to_string(i) + "]"));
+    }
+  }
+  return frame;
+}
+
+MapUpdate parse_map(const Reader& line) {
+  MapUpdate map;
+  if (line.find("rooms")) {
+    const json& rooms = require_array(line, "rooms");
+    for (std::size_t i = 0; i < rooms.size(); ++i) {
+      std::string path = "rooms[" + std::to_string(i) + "]";
+      Reader room(require_object(rooms[i], path), path);
+      std::string name = room.string("name");
+      if (name.empty()) reject(room.field("name"), name, "must be non-empty");
+      map.rooms.push_back({name, room.box()});
+    }
+  }
+  if (line.find("surfaces")) {
+    const json& surfaces = require_array(line, "surfaces");
+    for (std::size_t i = 0; i < surfaces.size(); ++i) {
+      std::string path = "surfaces[" + std::to_string(i) + "]";
+      Reader surface(require_object(surfaces[i], path), path);
+      std::string name = surface.string("name");
+      if (name.empty()) reject(surface.field("name"), name, "must be non-empty");
+      map.surfaces.push_back({name, surface.optional_string("label").value_or(name), surface.box()});
+    }
+  }
+  return map;
+}
+
+}  // namespace
+
+std::string InputError::to_string() const {
+  std::string text = "line " + std::to_string(line_no) + ": ";
+  if (!field.empty()) text += field + ": ";
+  text += message;
+  if (!value.empty()) text += " (value: " + value + ")";
+  return text;
+}
+
+std::variant<InputLine, InputError> parse_line(std::string_view text, const ParseContext& context) {
+  json object;
+  try {
+    object = json::parse(text);
+  } catch (const json::parse_error& error) {
+    std::string what = error.what();
+    // nlohmann's message starts with "[json.exception.parse_error.101] parse error at ...".
+    auto start = what.find("] ");
+    return InputError{context.line_no, "", "",
+                      "not valid JSON: " + (start == std::string::npos ? what : what.substr(start + 2))};
+  }
+  try {
+    Reader line(require_object(object, ""), "");
+    std::string type = line.string("type");
+    if (type == "frame") return InputLine{parse_frame(line, object, context)};
+    if (type == "map") return InputLine{parse_map(line)};
+    if (type == "mode") {
+      ModeChange change{parse_mode(line, "mode")};
+      if (std::optional<std::string> source = line.optional_string("source")) change.source = *source;
+      return InputLine{change};
+    }
+    reject("type", type, "unknown type (expected \"map\", \"frame\" or \"mode\")");
+  } catch (const Rejection& rejection) {
+    return InputError{context.line_no, rejection.field, rejection.value, rejection.message};
+  } catch (const json::exception& error) {  // e.g. integer out of range
+    return InputError{context.line_no, "", "", error.what()};
+  }
+}
+
+}  // namespace lost3dsg

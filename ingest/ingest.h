@@ -1,0 +1,51 @@
+// ingest/ingest.h: a JSON Lines stream (spec/frames.md) -> the store, line by line.
+// Contract: each valid line is applied (one revision when it changes the scene); each invalid line
+// is reported, recorded in dead_letters with its error, and changes no scene data; the rest of
+// the stream is still applied. Errors of the store itself (disk full, I/O) end the ingest by
+// throwing: they are not the input's fault.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <istream>
+#include <string>
+
+#include "engine/scene_update.h"
+#include "engine/store.h"
+#include "ingest/frame_parser.h"
+
+namespace lost3dsg {
+
+struct IngestOptions {
+  std::string input_name = "-";        //!< for dead letters and messages
+  std::filesystem::path base_dir;      //!< depth image paths are relative to it
+  bool progress = false;               //!< redraw a progress line on standard error
+  std::int64_t total_lines = 0;        //!< for the progress line; 0 if unknown
+};
+
+struct IngestSummary {
+  std::int64_t lines = 0;       //!< lines read, blank ones included
+  std::int64_t applied = 0;     //!< lines that committed a revision
+  std::int64_t duplicates = 0;  //!< frames skipped: seq not above the source's last
+  std::int64_t unchanged = 0;   //!< valid lines that changed nothing (mode lines, same map)
+  std::int64_t rejected = 0;
+  std::int64_t first_revision = 0, last_revision = 0;  //!< 0 when nothing was applied
+  double seconds = 0;
+};
+
+struct IngestCallbacks {
+  std::function<void(const InputError&)> on_reject;       //!< may be empty
+  std::function<void(const ApplyResult&)> on_applied;     //!< may be empty
+};
+
+//! Lines longer than this are rejected without being parsed.
+constexpr std::size_t kMaxLineBytes = 64 << 20;
+
+IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& updater,
+                            const IngestOptions& options, const IngestCallbacks& callbacks);
+
+//! Number of lines in a file (for progress); 0 if it cannot be read.
+std::int64_t count_lines(const std::filesystem::path& path);
+
+}  // namespace lost3dsg
