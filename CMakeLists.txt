@@ -64,9 +64,8 @@ target_compile_definitions(engine_embedding ${embedding_scope}
 file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
-get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 target_link_libraries(engine
-  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json ${modules}
+  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
 target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
@@ -87,7 +86,8 @@ target_include_directories(ingest SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})
-target_link_libraries(lost3dsg PRIVATE engine ingest query CLI11::CLI11)
+get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
+target_link_libraries(lost3dsg PRIVATE engine ingest query ${modules} CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)

@@ -306,7 +306,7 @@ std::variant<InputLine, InputError> parse_line(std::string_view text, const Pars
   json object;
   try {
     object = json::parse(text);
-  } catch (const json::parse_error& error) {
+  } catch (const json::exception& error) {  // syntax, invalid UTF-8, number overflow
     std::string what = error.what();
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at ...".
     auto start = what.find("] ");
