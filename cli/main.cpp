@@ -1,3 +1,5 @@
+#include <malloc.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -37,6 +39,10 @@ int guarded(const std::function<int()>& body) {
 
 int main(int argc, char** argv) {
   using namespace lost3dsg::cli;
+  // SQLite allocates and frees ~90 KB per write statement (its statement journal bitmap); with
+  // glibc's default 128 KB trim threshold every free shrank the heap and the next statement grew
+  // it again. Keeping 64 MB made ingest 5x faster (10.4 s -> 2.1 s for 1,000 frames).
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
   CLI::App app{"lost3dsg: a persistent spatio-semantic scene graph database for robots"};
   app.require_subcommand(1);
   auto commands = registry();

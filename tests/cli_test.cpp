@@ -1,0 +1,224 @@
+// End-to-end tests through the lost3dsg binary, as a user runs it.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "engine/store.h"
+#include "tests/support/test_support.h"
+
+namespace lost3dsg {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::quoted;
+using testing::run_command;
+using testing::TempDir;
+
+const std::string kBinary = LOST3DSG_BINARY;
+const std::string kExample = std::string(LOST3DSG_SOURCE_DIR) + "/examples/paper_scene.jsonl";
+
+testing::CommandResult lost3dsg(const std::string& args) {
+  return run_command(quoted(kBinary) + " " + args);
+}
+
+nlohmann::json export_json(const std::filesystem::path& db, const std::string& extra = "") {
+  auto result = lost3dsg("export " + quoted(db) + " --format json --provenance " + extra);
+  EXPECT_EQ(result.status, 0) << result.err;
+  return nlohmann::json::parse(result.out);
+}
+
+std::vector<std::string> lines_of(const std::string& path) {
+  std::istringstream in(testing::read_file(path));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(Cli, ExampleIngestsAndExports) {
+  TempDir dir;
+  auto ingest = lost3dsg("ingest " + quoted(dir / "scene.db") + " " + quoted(kExample));
+  ASSERT_EQ(ingest.status, 0) << ingest.err;
+  EXPECT_THAT(ingest.err, HasSubstr("0 rejected"));
+  EXPECT_THAT(ingest.err, Not(HasSubstr("\r"))) << "no progress line when stderr is not a terminal";
+  nlohmann::json scene = export_json(dir / "scene.db");
+  EXPECT_EQ(scene["format"], "lost3dsg.scene/1");
+  EXPECT_EQ(scene["seq"], 6);
+  ASSERT_EQ(scene["rooms"].size(), 1u);
+  EXPECT_EQ(scene["rooms"][0]["name"], "lab");
+}
+
+TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
+  TempDir dir;
+  const auto full = dir / "full.db";
+  ASSERT_EQ(lost3dsg("ingest -q " + quoted(full) + " " + quoted(kExample)).status, 0);
+  const std::vector<std::string> lines = lines_of(kExample);
+  for (std::size_t n = 1; n <= lines.size(); ++n) {
+    nlohmann::json line = nlohmann::json::parse(lines[n - 1]);
+    if (line["type"] != "frame") continue;
+    // A fresh database that has seen exactly the lines up to this frame.
+    std::string prefix;
+    for (std::size_t i = 0; i < n; ++i) prefix += lines[i] + "\n";
+    const auto partial = dir / ("prefix" + std::to_string(n) + ".db");
+    testing::write_file(dir / "prefix.jsonl", prefix);
+    ASSERT_EQ(lost3dsg("ingest -q " + quoted(partial) + " " + quoted(dir / "prefix.jsonl")).status, 0);
+    const std::string seq = std::to_string(line["seq"].get<int>());
+    EXPECT_EQ(export_json(full, "--at-seq " + seq), export_json(partial)) << "seq " << seq;
+    const std::string rev = std::to_string(export_json(partial)["revision"].get<int>());
+    EXPECT_EQ(export_json(full, "--at-revision " + rev), export_json(partial)) << "rev " << rev;
+  }
+}
+
+TEST(Cli, ReplayingAFileChangesNothing) {
+  TempDir dir;
+  const auto db = dir / "scene.db";
+  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
+  const nlohmann::json first = export_json(db);
+  auto again = lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample));
+  EXPECT_EQ(again.status, 0) << again.err;
+  EXPECT_THAT(again.err, HasSubstr("0 applied (no new revision), 6 duplicates skipped"));
+  EXPECT_EQ(export_json(db), first);
+}
+
+TEST(Cli, RejectedLinesAreReportedAndTheRestIsApplied) {
+  TempDir dir;
+  const auto input = dir / "bad.jsonl";
+  testing::write_file(input,
+                      R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,0.1,0.1]}]})"
+                      "\n"
+                      R"({"type": "frame", "seq": 2, "stamp": 2, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,-0.1,0.1]}]})"
+                      "\n"
+                      "{not json\n"
+                      "\n"
+                      R"({"type": "frame", "seq": 3, "stamp": 3, "detections": []})"
+                      "\n");
+  const auto db = dir / "scene.db";
+  auto result = lost3dsg("ingest " + quoted(db) + " " + quoted(input));
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("line 2: detections[0].max: max is below min on axis y"));
+  EXPECT_THAT(result.err, HasSubstr("(value: [0.1,-0.1,0.1])"));
+  EXPECT_THAT(result.err, HasSubstr("line 3: not valid JSON"));
+  EXPECT_THAT(result.err, HasSubstr("2 applied"));
+  EXPECT_THAT(result.err, HasSubstr("2 rejected"));
+  EXPECT_EQ(export_json(db)["seq"], 3);
+  Store store = Store::open(db, OpenMode::kReadOnly);
+  auto letters = store.db().prepare("SELECT line_no, field FROM dead_letters ORDER BY line_no");
+  ASSERT_TRUE(letters.step());
+  EXPECT_EQ(letters.column_int(0), 2);
+  EXPECT_EQ(letters.column_text(1), "detections[0].max");
+  ASSERT_TRUE(letters.step());
+  EXPECT_EQ(letters.column_int(0), 3);
+  EXPECT_FALSE(letters.step());
+}
+
+TEST(Cli, ReadsStandardInput) {
+  TempDir dir;
+  auto result = run_command("cat " + quoted(kExample) + " | " + quoted(kBinary) + " ingest -q " +
+                            quoted(dir / "scene.db") + " -");
+  EXPECT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(export_json(dir / "scene.db")["seq"], 6);
+}
+
+TEST(Cli, RefusesAFileThatIsNotOurDatabaseWithoutTouchingIt) {
+  TempDir dir;
+  const auto notes = dir / "notes.txt";
+  testing::write_file(notes, "shopping list: milk, eggs\n");
+  auto result = lost3dsg("ingest " + quoted(notes) + " " + quoted(kExample));
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("not a lost3dsg database"));
+  EXPECT_EQ(testing::read_file(notes), "shopping list: milk, eggs\n");
+  EXPECT_EQ(lost3dsg("export " + quoted(notes) + " --format json").status, 1);
+}
+
+TEST(Cli, ExitStatusesFollowTheSpec) {
+  TempDir dir;
+  const auto db = dir / "scene.db";
+  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
+  EXPECT_EQ(lost3dsg("--help").status, 0);
+  EXPECT_EQ(lost3dsg("export --help").status, 0);
+  EXPECT_EQ(lost3dsg("ingest --help").status, 0);
+  EXPECT_EQ(lost3dsg("").status, 2) << "a subcommand is required";
+  EXPECT_EQ(lost3dsg("export " + quoted(db) + " --format xml").status, 2);
+  EXPECT_EQ(lost3dsg("export " + quoted(db) + " --at-seq 1 --at-revision 1").status, 2);
+  auto missing = lost3dsg("export " + quoted(db) + " --at-revision 999");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_THAT(missing.err, HasSubstr("revision 999 does not exist"));
+  auto early = lost3dsg("export " + quoted(db) + " --at-seq 0");
+  EXPECT_EQ(early.status, 1);
+  EXPECT_THAT(early.err, HasSubstr("no frame with seq <= 0"));
+}
+
+// Writes a long stream: many frames of many detections, so that an ingest can be killed midway.
+void write_long_stream(const std::filesystem::path& path, int frames, int per_frame) {
+  std::ostringstream out;
+  out << R"({"type": "map", "rooms": [{"name": "hall", "min": [0,0,0], "max": [100,100,3]}]})" << '\n';
+  for (int seq = 1; seq <= frames; ++seq) {
+    out << R"({"type": "frame", "seq": )" << seq << R"(, "stamp": )" << seq << R"(, "detections": [)";
+    for (int i = 0; i < per_frame; ++i) {
+      double x = i * 2.0 + (seq % 7) * 0.01;
+      out << (i ? "," : "") << R"({"label": "box)" << i << R"(", "min": [)" << x << ",1,0], \"max\": [" << x + 0.3
+          << ",1.3,0.3]}";
+    }
+    out << "]}\n";
+  }
+  testing::write_file(path, out.str());
+}
+
+TEST(Cli, KillDuringIngestLeavesTheLastCommittedRevision) {
+  TempDir dir;
+  const auto input = dir / "long.jsonl";
+  write_long_stream(input, 3000, 12);
+  const auto db = dir / "scene.db";
+  pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    freopen("/dev/null", "w", stderr);
+    execl(kBinary.c_str(), kBinary.c_str(), "ingest", "-q", db.c_str(), input.c_str(), nullptr);
+    _exit(127);
+  }
+  // Kill it once some revisions are committed, mid-stream.
+  std::int64_t seen = 0;
+  for (int attempt = 0; attempt < 600 && seen < 40; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      seen = Store::open(db, OpenMode::kReadOnly).head_revision();
+    } catch (const std::exception&) {  // not created yet
+    }
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the ingest finished before it could be killed";
+
+  {
+    Store store = Store::open(db, OpenMode::kExisting);
+    auto check = store.db().prepare("PRAGMA integrity_check");
+    ASSERT_TRUE(check.step());
+    EXPECT_EQ(check.column_text(0), "ok");
+    const std::int64_t head = store.head_revision();
+    EXPECT_GE(head, seen);
+    auto beyond = store.db().prepare(
+        "SELECT (SELECT count(*) FROM node_versions WHERE rev_from > ?1) + "
+        "(SELECT count(*) FROM observations WHERE rev > ?1) + "
+        "(SELECT count(*) FROM events WHERE rev > ?1)");
+    beyond.bind(1, head);
+    beyond.step();
+    EXPECT_EQ(beyond.column_int(0), 0);
+  }
+  // Resuming the same file applies exactly what is missing.
+  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(input)).status, 0);
+  const auto clean = dir / "clean.db";
+  ASSERT_EQ(lost3dsg("ingest -q " + quoted(clean) + " " + quoted(input)).status, 0);
+  EXPECT_EQ(export_json(db), export_json(clean));
+}
+
+}  // namespace
+}  // namespace lost3dsg
