@@ -54,16 +54,6 @@ endfunction()
 lost3dsg_module(embedding CURL::libcurl Threads::Threads)
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
 lost3dsg_module(sim)
-# The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3
-# shell: `.load build/liblost3dsg`). Its own build of sqlite_functions.cpp calls SQLite through the
-# host's sqlite3_api table; --as-needed leaves out libsqlite3, --exclude-libs hides our symbols.
-add_library(lost3dsg_extension MODULE engine/similarity/extension/lost3dsg_extension.cpp
-                                      engine/similarity/sqlite_functions.cpp)
-target_compile_definitions(lost3dsg_extension PRIVATE LOST3DSG_SQLITE_EXTENSION)
-target_link_libraries(lost3dsg_extension PRIVATE engine_similarity)
-target_link_options(lost3dsg_extension PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
-set_target_properties(lost3dsg_extension PROPERTIES OUTPUT_NAME lost3dsg
-                                                    CXX_VISIBILITY_PRESET hidden)
 # Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
 get_target_property(embedding_type engine_embedding TYPE)
 if(embedding_type STREQUAL INTERFACE_LIBRARY)
