@@ -54,6 +54,16 @@ endfunction()
 lost3dsg_module(embedding CURL::libcurl Threads::Threads)
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
 lost3dsg_module(sim)
+# The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3
+# shell: `.load build/liblost3dsg`). Its own build of sqlite_functions.cpp calls SQLite through the
+# host's sqlite3_api table; --as-needed leaves out libsqlite3, --exclude-libs hides our symbols.
+add_library(lost3dsg_extension MODULE engine/similarity/extension/lost3dsg_extension.cpp
+                                      engine/similarity/sqlite_functions.cpp)
+target_compile_definitions(lost3dsg_extension PRIVATE LOST3DSG_SQLITE_EXTENSION)
+target_link_libraries(lost3dsg_extension PRIVATE engine_similarity)
+target_link_options(lost3dsg_extension PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
+set_target_properties(lost3dsg_extension PROPERTIES OUTPUT_NAME lost3dsg
+                                                    CXX_VISIBILITY_PRESET hidden)
 # Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
 get_target_property(embedding_type engine_embedding TYPE)
 if(embedding_type STREQUAL INTERFACE_LIBRARY)
@@ -68,7 +78,8 @@ file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(engine
-  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json engine_similarity
+         engine_embedding
   PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
 target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
@@ -91,6 +102,9 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})
 get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 target_link_libraries(lost3dsg PRIVATE engine ingest query ${modules} CLI11::CLI11)
+# The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
+find_library(READLINE_LIBRARY readline REQUIRED)
+target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 
 enable_testing()
 add_subdirectory(tests)
