@@ -78,8 +78,7 @@ file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(engine
-  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json engine_similarity
-         engine_embedding
+  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
 target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
@@ -102,9 +101,6 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})
 get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 target_link_libraries(lost3dsg PRIVATE engine ingest query ${modules} CLI11::CLI11)
-# The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
-find_library(READLINE_LIBRARY readline REQUIRED)
-target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 
 enable_testing()
 add_subdirectory(tests)
