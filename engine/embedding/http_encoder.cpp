@@ -1,0 +1,290 @@
+// engine/embedding/http_encoder.cpp: POST /v1/embeddings with libcurl, retries, reply checks.
+#include "engine/embedding/http_encoder.h"
+
+#include <curl/curl.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+namespace lost3dsg {
+namespace {
+
+using nlohmann::json;
+
+constexpr size_t kMaxReplyBytes = size_t{256} << 20;  // far above any sane batch of vectors
+
+void init_curl_once() {
+  static std::once_flag once;
+  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+struct CurlDeleter {
+  void operator()(CURL* handle) const { curl_easy_cleanup(handle); }
+  void operator()(curl_slist* list) const { curl_slist_free_all(list); }
+};
+
+// What one POST gave: a status and body, or a transport error.
+struct Reply {
+  CURLcode transport = CURLE_OK;
+  std::string transport_error;
+  long status = 0;
+  std::string body;
+  bool too_large = false;
+  std::optional<long> retry_after_seconds;
+};
+
+size_t append_body(char* data, size_t size, size_t count, void* user) {
+  auto* reply = static_cast<Reply*>(user);
+  const size_t bytes = size * count;
+  if (reply->body.size() + bytes > kMaxReplyBytes) {
+    reply->too_large = true;
+    return 0;  // makes curl stop with CURLE_WRITE_ERROR
+  }
+  reply->body.append(data, bytes);
+  return bytes;
+}
+
+size_t read_header(char* data, size_t size, size_t count, void* user) {
+  auto* reply = static_cast<Reply*>(user);
+  const std::string_view line(data, size * count);
+  constexpr std::string_view kRetryAfter = "retry-after:";
+  if (line.starts_with("HTTP/")) reply->retry_after_seconds.reset();  // a new response begins
+  if (line.size() > kRetryAfter.size() &&
+      std::equal(kRetryAfter.begin(), kRetryAfter.end(), line.begin(),
+                 [](char a, char b) { return a == std::tolower(static_cast<unsigned char>(b)); })) {
+    const std::string value(line.substr(kRetryAfter.size()));
+    char* end = nullptr;
+    const long seconds = std::strtol(value.c_str(), &end, 10);
+    if (end != value.c_str() && seconds >= 0) reply->retry_after_seconds = seconds;
+  }
+  return size * count;
+}
+
+// Printable beginning of a reply body for messages.
+std::string excerpt(std::string_view body) {
+  std::string out;
+  for (char c : body.substr(0, 200)) out += std::isprint(static_cast<unsigned char>(c)) ? c : ' ';
+  if (body.size() > 200) out += "...";
+  return out.empty() ? "(empty body)" : out;
+}
+
+// The error message servers put in their replies: OpenAI {"error": {"message": ...}}, llama.cpp
+// and Ollama {"error": "..."}, FastAPI (vLLM) {"detail": ...}, others {"message": ...}.
+std::string server_message(const std::string& body) {
+  const json j = json::parse(body, nullptr, false);
+  if (j.is_object()) {
+    if (const auto e = j.find("error"); e != j.end()) {
+      if (e->is_string()) return e->get<std::string>();
+      if (e->is_object() && e->contains("message") && (*e)["message"].is_string()) {
+        return (*e)["message"].get<std::string>();
+      }
+    }
+    for (const char* key : {"message", "detail"}) {
+      if (const auto m = j.find(key); m != j.end()) {
+        return m->is_string() ? m->get<std::string>() : excerpt(m->dump());
+      }
+    }
+  }
+  return excerpt(body);
+}
+
+bool retryable_transport(CURLcode code) {
+  switch (code) {
+    case CURLE_OPERATION_TIMEDOUT:
+    case CURLE_COULDNT_CONNECT:
+    case CURLE_SEND_ERROR:
+    case CURLE_RECV_ERROR:
+    case CURLE_GOT_NOTHING:
+    case CURLE_PARTIAL_FILE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool retryable_status(long status) { return status == 408 || status == 429 || status >= 500; }
+
+std::string normalised_base(std::string base) {
+  while (!base.empty() && base.back() == '/') base.pop_back();
+  if (base.ends_with("/v1")) base.resize(base.size() - 3);
+  while (!base.empty() && base.back() == '/') base.pop_back();
+  return base;
+}
+
+}  // namespace
+
+HttpEncoder::HttpEncoder(HttpEncoderConfig config)
+    : config_(std::move(config)), dimension_(config_.dimension) {
+  const std::string base = normalised_base(config_.base_url);
+  if (!base.starts_with("http://") && !base.starts_with("https://")) {
+    throw std::invalid_argument("embedding server: base_url '" + config_.base_url +
+                                "' must start with http:// or https://");
+  }
+  if (config_.model.empty()) throw std::invalid_argument("embedding server: model is empty");
+  if (config_.max_inputs_per_request < 1 || config_.dimension < 0 || config_.max_retries < 0 ||
+      config_.connect_timeout.count() <= 0 || config_.request_timeout.count() <= 0 ||
+      config_.initial_backoff.count() < 0 || config_.max_backoff.count() < 0) {
+    throw std::invalid_argument(
+        "embedding server: max_inputs_per_request and timeouts must be positive, dimension, "
+        "retries and backoffs not negative");
+  }
+  if (!config_.api_key_env.empty()) {
+    const char* key = std::getenv(config_.api_key_env.c_str());
+    if (key != nullptr) api_key_ = key;
+  }
+  endpoint_ = base + "/v1/embeddings";
+  model_id_ = "http:" + base + "/" + config_.model;
+  init_curl_once();
+}
+
+std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> texts) {
+  std::vector<std::vector<float>> vectors(texts.size());
+  if (texts.empty()) return vectors;
+
+  const std::unique_ptr<CURL, CurlDeleter> curl(curl_easy_init());
+  if (!curl)
+    throw HttpEmbeddingError("embedding server " + endpoint_ + ": curl_easy_init failed", 0);
+  curl_slist* raw_headers = curl_slist_append(nullptr, "Content-Type: application/json");
+  raw_headers = curl_slist_append(raw_headers, "Accept: application/json");
+  raw_headers = curl_slist_append(raw_headers, "Expect:");  // no 100-continue round trip
+  if (!api_key_.empty()) {
+    raw_headers = curl_slist_append(raw_headers, ("Authorization: Bearer " + api_key_).c_str());
+  }
+  const std::unique_ptr<curl_slist, CurlDeleter> headers(raw_headers);
+  char transport_error[CURL_ERROR_SIZE] = {};
+  CURL* h = curl.get();
+  curl_easy_setopt(h, CURLOPT_URL, endpoint_.c_str());
+  curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+  curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
+  curl_easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
+  curl_easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
+  curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+  curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                   static_cast<long>(config_.connect_timeout.count()));
+  curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config_.request_timeout.count()));
+  curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
+  curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
+  curl_easy_setopt(h, CURLOPT_ERRORBUFFER, transport_error);
+
+  const auto batch_size = static_cast<size_t>(config_.max_inputs_per_request);
+  for (size_t first = 0; first < texts.size(); first += batch_size) {
+    const size_t count = std::min(batch_size, texts.size() - first);
+    const std::string where = "embedding server " + endpoint_ + " (model '" + config_.model +
+                              "'), texts [" + std::to_string(first) + ", " +
+                              std::to_string(first + count) + ") of " +
+                              std::to_string(texts.size()) + ": ";
+    json request = {{"model", config_.model}, {"input", json::array()}};
+    for (size_t i = first; i < first + count; ++i) request["input"].push_back(texts[i]);
+    const std::string body = request.dump(-1, ' ', false, json::error_handler_t::replace);
+    curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
+    curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+
+    Reply reply;
+    for (int attempt = 0;; ++attempt) {
+      reply = Reply{};
+      transport_error[0] = '\0';
+      curl_easy_setopt(h, CURLOPT_WRITEDATA, &reply);
+      curl_easy_setopt(h, CURLOPT_HEADERDATA, &reply);
+      reply.transport = curl_easy_perform(h);
+      if (reply.transport == CURLE_OK) curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
+      std::string problem;
+      bool retry = false;
+      if (reply.too_large) {
+        problem = "reply larger than " + std::to_string(kMaxReplyBytes >> 20) + " MiB";
+      } else if (reply.transport == CURLE_OPERATION_TIMEDOUT) {
+        problem = "timed out (connect timeout " + std::to_string(config_.connect_timeout.count()) +
+                  " ms, request timeout " + std::to_string(config_.request_timeout.count()) +
+                  " ms)";
+        retry = true;
+      } else if (reply.transport != CURLE_OK) {
+        problem = std::string(curl_easy_strerror(reply.transport)) +
+                  (transport_error[0] != '\0' ? std::string(": ") + transport_error : "");
+        retry = retryable_transport(reply.transport);
+      } else if (reply.status < 200 || reply.status >= 300) {
+        problem = "HTTP " + std::to_string(reply.status) + ": " + server_message(reply.body);
+        if ((reply.status == 401 || reply.status == 403) && api_key_.empty()) {
+          problem += config_.api_key_env.empty()
+                         ? " (no API key configured)"
+                         : " (environment variable " + config_.api_key_env + " is not set)";
+        }
+        retry = retryable_status(reply.status);
+      } else {
+        break;
+      }
+      if (!retry || attempt == config_.max_retries) {
+        if (attempt > 0) problem += " (after " + std::to_string(attempt + 1) + " attempts)";
+        throw HttpEmbeddingError(where + problem, reply.status);
+      }
+      auto wait = std::min(config_.max_backoff,
+                           config_.initial_backoff * (int64_t{1} << std::min(attempt, 20)));
+      if (reply.retry_after_seconds) {
+        wait = std::min(config_.max_backoff,
+                        std::max<std::chrono::milliseconds>(
+                            wait, std::chrono::seconds(*reply.retry_after_seconds)));
+      }
+      std::this_thread::sleep_for(wait);
+    }
+
+    const auto malformed = [&](const std::string& why) {
+      return HttpEmbeddingError(where + "malformed reply: " + why, reply.status);
+    };
+    const json answer = json::parse(reply.body, nullptr, false);
+    if (answer.is_discarded()) throw malformed("not JSON: " + excerpt(reply.body));
+    const auto data = answer.is_object() ? answer.find("data") : answer.end();
+    if (!answer.is_object() || data == answer.end() || !data->is_array()) {
+      throw malformed("no \"data\" array: " + excerpt(reply.body));
+    }
+    if (data->size() != count) {
+      throw malformed(std::to_string(data->size()) + " vectors for " + std::to_string(count) +
+                      " texts");
+    }
+    std::vector<bool> seen(count, false);
+    for (size_t i = 0; i < count; ++i) {
+      const json& item = (*data)[i];
+      if (!item.is_object()) throw malformed("data[" + std::to_string(i) + "] is not an object");
+      size_t index = i;
+      if (const auto it = item.find("index"); it != item.end()) {
+        if (!it->is_number_integer() || it->get<int64_t>() < 0 ||
+            it->get<int64_t>() >= static_cast<int64_t>(count) || seen[it->get<size_t>()]) {
+          throw malformed("data[" + std::to_string(i) + "].index " + it->dump() +
+                          " is not a new position in the request");
+        }
+        index = it->get<size_t>();
+      }
+      seen[index] = true;
+      const auto embedding = item.find("embedding");
+      if (embedding == item.end() || !embedding->is_array() || embedding->empty()) {
+        throw malformed("data[" + std::to_string(i) + "].embedding is not an array of numbers");
+      }
+      std::vector<float> vector;
+      vector.reserve(embedding->size());
+      for (const json& x : *embedding) {
+        if (!x.is_number() || !std::isfinite(x.get<double>())) {
+          throw malformed("data[" + std::to_string(i) + "].embedding holds " + x.dump());
+        }
+        vector.push_back(x.get<float>());
+      }
+      int expected = 0;
+      const int length = static_cast<int>(vector.size());
+      if (!dimension_.compare_exchange_strong(expected, length) && expected != length) {
+        throw HttpEmbeddingError(
+            where + "vector of dimension " + std::to_string(length) + ", expected " +
+                std::to_string(expected) +
+                (config_.dimension != 0 ? " (configured)" : " (as in the first reply)"),
+            reply.status);
+      }
+      l2_normalise(vector);
+      vectors[first + index] = std::move(vector);
+    }
+  }
+  return vectors;
+}
+
+}  // namespace lost3dsg
