@@ -118,6 +118,150 @@ std::string normalised_base(std::string base) {
   return base;
 }
 
+// One curl handle set up for the endpoint, reused (with its connection) by the requests of one
+// embed() call. Not movable: curl keeps a pointer to `error`.
+struct Connection {
+  Connection(const std::string& endpoint, const HttpEncoderConfig& config,
+             const std::string& api_key) {
+    if (!handle) throw HttpEmbeddingError("embedding server " + endpoint + ": no curl handle", 0);
+    curl_slist* list = curl_slist_append(nullptr, "Content-Type: application/json");
+    list = curl_slist_append(list, "Accept: application/json");
+    list = curl_slist_append(list, "Expect:");  // no 100-continue round trip
+    if (!api_key.empty())
+      list = curl_slist_append(list, ("Authorization: Bearer " + api_key).c_str());
+    headers.reset(list);
+    CURL* h = handle.get();
+    curl_easy_setopt(h, CURLOPT_URL, endpoint.c_str());
+    curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+    curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
+    curl_easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
+    curl_easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
+    curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+    curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                     static_cast<long>(config.connect_timeout.count()));
+    curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config.request_timeout.count()));
+    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
+    curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
+    curl_easy_setopt(h, CURLOPT_ERRORBUFFER, error);
+  }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  std::unique_ptr<CURL, CurlDeleter> handle{curl_easy_init()};
+  std::unique_ptr<curl_slist, CurlDeleter> headers;
+  char error[CURL_ERROR_SIZE] = {};
+};
+
+// POSTs `body` until it succeeds, fails for good (HttpEmbeddingError prefixed with `where`) or
+// the retries run out. Returns the successful reply.
+Reply post_with_retries(Connection& connection, const std::string& body,
+                        const HttpEncoderConfig& config, bool have_key, const std::string& where) {
+  CURL* h = connection.handle.get();
+  curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
+  curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+  for (int attempt = 0;; ++attempt) {
+    Reply reply;
+    connection.error[0] = '\0';
+    curl_easy_setopt(h, CURLOPT_WRITEDATA, &reply);
+    curl_easy_setopt(h, CURLOPT_HEADERDATA, &reply);
+    reply.transport = curl_easy_perform(h);
+    if (reply.transport == CURLE_OK) curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
+    std::string problem;
+    bool retry = false;
+    if (reply.too_large) {
+      problem = "reply larger than " + std::to_string(kMaxReplyBytes >> 20) + " MiB";
+    } else if (reply.transport == CURLE_OPERATION_TIMEDOUT) {
+      problem = "timed out (connect timeout " + std::to_string(config.connect_timeout.count()) +
+                " ms, request timeout " + std::to_string(config.request_timeout.count()) + " ms)";
+      retry = true;
+    } else if (reply.transport != CURLE_OK) {
+      problem = std::string(curl_easy_strerror(reply.transport)) +
+                (connection.error[0] != '\0' ? std::string(": ") + connection.error : "");
+      retry = retryable_transport(reply.transport);
+    } else if (reply.status < 200 || reply.status >= 300) {
+      problem = "HTTP " + std::to_string(reply.status) + ": " + server_message(reply.body);
+      if ((reply.status == 401 || reply.status == 403) && !have_key) {
+        problem += config.api_key_env.empty()
+                       ? " (no API key configured)"
+                       : " (environment variable " + config.api_key_env + " is not set)";
+      }
+      retry = retryable_status(reply.status);
+    } else {
+      return reply;
+    }
+    if (!retry || attempt == config.max_retries) {
+      if (attempt > 0) problem += " (after " + std::to_string(attempt + 1) + " attempts)";
+      throw HttpEmbeddingError(where + problem, reply.status);
+    }
+    auto wait = std::min(config.max_backoff,
+                         config.initial_backoff * (int64_t{1} << std::min(attempt, 20)));
+    if (reply.retry_after_seconds) {
+      wait =
+          std::min(config.max_backoff, std::max<std::chrono::milliseconds>(
+                                           wait, std::chrono::seconds(*reply.retry_after_seconds)));
+    }
+    std::this_thread::sleep_for(wait);
+  }
+}
+
+// Checks a reply to a request of out.size() texts and stores its unit vectors in `out`, in
+// request order. `dimension` is the expected length, set from this reply if still 0.
+void read_vectors(const Reply& reply, const std::string& where, bool dimension_configured,
+                  std::atomic<int>& dimension, std::span<std::vector<float>> out) {
+  const size_t count = out.size();
+  const auto malformed = [&](const std::string& why) {
+    return HttpEmbeddingError(where + "malformed reply: " + why, reply.status);
+  };
+  const json answer = json::parse(reply.body, nullptr, false);
+  if (answer.is_discarded()) throw malformed("not JSON: " + excerpt(reply.body));
+  const auto data = answer.is_object() ? answer.find("data") : answer.end();
+  if (!answer.is_object() || data == answer.end() || !data->is_array()) {
+    throw malformed("no \"data\" array: " + excerpt(reply.body));
+  }
+  if (data->size() != count) {
+    throw malformed(std::to_string(data->size()) + " vectors for " + std::to_string(count) +
+                    " texts");
+  }
+  std::vector<bool> seen(count, false);
+  for (size_t i = 0; i < count; ++i) {
+    const json& item = (*data)[i];
+    if (!item.is_object()) throw malformed("data[" + std::to_string(i) + "] is not an object");
+    size_t index = i;
+    if (const auto it = item.find("index"); it != item.end()) {
+      if (!it->is_number_integer() || it->get<int64_t>() < 0 ||
+          it->get<int64_t>() >= static_cast<int64_t>(count) || seen[it->get<size_t>()]) {
+        throw malformed("data[" + std::to_string(i) + "].index " + it->dump() +
+                        " is not a new position in the request");
+      }
+      index = it->get<size_t>();
+    }
+    seen[index] = true;
+    const auto embedding = item.find("embedding");
+    if (embedding == item.end() || !embedding->is_array() || embedding->empty()) {
+      throw malformed("data[" + std::to_string(i) + "].embedding is not an array of numbers");
+    }
+    std::vector<float> vector;
+    vector.reserve(embedding->size());
+    for (const json& x : *embedding) {
+      if (!x.is_number() || !std::isfinite(x.get<double>())) {
+        throw malformed("data[" + std::to_string(i) + "].embedding holds " + x.dump());
+      }
+      vector.push_back(x.get<float>());
+    }
+    int expected = 0;
+    const int length = static_cast<int>(vector.size());
+    if (!dimension.compare_exchange_strong(expected, length) && expected != length) {
+      throw HttpEmbeddingError(
+          where + "vector of dimension " + std::to_string(length) + ", expected " +
+              std::to_string(expected) +
+              (dimension_configured ? " (configured)" : " (as in the first reply)"),
+          reply.status);
+    }
+    l2_normalise(vector);
+    out[index] = std::move(vector);
+  }
+}
+
 }  // namespace
 
 HttpEncoder::HttpEncoder(HttpEncoderConfig config)
@@ -148,31 +292,7 @@ std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> 
   std::vector<std::vector<float>> vectors(texts.size());
   if (texts.empty()) return vectors;
 
-  const std::unique_ptr<CURL, CurlDeleter> curl(curl_easy_init());
-  if (!curl)
-    throw HttpEmbeddingError("embedding server " + endpoint_ + ": curl_easy_init failed", 0);
-  curl_slist* raw_headers = curl_slist_append(nullptr, "Content-Type: application/json");
-  raw_headers = curl_slist_append(raw_headers, "Accept: application/json");
-  raw_headers = curl_slist_append(raw_headers, "Expect:");  // no 100-continue round trip
-  if (!api_key_.empty()) {
-    raw_headers = curl_slist_append(raw_headers, ("Authorization: Bearer " + api_key_).c_str());
-  }
-  const std::unique_ptr<curl_slist, CurlDeleter> headers(raw_headers);
-  char transport_error[CURL_ERROR_SIZE] = {};
-  CURL* h = curl.get();
-  curl_easy_setopt(h, CURLOPT_URL, endpoint_.c_str());
-  curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
-  curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
-  curl_easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
-  curl_easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
-  curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
-  curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
-                   static_cast<long>(config_.connect_timeout.count()));
-  curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config_.request_timeout.count()));
-  curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
-  curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
-  curl_easy_setopt(h, CURLOPT_ERRORBUFFER, transport_error);
-
+  Connection connection(endpoint_, config_, api_key_);
   const auto batch_size = static_cast<size_t>(config_.max_inputs_per_request);
   for (size_t first = 0; first < texts.size(); first += batch_size) {
     const size_t count = std::min(batch_size, texts.size() - first);
@@ -183,106 +303,9 @@ std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> 
     json request = {{"model", config_.model}, {"input", json::array()}};
     for (size_t i = first; i < first + count; ++i) request["input"].push_back(texts[i]);
     const std::string body = request.dump(-1, ' ', false, json::error_handler_t::replace);
-    curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
-    curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-
-    Reply reply;
-    for (int attempt = 0;; ++attempt) {
-      reply = Reply{};
-      transport_error[0] = '\0';
-      curl_easy_setopt(h, CURLOPT_WRITEDATA, &reply);
-      curl_easy_setopt(h, CURLOPT_HEADERDATA, &reply);
-      reply.transport = curl_easy_perform(h);
-      if (reply.transport == CURLE_OK) curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
-      std::string problem;
-      bool retry = false;
-      if (reply.too_large) {
-        problem = "reply larger than " + std::to_string(kMaxReplyBytes >> 20) + " MiB";
-      } else if (reply.transport == CURLE_OPERATION_TIMEDOUT) {
-        problem = "timed out (connect timeout " + std::to_string(config_.connect_timeout.count()) +
-                  " ms, request timeout " + std::to_string(config_.request_timeout.count()) +
-                  " ms)";
-        retry = true;
-      } else if (reply.transport != CURLE_OK) {
-        problem = std::string(curl_easy_strerror(reply.transport)) +
-                  (transport_error[0] != '\0' ? std::string(": ") + transport_error : "");
-        retry = retryable_transport(reply.transport);
-      } else if (reply.status < 200 || reply.status >= 300) {
-        problem = "HTTP " + std::to_string(reply.status) + ": " + server_message(reply.body);
-        if ((reply.status == 401 || reply.status == 403) && api_key_.empty()) {
-          problem += config_.api_key_env.empty()
-                         ? " (no API key configured)"
-                         : " (environment variable " + config_.api_key_env + " is not set)";
-        }
-        retry = retryable_status(reply.status);
-      } else {
-        break;
-      }
-      if (!retry || attempt == config_.max_retries) {
-        if (attempt > 0) problem += " (after " + std::to_string(attempt + 1) + " attempts)";
-        throw HttpEmbeddingError(where + problem, reply.status);
-      }
-      auto wait = std::min(config_.max_backoff,
-                           config_.initial_backoff * (int64_t{1} << std::min(attempt, 20)));
-      if (reply.retry_after_seconds) {
-        wait = std::min(config_.max_backoff,
-                        std::max<std::chrono::milliseconds>(
-                            wait, std::chrono::seconds(*reply.retry_after_seconds)));
-      }
-      std::this_thread::sleep_for(wait);
-    }
-
-    const auto malformed = [&](const std::string& why) {
-      return HttpEmbeddingError(where + "malformed reply: " + why, reply.status);
-    };
-    const json answer = json::parse(reply.body, nullptr, false);
-    if (answer.is_discarded()) throw malformed("not JSON: " + excerpt(reply.body));
-    const auto data = answer.is_object() ? answer.find("data") : answer.end();
-    if (!answer.is_object() || data == answer.end() || !data->is_array()) {
-      throw malformed("no \"data\" array: " + excerpt(reply.body));
-    }
-    if (data->size() != count) {
-      throw malformed(std::to_string(data->size()) + " vectors for " + std::to_string(count) +
-                      " texts");
-    }
-    std::vector<bool> seen(count, false);
-    for (size_t i = 0; i < count; ++i) {
-      const json& item = (*data)[i];
-      if (!item.is_object()) throw malformed("data[" + std::to_string(i) + "] is not an object");
-      size_t index = i;
-      if (const auto it = item.find("index"); it != item.end()) {
-        if (!it->is_number_integer() || it->get<int64_t>() < 0 ||
-            it->get<int64_t>() >= static_cast<int64_t>(count) || seen[it->get<size_t>()]) {
-          throw malformed("data[" + std::to_string(i) + "].index " + it->dump() +
-                          " is not a new position in the request");
-        }
-        index = it->get<size_t>();
-      }
-      seen[index] = true;
-      const auto embedding = item.find("embedding");
-      if (embedding == item.end() || !embedding->is_array() || embedding->empty()) {
-        throw malformed("data[" + std::to_string(i) + "].embedding is not an array of numbers");
-      }
-      std::vector<float> vector;
-      vector.reserve(embedding->size());
-      for (const json& x : *embedding) {
-        if (!x.is_number() || !std::isfinite(x.get<double>())) {
-          throw malformed("data[" + std::to_string(i) + "].embedding holds " + x.dump());
-        }
-        vector.push_back(x.get<float>());
-      }
-      int expected = 0;
-      const int length = static_cast<int>(vector.size());
-      if (!dimension_.compare_exchange_strong(expected, length) && expected != length) {
-        throw HttpEmbeddingError(
-            where + "vector of dimension " + std::to_string(length) + ", expected " +
-                std::to_string(expected) +
-                (config_.dimension != 0 ? " (configured)" : " (as in the first reply)"),
-            reply.status);
-      }
-      l2_normalise(vector);
-      vectors[first + index] = std::move(vector);
-    }
+    const Reply reply = post_with_retries(connection, body, config_, !api_key_.empty(), where);
+    read_vectors(reply, where, config_.dimension != 0, dimension_,
+                 std::span(vectors).subspan(first, count));
   }
   return vectors;
 }

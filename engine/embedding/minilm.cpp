@@ -18,6 +18,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <stdexcept>
 #include <unsupported/Eigen/SpecialFunctions>
 
@@ -467,8 +468,7 @@ void linear(const RowMatrix& x, const Linear& layer, RowMatrix& y) {
   }
 }
 
-void add_and_normalise(RowMatrix& x, const RowMatrix& residual, const Norm& norm, float eps) {
-  x += residual;
+void layer_norm(RowMatrix& x, const Norm& norm, float eps) {
   const Eigen::Index width = x.cols();
   const Eigen::Map<const Eigen::RowVectorXf> gamma(norm.gamma, width), beta(norm.beta, width);
   for (Eigen::Index r = 0; r < x.rows(); ++r) {
@@ -541,7 +541,7 @@ void MiniLm::Model::forward(std::span<const std::vector<int32_t>> ids,
     rows += static_cast<Eigen::Index>(text.size());
   }
   using ConstRow = Eigen::Map<const Eigen::RowVectorXf>;
-  RowMatrix h(rows, hidden), zero = RowMatrix::Zero(rows, hidden);
+  RowMatrix h(rows, hidden);
   for (size_t t = 0; t < ids.size(); ++t) {
     for (Eigen::Index i = 0; i < segments[t].length; ++i) {
       h.row(segments[t].first + i) =
@@ -549,7 +549,7 @@ void MiniLm::Model::forward(std::span<const std::vector<int32_t>> ids,
           ConstRow(position + i * hidden, hidden) + ConstRow(token_type, hidden);
     }
   }
-  add_and_normalise(h, zero, embeddings_norm, eps);
+  layer_norm(h, embeddings_norm, eps);
 
   RowMatrix q, k, v, context, projected, intermediate;
   for (const Layer& layer : layers) {
@@ -558,12 +558,14 @@ void MiniLm::Model::forward(std::span<const std::vector<int32_t>> ids,
     linear(h, layer.v, v);
     attention(q, k, v, segments, context);
     linear(context, layer.o, projected);
-    add_and_normalise(h, projected, layer.attention_norm, eps);
+    h += projected;
+    layer_norm(h, layer.attention_norm, eps);
     linear(h, layer.fc1, intermediate);
     auto a = intermediate.array();  // exact GELU: x/2 (1 + erf(x / sqrt 2))
-    a = 0.5f * a * (1.0f + (a * static_cast<float>(M_SQRT1_2)).erf());
+    a = 0.5f * a * (1.0f + (a * (1.0f / std::numbers::sqrt2_v<float>)).erf());
     linear(intermediate, layer.fc2, projected);
-    add_and_normalise(h, projected, layer.output_norm, eps);
+    h += projected;
+    layer_norm(h, layer.output_norm, eps);
   }
   for (size_t t = 0; t < segments.size(); ++t) {
     const Eigen::RowVectorXf mean =
@@ -594,10 +596,14 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
     throw std::runtime_error(config_file.string() + ": " + e.what());
   }
   // The forward pass is BERT; the converter insists on the one model it is named after.
+  constexpr uint32_t vocab_size = 30522, hidden = 384, layers = 6, heads = 12, ffn = 1536,
+                     positions = 512, type_vocab = 2;
   const std::pair<const char*, nlohmann::json> expected[] = {
-      {"model_type", "bert"},   {"hidden_act", "gelu"},           {"hidden_size", 384},
-      {"num_hidden_layers", 6}, {"num_attention_heads", 12},      {"intermediate_size", 1536},
-      {"vocab_size", 30522},    {"max_position_embeddings", 512}, {"type_vocab_size", 2}};
+      {"model_type", "bert"},         {"hidden_act", "gelu"},
+      {"hidden_size", hidden},        {"num_hidden_layers", layers},
+      {"num_attention_heads", heads}, {"intermediate_size", ffn},
+      {"vocab_size", vocab_size},     {"max_position_embeddings", positions},
+      {"type_vocab_size", type_vocab}};
   for (const auto& [key, value] : expected) {
     if (!config.contains(key) || config[key] != value) {
       throw std::runtime_error(config_file.string() + ": " + key + " is " +
@@ -606,7 +612,6 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
     }
   }
   const WordPieceTokenizer tokenizer = WordPieceTokenizer::from_file(onnx_model_dir / "vocab.txt");
-  constexpr uint32_t vocab_size = 30522, hidden = 384, layers = 6, ffn = 1536, positions = 512;
   if (tokenizer.vocab().size() != vocab_size) {
     throw std::runtime_error((onnx_model_dir / "vocab.txt").string() + ": " +
                              std::to_string(tokenizer.vocab().size()) + " tokens, expected " +
@@ -623,8 +628,8 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
                     hidden);
   converter.add_f32("embeddings.position", ".model.embeddings.position_embeddings.weight",
                     positions, hidden);
-  converter.add_f32("embeddings.token_type", ".model.embeddings.token_type_embeddings.weight", 2,
-                    hidden);
+  converter.add_f32("embeddings.token_type", ".model.embeddings.token_type_embeddings.weight",
+                    type_vocab, hidden);
   converter.add_f32("embeddings.norm.weight", "model.layers.-1.embeddings_norm_layernorm.weight", 1,
                     hidden);
   converter.add_f32("embeddings.norm.bias", "model.layers.-1.embeddings_norm_layernorm.bias", 1,
@@ -658,10 +663,10 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
   header.vocab_size = vocab_size;
   header.hidden = hidden;
   header.layers = layers;
-  header.heads = config["num_attention_heads"].get<uint32_t>();
+  header.heads = heads;
   header.ffn = ffn;
   header.max_positions = positions;
-  header.type_vocab = 2;
+  header.type_vocab = type_vocab;
   header.layer_norm_eps = config.value("layer_norm_eps", 1e-12f);
   std::strncpy(header.model_id, kModelId, sizeof header.model_id - 1);
   converter.write(header, vocab, out_file);
@@ -691,22 +696,30 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
     refuse(path, "truncated or damaged: " + std::to_string(file.size()) + " bytes, expected " +
                      std::to_string(header.file_bytes));
   }
-  const uint64_t table_end =
-      header.table_offset + static_cast<uint64_t>(header.tensor_count) * sizeof(TensorEntry);
-  if (header.tensor_count > 100000 || table_end > header.file_bytes ||
-      header.vocab_offset < table_end || header.vocab_bytes > header.file_bytes ||
-      header.vocab_offset > header.file_bytes - header.vocab_bytes ||
-      header.payload_offset < header.vocab_offset + header.vocab_bytes ||
-      header.payload_offset > header.file_bytes || header.table_offset < sizeof header) {
-    refuse(path, "damaged layout");
-  }
+  // Each region starts after the previous one and ends inside the file (no sum can overflow).
+  const uint64_t size = header.file_bytes;
+  const bool layout_ok =
+      header.table_offset >= sizeof header && header.table_offset <= size &&
+      header.tensor_count <= (size - header.table_offset) / sizeof(TensorEntry) &&
+      header.vocab_offset >= header.table_offset + header.tensor_count * sizeof(TensorEntry) &&
+      header.vocab_offset <= size && header.vocab_bytes <= size - header.vocab_offset &&
+      header.payload_offset >= header.vocab_offset + header.vocab_bytes &&
+      header.payload_offset <= size;
+  if (!layout_ok) refuse(path, "damaged layout");
   if (metadata_checksum(header, file.data() + header.table_offset,
                         file.data() + header.vocab_offset) != header.metadata_checksum) {
     refuse(path, "damaged (metadata checksum mismatch)");
   }
-  if (header.hidden == 0 || header.heads == 0 || header.hidden % header.heads != 0 ||
-      header.hidden % kBlock != 0 || header.ffn % kBlock != 0 || header.max_positions < 2 ||
-      header.type_vocab == 0 || header.vocab_size == 0 || !(header.layer_norm_eps > 0)) {
+  // Bounded so that no size computed from them overflows.
+  const auto within = [](uint32_t value, uint32_t low, uint32_t high) {
+    return value >= low && value <= high;
+  };
+  if (!within(header.hidden, kBlock, 1 << 14) || !within(header.heads, 1, header.hidden) ||
+      header.hidden % header.heads != 0 || header.hidden % kBlock != 0 ||
+      !within(header.ffn, kBlock, 1 << 16) || header.ffn % kBlock != 0 ||
+      !within(header.layers, 1, 1 << 10) || !within(header.max_positions, 2, 1 << 16) ||
+      !within(header.type_vocab, 1, 1 << 10) || !within(header.vocab_size, 1, 1 << 24) ||
+      !(header.layer_norm_eps > 0)) {
     refuse(path, "implausible model dimensions");
   }
   return header;
@@ -737,21 +750,23 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
     refuse(model_file, e.what());
   }
 
-  std::map<std::string, const TensorEntry*, std::less<>> entries;
-  const auto* table = reinterpret_cast<const TensorEntry*>(m->file->data() + header.table_offset);
+  std::map<std::string, TensorEntry, std::less<>> entries;
   for (uint32_t i = 0; i < header.tensor_count; ++i) {
-    entries.emplace(fixed_string(table[i].name, sizeof table[i].name), &table[i]);
+    TensorEntry entry;
+    std::memcpy(&entry, m->file->data() + header.table_offset + i * sizeof entry, sizeof entry);
+    entries.emplace(fixed_string(entry.name, sizeof entry.name), entry);
   }
   // The payload of `name`, checked against the expected type and shape.
   const auto payload = [&](const std::string& name, TensorType type, uint32_t rows,
                            uint32_t cols) -> const char* {
     const auto it = entries.find(name);
     if (it == entries.end()) refuse(model_file, "tensor '" + name + "' is missing");
-    const TensorEntry& e = *it->second;
+    const TensorEntry& e = it->second;
     if (e.type != static_cast<uint32_t>(type) || e.rows != rows || e.cols != cols ||
         (type == TensorType::kQ4Tiled && (rows % kTile != 0 || cols % kBlock != 0)) ||
         e.bytes != payload_bytes(type, rows, cols) || e.offset % kAlignment != 0 ||
-        e.offset < header.payload_offset || e.bytes > header.file_bytes - e.offset) {
+        e.offset < header.payload_offset || e.offset > header.file_bytes ||
+        e.bytes > header.file_bytes - e.offset) {
       refuse(model_file, "tensor '" + name + "' has a wrong type, shape or location");
     }
     return m->file->data() + e.offset;
