@@ -246,7 +246,8 @@ WordNet::~WordNet() = default;
 LexicalTerm WordNet::term(std::string_view text) const {
   LexicalTerm out;
   std::string lemma;
-  for (std::string_view word : text::words(text::ascii_lower(text))) {
+  const std::string lower = text::ascii_lower(text);
+  for (std::string_view word : text::words(lower)) {
     if (!lemma.empty()) lemma += '_';
     lemma += word;
   }
