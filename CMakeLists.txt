@@ -53,7 +53,7 @@ function(lost3dsg_module name)
 endfunction()
 lost3dsg_module(embedding CURL::libcurl Threads::Threads)
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
-lost3dsg_module(sim)
+lost3dsg_module(sim ${OpenCV_LIBS})
 # The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3
 # shell: `.load build/liblost3dsg`). Its own build of sqlite_functions.cpp calls SQLite through the
 # host's sqlite3_api table; --as-needed leaves out libsqlite3, --exclude-libs hides our symbols.

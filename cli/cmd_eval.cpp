@@ -24,6 +24,7 @@
 #include "engine/scene_export.h"
 #include "engine/scene_update.h"
 #include "engine/sim/metrics.h"
+#include "engine/sim/plot.h"
 #include "engine/sim/scenario.h"
 #include "engine/sim/visibility.h"
 #include "ingest/frame_parser.h"
@@ -264,6 +265,354 @@ json run_json(const RunOutput& run, const sim::Truth& truth, const UpdateConfig&
   return out;
 }
 
+// ---- suites: the paper's tables and noise sweeps ----------------------------------------------
+
+//! Sums over runs: counts add up, F1s average.
+struct Tally {
+  sim::Count detections, deletions, updates, same_id;
+  double final_f1 = 0, history_f1 = 0, objects = 0, seconds = 0;
+  int runs = 0;
+
+  void add(const RunOutput& run, int object_count) {
+    const sim::Report& r = run.report;
+    auto plus = [](sim::Count& into, const sim::Count& c) {
+      into.hit += c.hit;
+      into.total += c.total;
+    };
+    plus(detections, r.detections);
+    plus(deletions, r.deletions);
+    plus(updates, r.updates);
+    plus(same_id, r.updates_same_id);
+    final_f1 += r.final.f1;
+    history_f1 += r.history_f1;
+    objects += object_count;
+    seconds += run.seconds;
+    ++runs;
+  }
+  double mean(double sum) const { return runs ? sum / runs : 0; }
+  json to_json() const {
+    return {{"runs", runs},
+            {"objects", mean(objects)},
+            {"detections", {{"hit", detections.hit}, {"total", detections.total}}},
+            {"deletions", {{"hit", deletions.hit}, {"total", deletions.total}}},
+            {"updates", {{"hit", updates.hit}, {"total", updates.total}}},
+            {"updates_same_id", {{"hit", same_id.hit}, {"total", same_id.total}}},
+            {"final_f1", mean(final_f1)},
+            {"history_f1", mean(history_f1)},
+            {"seconds", seconds}};
+  }
+};
+
+std::string cell(const sim::Count& c) {
+  return c.total ? ratio(c) + " (" + fixed(double(c.hit) / c.total, 2) + ")" : "-";
+}
+
+//! The LSF ablation of the paper's Table 2: which components keep their weight.
+struct Ablation {
+  const char* name;
+  bool label, colour, material, description;
+  double paper_deletions, paper_updates;  //!< the paper's numbers, averaged over levels
+};
+constexpr Ablation kAblations[] = {
+    {"full LSF", true, true, true, true, 0.778, 0.944},
+    {"without label", false, true, true, true, 0.556, 0.889},
+    {"without description", true, true, true, false, 0.667, 0.667},
+    {"without colour and material", true, false, false, true, 0.667, 0.778},
+    {"description only", false, false, false, true, 0.444, 0.833},
+    {"label only", true, false, false, false, 0.333, 0.556},
+};
+
+//! `base` with the dropped components' weights set to 0 and the others renormalised to sum 1.
+UpdateConfig ablated(const UpdateConfig& base, const Ablation& a) {
+  const json config = base.to_json();
+  const char* keys[] = {"weight_label", "weight_colour", "weight_material", "weight_description"};
+  const bool kept[] = {a.label, a.colour, a.material, a.description};
+  double sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    if (!config.contains(keys[i]))
+      throw std::runtime_error(std::string("the engine's config has no \"") + keys[i] +
+                               "\": the LSF ablation needs the four weights");
+    if (kept[i]) sum += config[keys[i]].get<double>();
+  }
+  if (sum <= 0) throw std::runtime_error(std::string("ablation \"") + a.name + "\": all weights 0");
+  json overrides = json::object();
+  for (int i = 0; i < 4; ++i)
+    overrides[keys[i]] = kept[i] ? config[keys[i]].get<double>() / sum : 0.0;
+  return UpdateConfig::with_overrides(base, overrides);
+}
+
+struct PaperLevel {
+  int level, objects;
+  sim::Count detections, deletions, updates;
+};
+constexpr PaperLevel kPaperTable1[] = {
+    {1, 3, {3, 3}, {3, 3}, {3, 3}},
+    {2, 21, {20, 21}, {2, 3}, {1, 1}},
+    {3, 9, {2, 3}, {2, 3}, {13, 14}},
+};
+
+struct SuiteArgs {
+  std::string suite;
+  int seeds = 0;  //!< 0: the suite's default
+  std::vector<int> levels = {1, 2, 3};
+  std::string noise = "default";
+  std::vector<std::string> profiles = {"paper", "default"};
+  bool ablation = true;
+  std::string plots;
+  bool json = false;
+  std::string json_out;  //!< also write the JSON report here
+};
+
+void write_json_report(const json& report, const SuiteArgs& args) {
+  if (args.json_out.empty()) return;
+  std::ofstream file(args.json_out, std::ios::binary | std::ios::trunc);
+  file << report.dump(1) << '\n';
+  if (!file) throw std::runtime_error(args.json_out + ": cannot be written");
+}
+
+int object_count(const sim::Truth& truth) {
+  int n = 0;
+  for (const sim::TruthObject& o : truth.objects) n += !o.support;
+  return n;
+}
+
+struct Generated {
+  sim::Scenario scenario;
+  ParsedStream stream;
+};
+
+Generated generate(int level, std::uint64_t seed, const sim::NoiseOptions& noise) {
+  sim::ScenarioOptions options;
+  options.level = level;
+  options.seed = seed;
+  options.noise = noise;
+  Generated out{sim::generate_scenario(options), {}};
+  out.stream = parse_stream(out.scenario.lines, out.scenario.name, {}, out.scenario.truth);
+  return out;
+}
+
+void progress(const std::string& what) { std::fprintf(stderr, "eval: %s\n", what.c_str()); }
+
+int run_paper_suite(const SuiteArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const int seeds = args.seeds > 0 ? args.seeds : 5;
+  const sim::NoiseOptions noise = *sim::noise_preset(args.noise);
+  // tallies[profile][level] for Table 1, ablation[profile][variant] pooled over levels.
+  std::map<std::string, std::map<int, Tally>> table1;
+  std::map<std::string, std::map<std::string, Tally>> table2;
+  std::map<std::string, json> footprints;
+  std::string ablation_error;
+  RunSettings settings;
+  for (int level : args.levels) {
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const Generated g = generate(level, static_cast<std::uint64_t>(seed), noise);
+      progress(g.scenario.name);
+      const int objects = object_count(g.scenario.truth);
+      for (const std::string& profile : args.profiles) {
+        const UpdateConfig base = UpdateConfig::builtin(profile);
+        settings.footprint = level == 2 && seed == 1;
+        const RunOutput run = run_engine(g.stream, g.scenario.truth, base, settings);
+        table1[profile][level].add(run, objects);
+        if (run.footprint) footprints[profile] = footprint_json(*run.footprint);
+        settings.footprint = false;
+        if (!args.ablation || !ablation_error.empty()) continue;
+        for (const Ablation& a : kAblations) {
+          try {
+            const UpdateConfig config = ablated(base, a);
+            table2[profile][a.name].add(
+                a.label && a.colour && a.material && a.description
+                    ? run
+                    : run_engine(g.stream, g.scenario.truth, config, settings),
+                objects);
+          } catch (const std::runtime_error& error) {
+            ablation_error = error.what();
+            break;
+          }
+        }
+      }
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  json report = {{"suite", "paper"}, {"seeds", seeds}, {"noise", args.noise}, {"seconds", seconds}};
+  for (auto& [profile, levels] : table1)
+    for (auto& [level, tally] : levels)
+      report["table1"][profile][std::to_string(level)] = tally.to_json();
+  for (auto& [profile, variants] : table2)
+    for (auto& [name, tally] : variants) report["table2"][profile][name] = tally.to_json();
+  report["footprint"] = footprints;
+  if (!ablation_error.empty()) report["ablation_error"] = ablation_error;
+  write_json_report(report, args);
+  if (args.json) {
+    std::cout << report.dump() << '\n';
+    return 0;
+  }
+
+  std::ostream& out = std::cout;
+  out << "## Table 1: detections, deletions, updates per level\n\n"
+      << "Simulated: " << seeds << " seeds per level (seeds 1.." << seeds << "), noise preset \""
+      << args.noise << "\"; hit/total summed over seeds, F1 averaged. Paper: one run on a "
+      << "TIAGo robot.\n\n"
+      << "| level | source | objects | detections | deletions | updates | updates same id | "
+         "final F1 | history F1 |\n"
+      << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const PaperLevel& paper : kPaperTable1) {
+    if (std::find(args.levels.begin(), args.levels.end(), paper.level) == args.levels.end())
+      continue;
+    out << "| " << paper.level << " | paper | " << paper.objects << " | " << cell(paper.detections)
+        << " | " << cell(paper.deletions) << " | " << cell(paper.updates) << " | - | - | - |\n";
+    for (const std::string& profile : args.profiles) {
+      const Tally& t = table1[profile][paper.level];
+      out << "| " << paper.level << " | sim, `" << profile << "` | " << fixed(t.mean(t.objects), 1)
+          << " | " << cell(t.detections) << " | " << cell(t.deletions) << " | " << cell(t.updates)
+          << " | " << cell(t.same_id) << " | " << fixed(t.mean(t.final_f1), 3) << " | "
+          << fixed(t.mean(t.history_f1), 3) << " |\n";
+    }
+  }
+  if (args.ablation) {
+    out << "\n## Table 2: LSF ablation (deletions / updates, pooled over levels)\n\n";
+    if (!ablation_error.empty()) {
+      out << "Not available: " << ablation_error << "\n";
+    } else {
+      out << "| LSF | paper | ";
+      for (const std::string& profile : args.profiles) out << "sim, `" << profile << "` | ";
+      for (const std::string& profile : args.profiles) out << "final F1, `" << profile << "` | ";
+      out << "\n|---|---|";
+      for (std::size_t i = 0; i < 2 * args.profiles.size(); ++i) out << "---|";
+      out << '\n';
+      for (const Ablation& a : kAblations) {
+        out << "| " << a.name << " | " << fixed(a.paper_deletions) << " / "
+            << fixed(a.paper_updates) << " | ";
+        for (const std::string& profile : args.profiles) {
+          const Tally& t = table2[profile][a.name];
+          out << rate(t.deletions) << " / " << rate(t.updates) << " | ";
+        }
+        for (const std::string& profile : args.profiles) {
+          const Tally& t = table2[profile][a.name];
+          out << fixed(t.mean(t.final_f1)) << " | ";
+        }
+        out << '\n';
+      }
+    }
+  }
+  if (!footprints.empty()) {
+    out << "\n## Memory footprint (level 2, seed 1)\n\n"
+        << "| store | bytes per object |\n|---|---|\n"
+        << "| paper: scene graph | 157 |\n";
+    for (const auto& [profile, f] : footprints) {
+      const json& b = f["bytes_per_object"];
+      out << "| lost3dsg `" << profile << "`: graph (nodes, R*Tree) | " << fixed(b["graph"], 0)
+          << " |\n"
+          << "| lost3dsg `" << profile << "`: + embeddings | " << fixed(b["with_embeddings"], 0)
+          << " |\n"
+          << "| lost3dsg `" << profile << "`: + history (versions, observations, events) | "
+          << fixed(b["with_embeddings_and_history"], 0) << " |\n"
+          << "| lost3dsg `" << profile << "`: whole file / nodes (" << f["nodes"].get<int>()
+          << " nodes, " << f["file_bytes"].get<std::int64_t>() << " B) | " << fixed(b["file"], 0)
+          << " |\n";
+    }
+    out << "| paper: CLIP features per voxel (dense baseline) | 641 MB per map |\n";
+  }
+  out << "\n" << seeds * args.levels.size() << " scenarios in " << fixed(seconds, 0) << " s\n";
+  return 0;
+}
+
+// One axis of the noise sweep.
+struct Sweep {
+  const char* name;  //!< the sim option
+  std::vector<double> values;
+  double sim::NoiseOptions::*field = nullptr;
+  double sim::WordingNoise::*wording = nullptr;
+};
+
+int run_noise_suite(const SuiteArgs& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const int seeds = args.seeds > 0 ? args.seeds : 3;
+  const Sweep sweeps[] = {
+      {"miss-rate", {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}, &sim::NoiseOptions::miss_rate, nullptr},
+      {"paraphrase-rate",
+       {0.0, 0.25, 0.5, 0.75, 1.0},
+       nullptr,
+       &sim::WordingNoise::paraphrase_rate},
+  };
+  json report = {{"suite", "noise"}, {"seeds", seeds}};
+  std::ostream& out = std::cout;
+  for (const Sweep& sweep : sweeps) {
+    std::map<std::string, std::vector<std::pair<double, Tally>>> by_profile;
+    for (double value : sweep.values) {
+      sim::NoiseOptions noise = *sim::noise_preset(args.noise);
+      if (sweep.field) noise.*sweep.field = value;
+      if (sweep.wording) noise.wording.*sweep.wording = value;
+      std::map<std::string, Tally> tallies;
+      for (int level : args.levels)
+        for (int seed = 1; seed <= seeds; ++seed) {
+          const Generated g = generate(level, static_cast<std::uint64_t>(seed), noise);
+          progress(std::string(sweep.name) + " " + fixed(value, 2) + " " + g.scenario.name);
+          for (const std::string& profile : args.profiles)
+            tallies[profile].add(
+                run_engine(g.stream, g.scenario.truth, UpdateConfig::builtin(profile), {}),
+                object_count(g.scenario.truth));
+        }
+      for (const std::string& profile : args.profiles)
+        by_profile[profile].emplace_back(value, tallies[profile]);
+    }
+    if (!args.json) {
+      out << "\n## " << sweep.name << " (levels pooled, " << seeds << " seeds)\n\n| " << sweep.name
+          << " |";
+      for (const std::string& p : args.profiles) out << " `" << p << "` deletions / updates / F1 |";
+      out << "\n|---|";
+      for (std::size_t i = 0; i < args.profiles.size(); ++i) out << "---|";
+      out << '\n';
+      for (std::size_t i = 0; i < sweep.values.size(); ++i) {
+        out << "| " << fixed(sweep.values[i], 2) << " |";
+        for (const std::string& p : args.profiles) {
+          const Tally& t = by_profile[p][i].second;
+          out << " " << rate(t.deletions) << " / " << rate(t.updates) << " / "
+              << fixed(t.mean(t.final_f1)) << " |";
+        }
+        out << '\n';
+      }
+    }
+    sim::Chart chart{
+        std::string("lost3dsg: metrics against ") + sweep.name, sweep.name, "score", 0, 1, {}};
+    for (const std::string& p : args.profiles) {
+      // Colour by metric, dashes for the paper profile.
+      sim::Series deletions{p + " deletions", {}, p == "paper", 0};
+      sim::Series updates{p + " updates", {}, p == "paper", 1};
+      sim::Series f1{p + " final F1", {}, p == "paper", 2};
+      for (const auto& [value, t] : by_profile[p]) {
+        const auto share = [](const sim::Count& c) {
+          return c.total ? double(c.hit) / c.total : 0.0;
+        };
+        deletions.points.emplace_back(value, share(t.deletions));
+        updates.points.emplace_back(value, share(t.updates));
+        f1.points.emplace_back(value, t.mean(t.final_f1));
+        report["sweeps"][sweep.name][p].push_back({{"value", value}, {"tally", t.to_json()}});
+      }
+      chart.series.push_back(deletions);
+      chart.series.push_back(updates);
+      chart.series.push_back(f1);
+    }
+    if (!args.plots.empty()) {
+      fs::create_directories(args.plots);
+      const fs::path png = fs::path(args.plots) / (std::string("noise-") + sweep.name + ".png");
+      sim::write_line_chart(chart, png);
+      if (!args.json) out << "\n![" << sweep.name << "](" << png.string() << ")\n";
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report["seconds"] = seconds;
+  write_json_report(report, args);
+  if (args.json) {
+    out << report.dump() << '\n';
+  } else {
+    out << "\n" << fixed(seconds, 0) << " s\n";
+  }
+  return 0;
+}
+
 // ---- the command ----------------------------------------------------------------------------
 
 struct EvalArgs {
@@ -271,6 +620,7 @@ struct EvalArgs {
   ProfileOptions profile;
   bool json = false, footprint = false;
   int history_samples = 16;
+  SuiteArgs suite;
 };
 
 void add_eval_command(CLI::App& app, int& exit_status) {
@@ -281,14 +631,18 @@ void add_eval_command(CLI::App& app, int& exit_status) {
       "The frames are ingested into a fresh database in a temporary folder, removed afterwards\n"
       "(--db keeps it). Metrics: detections, deletions, updates, updates_same_id, final P/R/F1\n"
       "and history F1 (time travel at sampled seqs); see docs/evaluation.md.\n"
-      "Example: lost3dsg sim --level 2 --seed 7 --out /tmp/l2 &&\n"
-      "         lost3dsg eval --frames /tmp/l2/frames.jsonl --truth /tmp/l2/truth.json --json");
-  command->add_option("--frames", args->frames, "frames.jsonl (spec/frames.md, with truth tags)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  command->add_option("--truth", args->truth, "truth.json (spec/eval.md)")
-      ->required()
-      ->check(CLI::ExistingFile);
+      "--suite paper generates levels 1..3 over several seeds, runs the paper and default\n"
+      "profiles and the LSF ablation, and prints the paper's Table 1 and Table 2 beside the\n"
+      "paper's numbers; --suite noise sweeps the miss and paraphrase rates (--plots DIR: PNGs).\n"
+      "Examples: lost3dsg sim --level 2 --seed 7 --out /tmp/l2 &&\n"
+      "          lost3dsg eval --frames /tmp/l2/frames.jsonl --truth /tmp/l2/truth.json --json\n"
+      "          lost3dsg eval --suite paper --seeds 5");
+  auto* frames =
+      command
+          ->add_option("--frames", args->frames, "frames.jsonl (spec/frames.md, with truth tags)")
+          ->check(CLI::ExistingFile);
+  auto* truth = command->add_option("--truth", args->truth, "truth.json (spec/eval.md)")
+                    ->check(CLI::ExistingFile);
   args->profile.add_to(*command);
   command->add_flag("--json", args->json, "print the report as JSON");
   command->add_flag("--footprint", args->footprint, "also measure bytes per stored object");
@@ -298,8 +652,34 @@ void add_eval_command(CLI::App& app, int& exit_status) {
       ->check(CLI::Range(0, 10000))
       ->capture_default_str();
   command->add_option("--db", args->db, "keep the database in this new file");
+  auto* suite = command
+                    ->add_option("--suite", args->suite.suite,
+                                 "run generated scenarios instead: paper or noise")
+                    ->check(CLI::IsMember({"paper", "noise"}));
+  suite->excludes(frames)->excludes(truth);
+  command->add_option("--seeds", args->suite.seeds, "suite: seeds per level (paper 5, noise 3)")
+      ->check(CLI::Range(1, 1000));
+  command->add_option("--levels", args->suite.levels, "suite: levels")
+      ->check(CLI::Range(1, 3))
+      ->delimiter(',');
+  command->add_option("--noise", args->suite.noise, "suite: noise preset of the scenarios")
+      ->check(CLI::IsMember({"none", "low", "default", "high"}))
+      ->capture_default_str();
+  command->add_option("--profiles", args->suite.profiles, "suite: profiles to compare")
+      ->delimiter(',');
+  command->add_flag("!--no-ablation", args->suite.ablation, "suite paper: skip the LSF ablation");
+  command->add_option("--plots", args->suite.plots,
+                      "suite noise: write PNG plots into this folder");
+  command->add_option("--json-out", args->suite.json_out, "suite: also write the JSON report here");
   command->callback([args, &exit_status] {
+    if (args->suite.suite.empty() && (args->frames.empty() || args->truth.empty()))
+      throw CLI::RequiredError("--frames and --truth (or --suite)");
     exit_status = guarded([&] {
+      if (!args->suite.suite.empty()) {
+        args->suite.json = args->json;
+        return args->suite.suite == "paper" ? run_paper_suite(args->suite)
+                                            : run_noise_suite(args->suite);
+      }
       const UpdateConfig config = args->profile.load();
       const sim::Truth truth = sim::read_truth_file(args->truth);
       const fs::path frames(args->frames);

@@ -1,0 +1,239 @@
+// End to end: the metrics tell a perfect scene graph from a naive one, and `lost3dsg eval`
+// scores a simulated scenario through the real ingest and scene update.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/sim/metrics.h"
+#include "engine/sim/scenario.h"
+#include "tests/support/test_support.h"
+
+namespace lost3dsg {
+namespace {
+
+using nlohmann::json;
+using ::testing::HasSubstr;
+using testing::quoted;
+using testing::run_command;
+using testing::TempDir;
+
+const std::string kBinary = LOST3DSG_BINARY;
+
+testing::CommandResult lost3dsg(const std::string& args) {
+  return run_command(quoted(kBinary) + " " + args);
+}
+
+struct Tagged {
+  std::int64_t seq;
+  int index;
+  std::string truth;
+  Box box;
+};
+
+// Every truth-tagged detection of a scenario, in stream order.
+std::vector<Tagged> tagged_detections(const sim::Scenario& scenario, sim::DetectionTruths& tags,
+                                      std::vector<std::int64_t>& seqs) {
+  std::vector<Tagged> out;
+  for (std::size_t i = 1; i < scenario.lines.size(); ++i) {
+    const json frame = json::parse(scenario.lines[i]);
+    const std::int64_t seq = frame["seq"];
+    seqs.push_back(seq);
+    for (std::size_t d = 0; d < frame["detections"].size(); ++d) {
+      const json& det = frame["detections"][d];
+      if (!det["truth"].is_string()) continue;
+      Box box;
+      for (int a = 0; a < 3; ++a) {
+        box.min[a] = det["min"][a];
+        box.max[a] = det["max"][a];
+      }
+      out.push_back({seq, static_cast<int>(d), det["truth"], box});
+      tags[{seq, static_cast<int>(d)}] = det["truth"];
+    }
+  }
+  return out;
+}
+
+// The scene graph an oracle would keep: one node per present, already detected object, at its
+// true box, with every detection of it as provenance.
+sim::RunRecord perfect_run(const sim::Scenario& scenario) {
+  sim::RunRecord run;
+  std::vector<std::int64_t> seqs;
+  const std::vector<Tagged> detections = tagged_detections(scenario, run.detections, seqs);
+  const sim::Truth& truth = scenario.truth;
+  for (std::int64_t seq : seqs) {
+    std::map<std::string, Box> present;
+    for (const sim::TruthEvent& e : truth.events) {
+      if (e.seq > seq) break;
+      if (e.kind == sim::EventKind::kRemove) {
+        present.erase(e.id);
+      } else {
+        present[e.id] = e.box;
+      }
+    }
+    sim::SceneSnapshot scene;
+    for (const auto& [id, box] : present) {
+      sim::NodeSnapshot node;
+      node.id = truth.find(id) + 1;
+      node.support = truth.objects[truth.find(id)].support;
+      node.box = box;
+      for (const Tagged& d : detections)
+        if (d.truth == id && d.seq <= seq) node.provenance.emplace_back(d.seq, d.index);
+      if (!node.provenance.empty()) scene.nodes.push_back(node);
+    }
+    run.live[seq] = scene;
+  }
+  for (std::int64_t seq : sim::sample_seqs(seqs, 8)) run.history[seq] = run.live[seq];
+  return run;
+}
+
+// The naive graph: a new node for every detection, never removed.
+sim::RunRecord naive_run(const sim::Scenario& scenario) {
+  sim::RunRecord run;
+  std::vector<std::int64_t> seqs;
+  const std::vector<Tagged> detections = tagged_detections(scenario, run.detections, seqs);
+  sim::SceneSnapshot scene;
+  std::size_t next = 0;
+  for (std::int64_t seq : seqs) {
+    for (; next < detections.size() && detections[next].seq == seq; ++next) {
+      sim::NodeSnapshot node;
+      node.id = static_cast<std::int64_t>(next) + 1;
+      node.box = detections[next].box;
+      node.provenance = {{seq, detections[next].index}};
+      scene.nodes.push_back(node);
+    }
+    run.live[seq] = scene;
+  }
+  for (std::int64_t seq : sim::sample_seqs(seqs, 8)) run.history[seq] = run.live[seq];
+  return run;
+}
+
+sim::Scenario scenario(int level, std::uint64_t seed) {
+  sim::ScenarioOptions options;
+  options.level = level;
+  options.seed = seed;
+  return sim::generate_scenario(options);
+}
+
+TEST(EvalMetrics, APerfectSceneGraphScoresOne) {
+  for (int level = 1; level <= 3; ++level) {
+    const sim::Scenario s = scenario(level, 21);
+    const sim::Report r = sim::evaluate(s.truth, perfect_run(s));
+    SCOPED_TRACE(s.name);
+    EXPECT_GT(r.detections.total, 0);
+    EXPECT_EQ(r.detections.hit, r.detections.total);
+    EXPECT_GT(r.deletions.total + r.updates.total, 0);
+    EXPECT_EQ(r.deletions.hit, r.deletions.total);
+    EXPECT_EQ(r.updates.hit, r.updates.total);
+    EXPECT_EQ(r.updates_same_id.hit, r.updates_same_id.total);
+    EXPECT_DOUBLE_EQ(r.final.f1, 1.0);
+    EXPECT_DOUBLE_EQ(r.history_f1, 1.0);
+  }
+}
+
+TEST(EvalMetrics, ANaiveSceneGraphScoresLow) {
+  for (int level = 1; level <= 3; ++level) {
+    const sim::Scenario s = scenario(level, 21);
+    const sim::Report r = sim::evaluate(s.truth, naive_run(s));
+    SCOPED_TRACE(s.name);
+    EXPECT_EQ(r.detections.hit, r.detections.total);  // it never misses an object...
+    EXPECT_EQ(r.deletions.hit, 0);                    // ...but never forgets one,
+    EXPECT_EQ(r.updates.hit, 0);                      // duplicates every moved one,
+    EXPECT_LT(r.final.precision, 0.1);                // and is mostly duplicates.
+    EXPECT_LT(r.final.f1, 0.2);
+    EXPECT_LT(r.history_f1, 0.5);
+  }
+}
+
+// Writes a level-1 scenario into `dir` through the CLI.
+void simulate(const TempDir& dir, const std::string& extra = "") {
+  auto sim = lost3dsg("sim --level 1 --seed 5 --out " + quoted(dir.path()) + " " + extra);
+  ASSERT_EQ(sim.status, 0) << sim.err;
+  EXPECT_THAT(sim.out, HasSubstr("level1-seed5"));
+}
+
+TEST(EvalCli, JsonReportOfALevelOneScenario) {
+  TempDir dir;
+  simulate(dir);
+  auto eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                       quoted(dir / "truth.json") + " --json");
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  const json report = json::parse(eval.out);
+  EXPECT_EQ(report["scenario"], "level1-seed5");
+  EXPECT_EQ(report["profile"], "default");
+  EXPECT_EQ(report["detections"]["total"], 3);
+  for (const char* key : {"detections", "deletions", "updates", "updates_same_id"}) {
+    EXPECT_TRUE(report[key]["hit"].is_number_integer()) << key;
+    EXPECT_LE(report[key]["hit"].get<int>(), report[key]["total"].get<int>()) << key;
+  }
+  EXPECT_EQ(report["deletions"]["total"].get<int>() + report["updates"]["total"].get<int>() > 0,
+            true);
+  for (const char* key : {"tp", "fp", "fn", "precision", "recall", "f1"})
+    EXPECT_TRUE(report["final"][key].is_number()) << key;
+  EXPECT_TRUE(report["history"]["f1"].is_number());
+  // The run left nothing beside the scenario.
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    ++files;
+  EXPECT_EQ(files, 2u);
+}
+
+TEST(EvalCli, ThePaperProfileRunsAndPrintsATable) {
+  TempDir dir;
+  simulate(dir, "--noise low");
+  auto eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                       quoted(dir / "truth.json") + " --profile paper --footprint");
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  EXPECT_THAT(eval.out, HasSubstr("profile paper"));
+  EXPECT_THAT(eval.out, HasSubstr("deletions"));
+  EXPECT_THAT(eval.out, HasSubstr("bytes per object"));
+}
+
+TEST(EvalCli, RefusesMalformedTruthNamingLineFieldAndValue) {
+  TempDir dir;
+  simulate(dir);
+  std::string truth = testing::read_file(dir / "truth.json");
+  const std::size_t at = truth.find("\"kind\":\"move\"");
+  ASSERT_NE(at, std::string::npos);
+  truth.replace(at, 13, "\"kind\":\"jump\"");
+  testing::write_file(dir / "truth.json", truth);
+  auto eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                       quoted(dir / "truth.json"));
+  EXPECT_EQ(eval.status, 1);
+  const int line = 1 + static_cast<int>(std::count(truth.begin(), truth.begin() + at, '\n'));
+  EXPECT_THAT(eval.err, HasSubstr("truth.json:" + std::to_string(line) + ": events["));
+  EXPECT_THAT(eval.err,
+              HasSubstr("].kind: expected \"place\", \"move\" or \"remove\", got \"jump\""));
+}
+
+TEST(EvalCli, RefusesMalformedFramesNamingTheLine) {
+  TempDir dir;
+  simulate(dir);
+  std::string frames = testing::read_file(dir / "frames.jsonl");
+  // Line 3 (the second frame): an unknown truth id.
+  std::size_t line3 = frames.find('\n', frames.find('\n') + 1) + 1;
+  const std::size_t tag = frames.find("\"truth\":\"", line3);
+  ASSERT_LT(tag, frames.find('\n', line3));
+  frames.insert(tag + 9, "ghost-");
+  testing::write_file(dir / "frames.jsonl", frames);
+  auto eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                       quoted(dir / "truth.json"));
+  EXPECT_EQ(eval.status, 1);
+  EXPECT_THAT(eval.err, HasSubstr("line 3: detections["));
+  EXPECT_THAT(eval.err, HasSubstr("ghost-"));
+
+  testing::write_file(dir / "frames.jsonl", "{\"type\": \"frame\", \"seq\": \"one\"}\n");
+  eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                  quoted(dir / "truth.json"));
+  EXPECT_EQ(eval.status, 1);
+  EXPECT_THAT(eval.err, HasSubstr("line 1"));
+  EXPECT_THAT(eval.err, HasSubstr("seq"));
+}
+
+TEST(EvalCli, UsageErrorsExitTwo) {
+  EXPECT_EQ(lost3dsg("sim --level 4 --seed 1 --out /tmp/x").status, 2);
+  EXPECT_EQ(lost3dsg("eval --frames /nonexistent --truth /nonexistent").status, 2);
+}
+
+}  // namespace
+}  // namespace lost3dsg
