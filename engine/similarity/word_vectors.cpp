@@ -201,12 +201,9 @@ void load_word2vec_binary(Impl& impl, MappedFile mapping) {
   impl.dimensions = dim;
   impl.words = bytes.data();
 
-  struct Entry {
-    Impl::Row row;
-    double squared = 0;
-  };
-  std::vector<Entry> entries;
-  entries.reserve(header->count);
+  std::vector<double> squared_norms;  // of the rows, for normalising if they are not read in place
+  impl.rows.reserve(header->count);
+  squared_norms.reserve(header->count);
   bool in_place = true;  // every usable vector aligned and unit length
   std::vector<float> scratch(dim);
   std::size_t pos = header->end;
@@ -227,38 +224,36 @@ void load_word2vec_binary(Impl& impl, MappedFile mapping) {
       fail(impl.file, "truncated: ends in the vector of word " + std::to_string(i + 1) + " of " +
                           std::to_string(header->count));
     }
-    Entry entry;
-    entry.row.word = pos;
-    entry.row.word_size = static_cast<std::uint32_t>(space);
-    entry.row.vector = vector;
     const bool aligned = vector % alignof(float) == 0;
     const float* values = reinterpret_cast<const float*>(bytes.data() + vector);
     if (!aligned) {
       std::memcpy(scratch.data(), bytes.data() + vector, vector_bytes);
       values = scratch.data();
     }
-    entry.squared = squared_norm(values, dim);
-    if (usable(entry.squared)) {
-      in_place = in_place && aligned && std::abs(entry.squared - 1) <= kUnitTolerance;
-      entries.push_back(entry);
+    const double squared = squared_norm(values, dim);
+    if (usable(squared)) {
+      in_place = in_place && aligned && std::abs(squared - 1) <= kUnitTolerance;
+      Impl::Row row;
+      row.word = pos;
+      row.word_size = static_cast<std::uint32_t>(space);
+      row.vector = vector;
+      impl.rows.push_back(row);
+      squared_norms.push_back(squared);
     }
     pos = vector + vector_bytes;
   }
 
-  impl.rows.reserve(entries.size());
   if (in_place) {
     impl.vectors = bytes.data();
-    for (const Entry& entry : entries) impl.rows.push_back(entry.row);
   } else {
-    impl.owned_vectors.resize(entries.size() * dim);
-    for (std::size_t i = 0; i < entries.size(); ++i) {
-      Impl::Row row = entries[i].row;
+    impl.owned_vectors.resize(impl.rows.size() * dim);
+    for (std::size_t i = 0; i < impl.rows.size(); ++i) {
+      Impl::Row& row = impl.rows[i];
       float* out = impl.owned_vectors.data() + i * dim;
       std::memcpy(out, bytes.data() + row.vector, vector_bytes);
-      const auto scale = static_cast<float>(1 / std::sqrt(entries[i].squared));
+      const auto scale = static_cast<float>(1 / std::sqrt(squared_norms[i]));
       for (std::size_t k = 0; k < dim; ++k) out[k] *= scale;
       row.vector = i * vector_bytes;
-      impl.rows.push_back(row);
     }
     impl.vectors = reinterpret_cast<const char*>(impl.owned_vectors.data());
   }
