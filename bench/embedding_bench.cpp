@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -48,6 +49,13 @@ lost3dsg::MiniLm& model() {
   return *loaded;
 }
 
+// Adds a "min" statistic to --benchmark_repetitions runs: on a shared machine the fastest run is
+// the best estimate of the uncontended time.
+void with_min(benchmark::internal::Benchmark* b) {
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+}
+
 // Resident set size of this process, from /proc/self/statm.
 double resident_mib() {
   std::ifstream statm("/proc/self/statm");
@@ -62,7 +70,7 @@ void BM_EmbedOneDescription(benchmark::State& state) {
   state.counters["tokens"] = static_cast<double>(model().tokenizer().encode(kDescription).size());
   for (auto _ : state) benchmark::DoNotOptimize(model().embed(texts));
 }
-BENCHMARK(BM_EmbedOneDescription)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbedOneDescription)->Unit(benchmark::kMillisecond)->Apply(with_min);
 
 void BM_EmbedFrameOf10Detections(benchmark::State& state) {
   size_t tokens = 0;
@@ -72,7 +80,7 @@ void BM_EmbedFrameOf10Detections(benchmark::State& state) {
   state.counters["texts/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * 10, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_EmbedFrameOf10Detections)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbedFrameOf10Detections)->Unit(benchmark::kMillisecond)->Apply(with_min);
 
 // The same ten texts, one call each: what batching saves.
 void BM_EmbedFrameOneByOne(benchmark::State& state) {
@@ -80,7 +88,7 @@ void BM_EmbedFrameOneByOne(benchmark::State& state) {
     for (const auto& text : kFrame) benchmark::DoNotOptimize(model().embed({&text, 1}));
   }
 }
-BENCHMARK(BM_EmbedFrameOneByOne)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbedFrameOneByOne)->Unit(benchmark::kMillisecond)->Apply(with_min);
 
 void BM_EmbedLongText512Tokens(benchmark::State& state) {
   std::string text;
@@ -88,24 +96,24 @@ void BM_EmbedLongText512Tokens(benchmark::State& state) {
   const std::vector<std::string> texts = {text};
   for (auto _ : state) benchmark::DoNotOptimize(model().embed(texts));
 }
-BENCHMARK(BM_EmbedLongText512Tokens)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_EmbedLongText512Tokens)->Unit(benchmark::kMillisecond)->Apply(with_min);
 
 void BM_Tokenize(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(model().tokenizer().encode(kDescription));
 }
-BENCHMARK(BM_Tokenize)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Tokenize)->Unit(benchmark::kMicrosecond)->Apply(with_min);
 
 // Load: map, checks, vocabulary. The memory it costs is printed by main(), in a fresh process.
 void BM_LoadModel(benchmark::State& state) {
   const fs::path file = model_file();
   for (auto _ : state) benchmark::DoNotOptimize(lost3dsg::MiniLm::load(file));
 }
-BENCHMARK(BM_LoadModel)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LoadModel)->Unit(benchmark::kMillisecond)->Apply(with_min);
 
 void BM_VerifyModelFile(benchmark::State& state) {
   for (auto _ : state) lost3dsg::MiniLm::verify(model_file());
 }
-BENCHMARK(BM_VerifyModelFile)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_VerifyModelFile)->Unit(benchmark::kMillisecond)->Apply(with_min)->Iterations(5);
 
 }  // namespace
 
