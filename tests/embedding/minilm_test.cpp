@@ -85,11 +85,15 @@ class MiniLmTest : public ::testing::Test {
       return;
     }
     model_file_ = default_minilm_model_file();
-    if (!fs::exists(model_file_)) {
-      model_file_ = scratch_ / "all-MiniLM-L6-v2-q4.lmm";
-      convert_minilm_onnx(default_minilm_onnx_dir(), model_file_);
+    try {
+      if (!fs::exists(model_file_)) {
+        model_file_ = scratch_ / "all-MiniLM-L6-v2-q4.lmm";
+        convert_minilm_onnx(default_minilm_onnx_dir(), model_file_);
+      }
+      model_ = MiniLm::load(model_file_);
+    } catch (const std::exception& e) {
+      setup_error_ = e.what();  // a stale or broken installed model fails every test
     }
-    model_ = MiniLm::load(model_file_);
   }
   static void TearDownTestSuite() {
     model_.reset();
@@ -97,6 +101,7 @@ class MiniLmTest : public ::testing::Test {
   }
   void SetUp() override {
     if (!skip_reason_.empty()) GTEST_SKIP() << skip_reason_;
+    ASSERT_TRUE(setup_error_.empty()) << setup_error_;
   }
 
   static std::vector<float> embed_one(const std::string& text) {
@@ -106,6 +111,7 @@ class MiniLmTest : public ::testing::Test {
   static inline fs::path scratch_;
   static inline fs::path model_file_;
   static inline std::string skip_reason_;
+  static inline std::string setup_error_;
   static inline std::unique_ptr<MiniLm> model_;
 };
 
