@@ -823,7 +823,9 @@ const WordPieceTokenizer& MiniLm::tokenizer() const { return model_->tokenizer; 
 
 std::vector<std::vector<float>> MiniLm::embed(std::span<const std::string> texts) {
   // Texts run together, one pass per group of at most kRowsPerPass tokens (a longer text alone):
-  // no padding, and the 4-bit tiles are dequantised once per pass rather than once per text.
+  // no padding, tiles widened once per pass; the bound keeps a pass's activations at a few MiB.
+  // (Measured: a frame of 10 descriptions takes as long this way as one call per text, since the
+  // time is in the per-token multiply-adds; padding to the longest text would only add tokens.)
   constexpr size_t kRowsPerPass = 256;
   const auto max_tokens = static_cast<size_t>(model_->max_positions);
   std::vector<std::vector<int32_t>> ids;
