@@ -23,7 +23,8 @@ namespace {
 
 const WordVectors* vectors_or_skip(benchmark::State& state) {
   if (!std::filesystem::exists(WordVectors::default_path())) {
-    state.SkipWithError((WordVectors::default_path().string() + " missing: run ./setup.sh").c_str());
+    state.SkipWithError(
+        (WordVectors::default_path().string() + " missing: run ./setup.sh").c_str());
     return nullptr;
   }
   return &WordVectors::shared_default();
@@ -94,8 +95,8 @@ void lsf_cached(benchmark::State& state, const LsfOptions& options) {
   const std::vector<float> da = random_unit(384, 1), db = random_unit(384, 2);
   const LsfAttributes a =
       encode_attributes("coffee mug", "dark red", "ceramic", da, lexicon_of(vectors));
-  const LsfAttributes b = encode_attributes("cup", "crimson and white", "porcelain", db,
-                                            lexicon_of(vectors));
+  const LsfAttributes b =
+      encode_attributes("cup", "crimson and white", "porcelain", db, lexicon_of(vectors));
   for (auto _ : state) benchmark::DoNotOptimize(lsf(a, b, options));
 }
 void BM_LsfCached(benchmark::State& state) { lsf_cached(state, LsfOptions::ours()); }

@@ -12,7 +12,8 @@
 //   colour           colour_set_similarity() of the parsed colour sets (colour.h); a colour text
 //                    that names no colour falls back to the word vectors of the texts, as above.
 //   description      cosine of the two sentence embeddings (caller-supplied, same model).
-// Evaluation works on LsfAttributes prepared once per text (encode_attributes()): about 0.1 us.
+// Evaluation works on LsfAttributes prepared once per text (encode_attributes()): 0.16 us with
+// 384-d descriptions (bench/similarity_bench.cpp).
 // Errors: lsf() throws std::invalid_argument when two description embeddings differ in dimension
 // (vectors of different models); nothing else throws, for any input. Thread safety: everything
 // here is pure; LsfAttributes are plain values (the description span is the caller's).
@@ -76,7 +77,7 @@ enum class AttributeState : std::uint8_t {
 //! A label or material, prepared once for many comparisons.
 struct TermAttribute {
   std::string text;                                //!< canonical (text::canonical)
-  AttributeState state = AttributeState::missing;  //!< missing or present (after lookup: OOV)
+  AttributeState state = AttributeState::missing;  //!< out_of_vocabulary: no word vector
   std::vector<float> unit;  //!< unit word vector (mean of words); empty when out of vocabulary
   LexicalTerm lexical;      //!< WordNet knowledge; empty without WordNet
 };
