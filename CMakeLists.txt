@@ -28,13 +28,15 @@ find_package(Threads REQUIRED)
 # Schema migrations (schema/NNN_name.sql) are embedded into the binary at build time.
 file(GLOB LOST3DSG_MIGRATIONS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/schema/*.sql)
 list(SORT LOST3DSG_MIGRATIONS)
+string(REPLACE ";" "|" LOST3DSG_MIGRATION_LIST "${LOST3DSG_MIGRATIONS}")  # one argument
 set(LOST3DSG_MIGRATIONS_CPP ${CMAKE_BINARY_DIR}/generated/migrations_data.cpp)
 add_custom_command(
   OUTPUT ${LOST3DSG_MIGRATIONS_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUT=${LOST3DSG_MIGRATIONS_CPP} "-DFILES=${LOST3DSG_MIGRATIONS}"
+  COMMAND ${CMAKE_COMMAND} -DOUT=${LOST3DSG_MIGRATIONS_CPP} "-DFILES=${LOST3DSG_MIGRATION_LIST}"
           -P ${CMAKE_SOURCE_DIR}/cmake/embed_migrations.cmake
   DEPENDS ${LOST3DSG_MIGRATIONS} ${CMAKE_SOURCE_DIR}/cmake/embed_migrations.cmake
-  COMMENT "Embedding schema migrations")
+  COMMENT "Embedding schema migrations"
+  VERBATIM)
 
 # engine: the one library, built from small modules so that each builds and tests on its own.
 # engine/<module>/*.cpp becomes engine_<module>; engine/*.cpp (store, scene update, export) is the
@@ -78,7 +80,8 @@ file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
 add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
 target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(engine
-  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json
+  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json engine_similarity
+         engine_embedding
   PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
 target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 
@@ -101,6 +104,22 @@ file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})
 get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 target_link_libraries(lost3dsg PRIVATE engine ingest query ${modules} CLI11::CLI11)
+# The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
+find_library(READLINE_LIBRARY readline REQUIRED)
+target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
+
+# Benchmarks (Google Benchmark): build/bench/<name>; never run by the tests.
+find_package(benchmark REQUIRED)
+foreach(bench embedding:engine_embedding similarity:engine_similarity)
+  string(REPLACE ":" ";" parts ${bench})
+  list(GET parts 0 name)
+  list(GET parts 1 library)
+  add_executable(${name}_bench bench/${name}_bench.cpp)
+  target_link_libraries(${name}_bench PRIVATE ${library} benchmark::benchmark)
+  set_target_properties(${name}_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+endforeach()
 
 enable_testing()
 add_subdirectory(tests)
+# The extension test loads build/liblost3dsg.so.
+add_dependencies(sqlite_functions_test lost3dsg_extension)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Sets up lost3dsg on a fresh Debian 12 machine: system packages, models, build.
+# Sets up lost3dsg on a fresh Debian 12 machine: system packages, models, build, model files.
 # Idempotent: a second run installs nothing, fetches nothing and rebuilds only what changed.
 #   ./setup.sh                 install packages (if missing), fetch models, build into ./build
 # Environment: LOST3DSG_DATA (model folder, default ./data), BUILD_DIR (default ./build),
@@ -39,3 +39,8 @@ if [ ! -f "$build_dir/CMakeCache.txt" ]; then
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}"
 fi
 cmake --build "$build_dir" -j"$(nproc)"
+
+# Convert the downloads once into the engine's memory-mappable model files (skipped when valid).
+if [ "${SKIP_MODELS:-0}" != 1 ]; then
+  "$build_dir/lost3dsg" models convert
+fi

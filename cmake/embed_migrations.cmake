@@ -1,5 +1,7 @@
 # Writes OUT: a C++ source defining lost3dsg::embedded_migrations() from the SQL files in FILES,
-# each named NNN_description.sql, in order. Run at build time by the top-level CMakeLists.txt.
+# each named NNN_description.sql, in order, separated by '|'. Run at build time by the top-level
+# CMakeLists.txt.
+string(REPLACE "|" ";" FILES "${FILES}")
 set(body "")
 foreach(file IN LISTS FILES)
   get_filename_component(name ${file} NAME_WE)

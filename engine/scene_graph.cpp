@@ -1,6 +1,8 @@
 #include "engine/scene_graph.h"
 
 #include <chrono>
+
+#include "engine/embedding_cache.h"
 #include <stdexcept>
 
 namespace lost3dsg {
@@ -182,6 +184,28 @@ void RevisionWriter::remove(std::int64_t node_id, const EventRecord& event) {
   auto box = store_.db().prepare("DELETE FROM node_boxes WHERE node_id = ?1");
   box.bind(1, node_id).run();
   record_event(node_id, event);
+}
+
+void RevisionWriter::set_misses(std::int64_t node_id, int misses) {
+  auto stmt = store_.db().prepare("UPDATE nodes SET misses = ?1 WHERE id = ?2");
+  stmt.bind(1, misses).bind(2, node_id).run();
+}
+
+void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,
+                                   std::int64_t count, std::span<const float> unit_vector) {
+  auto stmt = store_.db().prepare(
+      "INSERT INTO node_embeddings (node_id, model, count, vector) VALUES (?1, ?2, ?3, ?4) "
+      "ON CONFLICT (node_id) DO UPDATE SET model = excluded.model, count = excluded.count, "
+      "vector = excluded.vector");
+  stmt.bind(1, node_id).bind(2, model).bind(3, count).bind_blob(4, to_blob(unit_vector)).run();
+}
+
+void RevisionWriter::vote(std::int64_t node_id, const char* attribute, const std::string& value) {
+  auto stmt = store_.db().prepare(
+      "INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
+      "VALUES (?1, ?2, ?3, 1, ?4) ON CONFLICT (node_id, attribute, value) "
+      "DO UPDATE SET votes = votes + 1, last_rev = excluded.last_rev");
+  stmt.bind(1, node_id).bind(2, attribute).bind(3, value).bind(4, rev_).run();
 }
 
 void RevisionWriter::write_version(const Node& node) {

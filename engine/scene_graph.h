@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,13 @@ class RevisionWriter {
   void update(const Node& node, const EventRecord& event);
   //! Removes the node from the live scene; its history stays.
   void remove(std::int64_t node_id, const EventRecord& event);
+  //! Stores the node's count of consecutive frames in view and not detected (no new version).
+  void set_misses(std::int64_t node_id, int misses);
+  //! Stores the node's aggregated description embedding (no new version).
+  void set_embedding(std::int64_t node_id, const std::string& model, std::int64_t count,
+                     std::span<const float> unit_vector);
+  //! Adds one vote for `value` of the node's attribute ("label", "color" or "material").
+  void vote(std::int64_t node_id, const char* attribute, const std::string& value);
   //! Commits everything; without it, the destructor rolls back.
   void commit();
 

@@ -2,15 +2,24 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <limits>
-#include <sstream>
+#include <map>
 
+#include "engine/assignment.h"
+#include "engine/embedding_cache.h"
 #include "engine/hierarchy.h"
 #include "engine/scene_graph.h"
+#include "engine/visibility.h"
 
 namespace lost3dsg {
 
 namespace {
+
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// Per-source stream state.
 
 struct SourceState {
   std::optional<std::int64_t> last_seq;
@@ -35,25 +44,26 @@ void save_source(Store& store, const std::string& source, const SourceState& sta
   stmt.bind(1, source).bind(2, state.last_seq).bind(3, to_string(state.mode)).run();
 }
 
+// ---------------------------------------------------------------------------------------------
+// Formatting for reasons and details.
+
 std::string lower(std::string text) {
   for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return text;
 }
 
-Layer layer_of(const Detection& detection, const UpdateConfig& config) {
-  if (detection.layer) return *detection.layer;
-  const auto& labels = config.support_labels;
-  return std::find(labels.begin(), labels.end(), lower(detection.label)) != labels.end()
-             ? Layer::kSupport
-             : Layer::kObject;
+std::string fixed(double value, int digits = 2) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, value);
+  return buffer;
 }
 
-nlohmann::json to_json(const Box& box) {
+json box_json(const Box& box) {
   return {{"min", {box.min.x(), box.min.y(), box.min.z()}},
           {"max", {box.max.x(), box.max.y(), box.max.z()}}};
 }
 
-nlohmann::json camera_json(const Camera& camera) {
+json camera_json(const Camera& camera) {
   Eigen::Vector3d t = camera.world_T_camera.translation();
   Eigen::Quaterniond q(camera.world_T_camera.rotation());
   const Intrinsics& k = camera.intrinsics;
@@ -65,80 +75,476 @@ nlohmann::json camera_json(const Camera& camera) {
           {"range", {camera.near, camera.far}}};
 }
 
-std::string format_metres(double value) {
-  std::ostringstream out;
-  out.precision(2);
-  out << std::fixed << value << " m";
-  return out.str();
-}
-
-// PLACEHOLDER ASSOCIATION RULE, replaced by the Scene Update Module (LSF, tracking, pruning):
-// a detection belongs to the nearest live node of the same layer with the same label
-// (case-insensitive) whose box centre lies within placeholder_match_distance and that no
-// earlier detection of this frame took. Returns the index into `live`.
-std::optional<std::size_t> placeholder_match(const Detection& detection, Layer layer,
-                                             const std::vector<Node>& live,
-                                             const std::vector<bool>& taken,
-                                             const UpdateConfig& config, double& distance) {
-  std::optional<std::size_t> best;
-  distance = std::numeric_limits<double>::infinity();
-  const std::string label = lower(detection.label);
-  for (std::size_t i = 0; i < live.size(); ++i) {
-    const Node& node = live[i];
-    if (taken[i] || node.layer != layer || node.name || lower(node.label) != label) continue;
-    double d = (node.box.center() - detection.box.center()).norm();
-    if (d <= config.placeholder_match_distance && d < distance) {
-      distance = d;
-      best = i;
-    }
+//! "LSF 0.91 (label 1.00, colour 0.97, material -, description 0.78)"
+std::string describe(const LsfComponents& c) {
+  std::string text = "LSF " + (c.total ? fixed(*c.total) : std::string("-")) + " (";
+  for (std::size_t i = 0; i < c.parts.size(); ++i) {
+    text += std::string(i ? ", " : "") + std::string(kLsfPartNames[i]) + " " +
+            (c.parts[i].similarity ? fixed(*c.parts[i].similarity) : std::string("-"));
   }
-  return best;
+  return text + ")";
 }
 
-// A detection's attributes replace the node's where the detection has them ("unknown" never
-// overwrites a known value).
-void observe(Node& node, const Detection& detection, std::int64_t seq) {
-  node.label = detection.label;
-  if (detection.color) node.color = detection.color;
-  if (detection.material) node.material = detection.material;
-  if (detection.description) node.description = detection.description;
-  node.box = detection.box;
-  if (!node.first_seen_seq) node.first_seen_seq = seq;
-  node.last_seen_seq = seq;
-  ++node.observations;
+json components_json(const LsfComponents& c) {
+  json j = {{"lsf", c.total ? json(*c.total) : json()}};
+  for (std::size_t i = 0; i < c.parts.size(); ++i) {
+    j[std::string(kLsfPartNames[i])] = c.parts[i].similarity ? json(*c.parts[i].similarity) : json();
+  }
+  return j;
 }
+
+MatchScore match_score(const LsfComponents& c) {
+  auto part = [&](LsfPart p) { return c[p].similarity; };
+  return {c.total, part(LsfPart::label), part(LsfPart::colour), part(LsfPart::material),
+          part(LsfPart::description)};
+}
+
+LsfOptions lsf_options(const UpdateConfig& config) {
+  LsfOptions options = config.lsf_semantics == "paper" ? LsfOptions::paper() : LsfOptions::ours();
+  options.weights = {config.weight_label, config.weight_colour, config.weight_material,
+                     config.weight_description};
+  options.colour_metric =
+      config.colour_metric == "cielab" ? ColourMetric::ciede2000 : ColourMetric::rgb_euclidean;
+  return options;
+}
+
+double box_diagonal(const Box& box) { return box.size().norm(); }
+
+// ---------------------------------------------------------------------------------------------
+// What the updater knows about a node between frames.
+
+struct Vote {
+  std::int64_t votes = 0;
+  std::int64_t last_rev = 0;
+};
+
+constexpr const char* kVotedAttributes[] = {"label", "color", "material"};
+
+struct Tracked {
+  Node node;
+  int misses = 0;                  // consecutive frames in view and not detected
+  std::vector<float> description;  // unit mean of the descriptions' embeddings; empty: none
+  std::int64_t description_count = 0;
+  std::map<std::string, Vote> votes[3];  // per kVotedAttributes: value -> votes
+  LsfAttributes attributes;              // encoded label, colour, material (+ description view)
+
+  const LsfAttributes& lsf_view() {
+    attributes.description = description;
+    return attributes;
+  }
+  void encode(const Lexicon& lexicon) {
+    attributes.label = encode_term(node.label, lexicon);
+    attributes.colour = encode_colour(node.color.value_or(""), lexicon);
+    attributes.material = encode_term(node.material.value_or(""), lexicon);
+  }
+};
+
+// A detection with its attributes encoded once per frame.
+struct Encoded {
+  const Detection* detection;
+  Layer layer;
+  std::vector<float> description;
+  LsfAttributes attributes;
+};
+
+// What the association decided for one detection.
+struct Decision {
+  enum class Kind { kSpawn, kUpdate, kMove, kRecover, kReplace, kDrop } kind = Kind::kSpawn;
+  std::size_t node = 0;            // index into State::nodes (update, move, recover, replace)
+  LsfComponents components;        // against that node (or the best node, for a spawn)
+  double distance = 0;             // between centres
+  std::optional<std::int64_t> best_other;  // spawn: the best node that did not match
+  bool ambiguous_move = false;     // spawn beside a look-alike far away: mark `node` uncertain
+};
 
 }  // namespace
 
-SceneUpdater::SceneUpdater(Store& store, UpdateConfig config)
-    : store_(store), config_(std::move(config)) {}
+// ---------------------------------------------------------------------------------------------
 
-ApplyResult SceneUpdater::apply(const InputLine& line) {
-  return std::visit(
-      [this](const auto& value) -> ApplyResult {
-        using T = std::decay_t<decltype(value)>;
-        if constexpr (std::is_same_v<T, Frame>) return apply_frame(value);
-        if constexpr (std::is_same_v<T, MapUpdate>) return apply_map(value);
-        if constexpr (std::is_same_v<T, ModeChange>) return apply_mode(value);
-      },
-      line);
+struct SceneUpdater::State {
+  Store& store;
+  UpdateConfig config;
+  SimilarityModels models;
+  LsfOptions options;
+  std::unique_ptr<CachedEncoder> encoder;  // null without a sentence model
+  std::vector<Tracked> nodes;              // live nodes, and removed ones that may come back
+
+  State(Store& s, UpdateConfig c, SimilarityModels m)
+      : store(s), config(std::move(c)), models(std::move(m)), options(lsf_options(config)) {
+    config.validate();
+    if (models.sentences()) encoder = std::make_unique<CachedEncoder>(store.db(), *models.sentences());
+    load();
+  }
+
+  void load();
+  ApplyResult apply_frame(const Frame& frame);
+  ApplyResult apply_map(const MapUpdate& map);
+  ApplyResult apply_mode(const ModeChange& change);
+
+  std::vector<Encoded> encode(const Frame& frame);
+  Layer layer_of(const Detection& detection) const;
+  std::vector<Decision> associate_ours(std::vector<Encoded>& detections);
+  std::vector<Decision> associate_paper(std::vector<Encoded>& detections, Mode mode);
+  void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq,
+               std::int64_t rev);
+  void write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
+  std::vector<Node> live_nodes() const;
+  void reparent(Tracked& tracked);
+  void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
+              const json& details);
+  void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
+  void prune_paper(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
+
+  bool live(const Tracked& t) const { return t.node.state != NodeState::kRemoved; }
+};
+
+void SceneUpdater::State::load() {
+  const std::int64_t head = store.head_revision();
+  auto stmt = store.db().prepare(
+      "SELECT id, misses FROM nodes WHERE state != 'removed' OR (?1 AND updated_rev >= ?2) "
+      "ORDER BY id");
+  stmt.bind(1, config.recover_removed ? 1 : 0).bind(2, head - 1000);
+  while (stmt.step()) {
+    Tracked tracked;
+    tracked.node = *find_node(store, stmt.column_int(0));
+    tracked.misses = static_cast<int>(stmt.column_int(1));
+    nodes.push_back(std::move(tracked));
+  }
+  std::map<std::int64_t, std::size_t> index;
+  for (std::size_t i = 0; i < nodes.size(); ++i) index[nodes[i].node.id] = i;
+  auto embeddings = store.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
+  while (embeddings.step()) {
+    auto it = index.find(embeddings.column_int(0));
+    if (it == index.end()) continue;
+    // Vectors of another model than the current one are never compared: the node starts over.
+    if (!encoder || embeddings.column_text(1) != encoder->model_id()) continue;
+    nodes[it->second].description_count = embeddings.column_int(2);
+    nodes[it->second].description = from_blob(embeddings.column_blob(3));
+  }
+  auto votes = store.db().prepare(
+      "SELECT node_id, attribute, value, votes, last_rev FROM node_attribute_votes");
+  while (votes.step()) {
+    auto it = index.find(votes.column_int(0));
+    if (it == index.end()) continue;
+    const std::string attribute = votes.column_text(1);
+    for (int a = 0; a < 3; ++a) {
+      if (attribute == kVotedAttributes[a]) {
+        nodes[it->second].votes[a][votes.column_text(2)] = {votes.column_int(3), votes.column_int(4)};
+      }
+    }
+  }
+  for (Tracked& tracked : nodes) tracked.encode(models.lexicon());
 }
 
-ApplyResult SceneUpdater::apply_mode(const ModeChange& change) {
-  SourceState state = load_source(store_, change.source);
+Layer SceneUpdater::State::layer_of(const Detection& detection) const {
+  if (detection.layer) return *detection.layer;
+  const auto& labels = config.support_labels;
+  return std::find(labels.begin(), labels.end(), lower(detection.label)) != labels.end()
+             ? Layer::kSupport
+             : Layer::kObject;
+}
+
+std::vector<Encoded> SceneUpdater::State::encode(const Frame& frame) {
+  std::vector<Encoded> encoded;
+  std::vector<std::string> texts;
+  for (const Detection& d : frame.detections) {
+    encoded.push_back({&d, layer_of(d), {}, {}});
+    encoded.back().attributes =
+        encode_attributes(d.label, d.color.value_or(""), d.material.value_or(""), {},
+                          models.lexicon());
+    if (d.description && encoder) texts.push_back(*d.description);
+  }
+  if (!texts.empty()) {
+    std::vector<std::vector<float>> vectors = encoder->embed(texts);
+    std::size_t next = 0;
+    for (Encoded& e : encoded) {
+      if (e.detection->description) e.description = std::move(vectors[next++]);
+    }
+  }
+  for (Encoded& e : encoded) e.attributes.description = e.description;
+  return encoded;
+}
+
+// Ours: candidates at the node's place (spatially gated) or, for a clear semantic match, far
+// from it (a move); one-to-one by maximal total utility; near matches always beat far ones.
+std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& detections) {
+  struct Candidate {
+    std::size_t node;
+    LsfComponents components;
+    double distance;
+    double closeness;  // 1 at the node's centre, 0 at the gate
+    bool near;
+  };
+  std::vector<std::vector<Candidate>> candidates(detections.size());
+  std::vector<Decision> decisions(detections.size());
+  std::map<std::size_t, std::size_t> column_of;  // node index -> column
+  std::vector<std::size_t> columns;
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    const Encoded& e = detections[d];
+    std::optional<double> best_total;
+    auto add = [&](const Candidate& candidate) {
+      if (!column_of.count(candidate.node)) {
+        column_of[candidate.node] = columns.size();
+        columns.push_back(candidate.node);
+      }
+      candidates[d].push_back(candidate);
+    };
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      Tracked& t = nodes[n];
+      if (t.node.layer != e.layer) continue;
+      LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
+      const double distance = (t.node.box.center() - e.detection->box.center()).norm();
+      const double gate = config.near_gate +
+                          config.near_gate_per_size *
+                              std::max(box_diagonal(t.node.box), box_diagonal(e.detection->box));
+      const bool near = distance <= gate;
+      if (!c.total) {
+        // No semantic evidence (a failed VLM call): the place alone may match, never a move.
+        if (near) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
+        continue;
+      }
+      if (!best_total || *c.total > *best_total) {
+        best_total = c.total;
+        decisions[d].best_other = t.node.id;
+        decisions[d].components = c;
+        decisions[d].distance = distance;
+      }
+      // Removed nodes and the map's fixed surfaces match only at their place.
+      const bool may_move = live(t) && !t.node.name;
+      const bool admissible = near ? *c.total >= config.tau_near
+                                   : may_move && *c.total >= config.tau_move;
+      if (admissible) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), near});
+    }
+  }
+  std::vector<std::vector<std::optional<double>>> utility(
+      detections.size(), std::vector<std::optional<double>>(columns.size()));
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    for (const Candidate& c : candidates[d]) {
+      const double semantic = c.components.total.value_or(0.0);
+      utility[d][column_of[c.node]] =
+          c.near ? 1.0 + semantic + config.spatial_weight * c.closeness : semantic;
+    }
+  }
+  std::vector<std::optional<std::size_t>> assigned = assign_one_to_one(utility);
+  std::vector<bool> taken(nodes.size(), false);
+  for (const auto& column : assigned) {
+    if (column) taken[columns[*column]] = true;
+  }
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    Decision& decision = decisions[d];
+    if (!assigned[d]) {
+      const auto& confidence = detections[d].detection->confidence;
+      decision.kind = confidence && *confidence < config.spawn_min_confidence ? Decision::Kind::kDrop
+                                                                              : Decision::Kind::kSpawn;
+      continue;
+    }
+    const std::size_t n = columns[*assigned[d]];
+    const Candidate& chosen = *std::find_if(candidates[d].begin(), candidates[d].end(),
+                                            [&](const Candidate& c) { return c.node == n; });
+    decision.node = n;
+    decision.components = chosen.components;
+    decision.distance = chosen.distance;
+    decision.best_other.reset();
+    const bool was_lost = nodes[n].node.state != NodeState::kPersistent;
+    if (chosen.near) {
+      decision.kind = was_lost ? Decision::Kind::kRecover : Decision::Kind::kUpdate;
+      continue;
+    }
+    // A far match moves the node only when no other free node is about as similar: with a
+    // look-alike around, the detection is a new node and the matched node's place is doubtful.
+    const double bar = std::max(config.tau_move, *chosen.components.total - config.move_ambiguity_margin);
+    for (const Candidate& other : candidates[d]) {
+      if (other.node != n && !taken[other.node] && live(nodes[other.node]) &&
+          other.components.total.value_or(0.0) >= bar) {
+        decision.ambiguous_move = true;
+        decision.best_other = nodes[other.node].node.id;
+      }
+    }
+    decision.kind = decision.ambiguous_move ? Decision::Kind::kSpawn : Decision::Kind::kMove;
+  }
+  return decisions;
+}
+
+// The paper: exploration updates the first persistent object with LSF > tau and enough overlap;
+// tracking takes the best LSF > tau among persistent objects with a description embedding and
+// keeps it only if the boxes overlap, else replaces it by a new node.
+std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>& detections,
+                                                           Mode mode) {
+  std::vector<Decision> decisions(detections.size());
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    const Encoded& e = detections[d];
+    Decision& decision = decisions[d];
+    decision.kind = Decision::Kind::kSpawn;
+    std::optional<double> best;
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+      Tracked& t = nodes[n];
+      if (t.node.state != NodeState::kPersistent || t.node.layer != e.layer || t.node.name) continue;
+      if (mode == Mode::kTracking && t.description.empty()) continue;
+      LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
+      if (!c.total || *c.total <= config.tau) continue;
+      if (mode == Mode::kExploration) {
+        if (iou(t.node.box, e.detection->box) < config.paper_exploration_iou) continue;
+        decision = {Decision::Kind::kUpdate, n, c, 0, std::nullopt, false};
+        break;  // the first, not the best
+      }
+      if (!best || *c.total > *best) {
+        best = c.total;
+        decision = {Decision::Kind::kUpdate, n, c, 0, std::nullopt, false};
+      }
+    }
+    if (decision.kind == Decision::Kind::kUpdate) {
+      const Box& old_box = nodes[decision.node].node.box;
+      decision.distance = (old_box.center() - e.detection->box.center()).norm();
+      if (mode == Mode::kTracking && iou(old_box, e.detection->box) < config.paper_tracking_iou) {
+        decision.kind = Decision::Kind::kReplace;
+      }
+    }
+  }
+  return decisions;
+}
+
+void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64_t seq,
+                                  std::int64_t rev) {
+  const Detection& d = *e.detection;
+  Node& node = tracked.node;
+  if (!node.name) node.box = d.box;  // the map's boxes are authoritative
+  if (!node.first_seen_seq) node.first_seen_seq = seq;
+  node.last_seen_seq = seq;
+  ++node.observations;
+  tracked.misses = 0;
+  if (d.description) node.description = d.description;
+  const std::optional<std::string> observed[3] = {d.label, d.color, d.material};
+  for (int a = 0; a < 3; ++a) {
+    if (!observed[a]) continue;
+    Vote& vote = tracked.votes[a][*observed[a]];
+    ++vote.votes;
+    vote.last_rev = rev;
+    std::string value = *observed[a];
+    if (config.aggregate_attributes) {
+      // The majority, ties to the most recent.
+      auto best = std::max_element(tracked.votes[a].begin(), tracked.votes[a].end(),
+                                   [](const auto& x, const auto& y) {
+                                     return std::pair(x.second.votes, x.second.last_rev) <
+                                            std::pair(y.second.votes, y.second.last_rev);
+                                   });
+      value = best->first;
+    }
+    if (a == 0) node.label = value;
+    if (a == 1) node.color = value;
+    if (a == 2) node.material = value;
+  }
+  if (!e.description.empty()) {
+    if (config.aggregate_attributes && tracked.description.size() == e.description.size()) {
+      const double count = static_cast<double>(tracked.description_count);
+      for (std::size_t i = 0; i < e.description.size(); ++i) {
+        tracked.description[i] =
+            static_cast<float>((tracked.description[i] * count + e.description[i]) / (count + 1));
+      }
+      l2_normalise(tracked.description);
+      ++tracked.description_count;
+    } else {
+      tracked.description = e.description;
+      tracked.description_count = 1;
+    }
+  }
+  tracked.encode(models.lexicon());
+}
+
+void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
+  const Detection& d = *e.detection;
+  writer.vote(tracked.node.id, "label", d.label);
+  if (d.color) writer.vote(tracked.node.id, "color", *d.color);
+  if (d.material) writer.vote(tracked.node.id, "material", *d.material);
+  if (!e.description.empty() && encoder) {
+    writer.set_embedding(tracked.node.id, encoder->model_id(), tracked.description_count,
+                         tracked.description);
+  }
+}
+
+std::vector<Node> SceneUpdater::State::live_nodes() const {
+  std::vector<Node> result;
+  for (const Tracked& t : nodes) {
+    if (live(t)) result.push_back(t.node);
+  }
+  return result;
+}
+
+void SceneUpdater::State::reparent(Tracked& tracked) {
+  tracked.node.parent_id = parent_for(tracked.node, live_nodes(), config);
+}
+
+void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
+                                 const std::string& reason, const json& details) {
+  Tracked& tracked = nodes[index];
+  tracked.node.state = NodeState::kRemoved;
+  tracked.misses = 0;
+  writer.set_misses(tracked.node.id, 0);
+  writer.remove(tracked.node.id, {EventKind::kRemove, reason, std::nullopt, details});
+  // Whatever rested on it belongs elsewhere now.
+  for (Tracked& child : nodes) {
+    if (!live(child) || child.node.parent_id != tracked.node.id) continue;
+    reparent(child);
+    writer.update(child.node, {EventKind::kReparent,
+                               "its surface #" + std::to_string(tracked.node.id) + " was removed",
+                               std::nullopt, nullptr});
+  }
+}
+
+void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
+                                     const std::vector<bool>& seen) {
+  const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    Tracked& t = nodes[n];
+    if (!live(t) || seen[n] || t.node.name) continue;
+    if (visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin) !=
+        Visibility::kInView) {
+      continue;  // out of view or hidden: no evidence either way
+    }
+    ++t.misses;
+    const bool uncertain = t.node.state == NodeState::kUncertain;
+    const int limit = uncertain ? config.uncertain_remove_after_misses : config.remove_after_misses;
+    if (t.misses < limit) {
+      writer.set_misses(t.node.id, t.misses);
+      continue;
+    }
+    remove(writer, n,
+           "in view and not detected in " + std::to_string(t.misses) +
+               " consecutive frames, the last at seq " + std::to_string(frame.seq) +
+               (uncertain ? " (it was uncertain)" : ""),
+           {{"misses", t.misses}});
+  }
+}
+
+void SceneUpdater::State::prune_paper(RevisionWriter& writer, const Frame& frame,
+                                      const std::vector<bool>& seen) {
+  const Box volume = paper_visible_volume(*frame.camera, frame.depth ? &*frame.depth : nullptr,
+                                          config.paper_volume_near, config.paper_volume_far);
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    Tracked& t = nodes[n];
+    if (!live(t) || seen[n] || t.node.name || !volume.contains(t.node.box.center())) continue;
+    remove(writer, n,
+           t.node.state == NodeState::kUncertain
+               ? "paper: uncertain and its centre is inside the visible volume"
+               : "paper: its centre is inside the visible volume and it was not seen",
+           {{"volume", box_json(volume)}});
+  }
+}
+
+ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
+  SourceState state = load_source(store, change.source);
   state.mode = change.mode;
-  save_source(store_, change.source, state);
+  save_source(store, change.source, state);
   return {ApplyResult::Outcome::kUnchanged, 0};
 }
 
-ApplyResult SceneUpdater::apply_frame(const Frame& frame) {
-  SourceState state = load_source(store_, frame.source);
+ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
+  SourceState state = load_source(store, frame.source);
   if (state.last_seq && frame.seq <= *state.last_seq) {
     // A replayed frame is skipped, but its mode field still states the stream's mode, so that
     // replaying a file ends in the mode the first pass ended in.
     if (frame.mode) {
       state.mode = *frame.mode;
-      save_source(store_, frame.source, state);
+      save_source(store, frame.source, state);
     }
     return {ApplyResult::Outcome::kDuplicate, 0};
   }
@@ -148,59 +554,144 @@ ApplyResult SceneUpdater::apply_frame(const Frame& frame) {
   RevisionInfo info{"frame", frame.source, frame.seq, frame.stamp, state.mode,
                     frame.camera ? std::optional(camera_json(*frame.camera)) : std::nullopt,
                     static_cast<std::int64_t>(frame.detections.size())};
-  RevisionWriter writer(store_, info);
-  std::vector<Node> live = load_live_nodes(store_);
-  std::vector<bool> taken(live.size(), false);
-  for (std::size_t i = 0; i < frame.detections.size(); ++i) {
-    const Detection& detection = frame.detections[i];
-    const Layer layer = layer_of(detection, config_);
-    double distance = 0;
-    std::optional<std::size_t> match =
-        placeholder_match(detection, layer, live, taken, config_, distance);
-    if (match) {
-      taken[*match] = true;
-      Node& node = live[*match];
-      std::int64_t observation =
-          writer.add_observation(static_cast<int>(i), detection, node.id, "update", {});
-      observe(node, detection, frame.seq);
-      node.parent_id = parent_for(node, live, config_);
-      writer.update(node, {EventKind::kUpdate,
-                           "placeholder rule: same label \"" + detection.label + "\", centre " +
-                               format_metres(distance) + " from the node's",
-                           observation,
-                           {{"distance", distance}, {"detection", to_json(detection.box)}}});
-    } else {
-      std::int64_t observation =
-          writer.add_observation(static_cast<int>(i), detection, std::nullopt, "spawn", {});
-      Node node;
-      node.layer = layer;
-      observe(node, detection, frame.seq);
-      node.parent_id = parent_for(node, live, config_);
-      writer.spawn(node, {EventKind::kSpawn,
-                          "placeholder rule: no live " + std::string(to_string(layer)) +
-                              " labelled \"" + detection.label + "\" within " +
-                              format_metres(config_.placeholder_match_distance),
-                          observation,
-                          nullptr});
-      writer.set_observation_node(observation, node.id);
-      live.push_back(node);
-      taken.push_back(true);
+  // In-memory state changes only after the commit: a failed frame leaves it as it was.
+  std::vector<Tracked> before = nodes;
+  try {
+    RevisionWriter writer(store, info);
+    const std::int64_t rev = writer.revision();
+    std::vector<Encoded> detections = encode(frame);
+    std::vector<Decision> decisions = config.association == "paper"
+                                          ? associate_paper(detections, state.mode)
+                                          : associate_ours(detections);
+    std::vector<bool> seen(nodes.size(), false);
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      const Encoded& e = detections[d];
+      Decision& decision = decisions[d];
+      const int index = static_cast<int>(d);
+      json details = components_json(decision.components);
+      details["distance"] = decision.distance;
+      details["detection"] = box_json(e.detection->box);
+      const MatchScore score = match_score(decision.components);
+      switch (decision.kind) {
+        case Decision::Kind::kDrop: {
+          writer.add_observation(index, *e.detection, std::nullopt, "dropped", score);
+          break;
+        }
+        case Decision::Kind::kReplace:
+        case Decision::Kind::kSpawn: {
+          std::string reason;
+          if (decision.kind == Decision::Kind::kReplace) {
+            // The paper's move: the matched node leaves (uncertain if it went far) and a new one
+            // takes the detection.
+            Tracked& old = nodes[decision.node];
+            const bool far = decision.distance > config.paper_uncertain_distance;
+            const std::string why = "paper: matched by " + describe(decision.components) +
+                                    " but the boxes overlap by IoU " +
+                                    fixed(iou(old.node.box, e.detection->box)) + " < " +
+                                    fixed(config.paper_tracking_iou) + ", " +
+                                    fixed(decision.distance) + " m away";
+            seen[decision.node] = true;
+            if (far) {
+              old.node.state = NodeState::kUncertain;
+              writer.update(old.node, {EventKind::kUncertain, why, std::nullopt, details});
+            } else {
+              remove(writer, decision.node, why + "; replaced by a new node", details);
+            }
+            reason = "paper: replaces #" + std::to_string(old.node.id);
+          } else if (decision.ambiguous_move) {
+            Tracked& matched = nodes[decision.node];
+            reason = "like #" + std::to_string(matched.node.id) + " " + fixed(decision.distance) +
+                     " m away (" + describe(decision.components) + "), but so is #" +
+                     std::to_string(*decision.best_other) + ": a new node, not a move";
+            if (matched.node.state == NodeState::kPersistent) {
+              matched.node.state = NodeState::kUncertain;
+              writer.update(matched.node,
+                            {EventKind::kUncertain,
+                             "a look-alike was seen " + fixed(decision.distance) +
+                                 " m away at seq " + std::to_string(frame.seq) +
+                                 "; its place is doubtful",
+                             std::nullopt, details});
+            }
+          } else if (decision.best_other) {
+            reason = "no node matched; the best, #" + std::to_string(*decision.best_other) + " " +
+                     fixed(decision.distance) + " m away, has " + describe(decision.components);
+          } else {
+            reason = "no node of layer " + std::string(to_string(e.layer)) + " to compare with";
+          }
+          std::int64_t observation =
+              writer.add_observation(index, *e.detection, std::nullopt, "spawn", score);
+          Tracked tracked;
+          tracked.node.layer = e.layer;
+          observe(tracked, e, frame.seq, rev);
+          reparent(tracked);
+          writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details});
+          writer.set_observation_node(observation, tracked.node.id);
+          write_votes(writer, tracked, e);
+          nodes.push_back(std::move(tracked));
+          seen.push_back(true);
+          break;
+        }
+        case Decision::Kind::kUpdate:
+        case Decision::Kind::kMove:
+        case Decision::Kind::kRecover: {
+          Tracked& tracked = nodes[decision.node];
+          seen[decision.node] = true;
+          const Box old_box = tracked.node.box;
+          const NodeState old_state = tracked.node.state;
+          const char* decided = decision.kind == Decision::Kind::kUpdate ? "update"
+                                : decision.kind == Decision::Kind::kMove ? "move"
+                                                                         : "recover";
+          std::int64_t observation =
+              writer.add_observation(index, *e.detection, tracked.node.id, decided, score);
+          observe(tracked, e, frame.seq, rev);
+          tracked.node.state = NodeState::kPersistent;
+          reparent(tracked);
+          EventRecord event{EventKind::kUpdate, "", observation, details};
+          if (decision.kind == Decision::Kind::kUpdate) {
+            event.reason = "seen at its place, " + fixed(decision.distance) + " m from its box: " +
+                           describe(decision.components);
+          } else if (decision.kind == Decision::Kind::kMove) {
+            event.kind = EventKind::kMove;
+            event.reason = "moved " + fixed(decision.distance) + " m: " +
+                           describe(decision.components) + ", no other candidate as close";
+            event.details["from"] = box_json(old_box);
+          } else {
+            event.kind = EventKind::kRecover;
+            event.reason = std::string("seen again (it was ") + to_string(old_state) + "), " +
+                           fixed(decision.distance) + " m from its box: " +
+                           describe(decision.components);
+          }
+          writer.update(tracked.node, event);
+          writer.set_misses(tracked.node.id, 0);
+          write_votes(writer, tracked, e);
+          break;
+        }
+      }
     }
+    if (state.mode == Mode::kTracking && frame.camera) {
+      if (config.visibility == "paper_volume") {
+        prune_paper(writer, frame, seen);
+      } else {
+        prune_ours(writer, frame, seen);
+      }
+    }
+    save_source(store, frame.source, state);
+    writer.commit();
+    return {ApplyResult::Outcome::kApplied, rev};
+  } catch (...) {
+    nodes = std::move(before);
+    throw;
   }
-  save_source(store_, frame.source, state);
-  writer.commit();
-  return {ApplyResult::Outcome::kApplied, writer.revision()};
 }
 
-ApplyResult SceneUpdater::apply_map(const MapUpdate& map) {
-  std::vector<Node> live = load_live_nodes(store_);
-  auto find_named = [&](Layer layer, const std::string& name) -> Node* {
-    for (Node& node : live) {
-      if (node.layer == layer && node.name == name) return &node;
+ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
+  auto find_named = [&](Layer layer, const std::string& name) -> Tracked* {
+    for (Tracked& t : nodes) {
+      if (live(t) && t.node.layer == layer && t.node.name == name) return &t;
     }
     return nullptr;
   };
-  // Collect the map's nodes that differ from what is stored; nothing differs: no revision.
+  // The map's nodes that differ from what is stored; nothing differs: no revision.
   struct Change {
     Node node;
     bool is_new;
@@ -208,9 +699,9 @@ ApplyResult SceneUpdater::apply_map(const MapUpdate& map) {
   std::vector<Change> changes;
   auto consider = [&](Layer layer, const std::string& name, const std::string& label,
                       const Box& box) {
-    Node* existing = find_named(layer, name);
-    if (existing && existing->box == box && existing->label == label) return;
-    Node node = existing ? *existing : Node{};
+    Tracked* existing = find_named(layer, name);
+    if (existing && existing->node.box == box && existing->node.label == label) return;
+    Node node = existing ? existing->node : Node{};
     node.layer = layer;
     node.name = name;
     node.label = label;
@@ -223,32 +714,65 @@ ApplyResult SceneUpdater::apply_map(const MapUpdate& map) {
   }
   if (changes.empty()) return {ApplyResult::Outcome::kUnchanged, 0};
 
-  RevisionInfo info;
-  info.kind = "map";
-  RevisionWriter writer(store_, info);
-  for (Change& change : changes) {
-    std::string what = std::string(change.node.layer == Layer::kRoom ? "room" : "surface") +
-                       " \"" + *change.node.name + "\"";
-    if (change.is_new) {
-      writer.spawn(change.node, {EventKind::kMap, what + " added by the map", std::nullopt,
-                                 to_json(change.node.box)});
-      live.push_back(change.node);
-    } else {
-      writer.update(change.node, {EventKind::kMap, what + " replaced by the map", std::nullopt,
-                                  to_json(change.node.box)});
-      *find_named(change.node.layer, *change.node.name) = change.node;
+  std::vector<Tracked> before = nodes;
+  try {
+    RevisionInfo info;
+    info.kind = "map";
+    RevisionWriter writer(store, info);
+    for (Change& change : changes) {
+      std::string what = std::string(change.node.layer == Layer::kRoom ? "room" : "surface") +
+                         " \"" + *change.node.name + "\"";
+      if (change.is_new) {
+        writer.spawn(change.node,
+                     {EventKind::kMap, what + " added by the map", std::nullopt, box_json(change.node.box)});
+        Tracked tracked;
+        tracked.node = change.node;
+        tracked.encode(models.lexicon());
+        nodes.push_back(std::move(tracked));
+      } else {
+        writer.update(change.node, {EventKind::kMap, what + " replaced by the map", std::nullopt,
+                                    box_json(change.node.box)});
+        Tracked* existing = find_named(change.node.layer, *change.node.name);
+        existing->node = change.node;
+        existing->encode(models.lexicon());
+      }
     }
+    // New rooms or surfaces can change where every node belongs.
+    for (Tracked& t : nodes) {
+      if (!live(t)) continue;
+      std::optional<std::int64_t> parent = parent_for(t.node, live_nodes(), config);
+      if (parent == t.node.parent_id) continue;
+      t.node.parent_id = parent;
+      writer.update(t.node, {EventKind::kReparent, "the map changed where it belongs", std::nullopt,
+                             {{"parent", parent ? json(*parent) : json()}}});
+    }
+    writer.commit();
+    return {ApplyResult::Outcome::kApplied, writer.revision()};
+  } catch (...) {
+    nodes = std::move(before);
+    throw;
   }
-  // New rooms or surfaces can change where every node belongs.
-  for (Node& node : live) {
-    std::optional<std::int64_t> parent = parent_for(node, live, config_);
-    if (parent == node.parent_id) continue;
-    node.parent_id = parent;
-    writer.update(node, {EventKind::kReparent, "the map changed where it belongs", std::nullopt,
-                         {{"parent", parent ? nlohmann::json(*parent) : nlohmann::json()}}});
-  }
-  writer.commit();
-  return {ApplyResult::Outcome::kApplied, writer.revision()};
+}
+
+SceneUpdater::SceneUpdater(Store& store, UpdateConfig config, SimilarityModels models)
+    : state_(std::make_unique<State>(store, std::move(config), std::move(models))) {}
+
+SceneUpdater::SceneUpdater(Store& store, UpdateConfig config)
+    : SceneUpdater(store, std::move(config), SimilarityModels::load_default()) {}
+
+SceneUpdater::~SceneUpdater() = default;
+
+const UpdateConfig& SceneUpdater::config() const { return state_->config; }
+
+ApplyResult SceneUpdater::apply(const InputLine& line) {
+  return std::visit(
+      [this](const auto& value) -> ApplyResult {
+        using T = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<T, Frame>) return state_->apply_frame(value);
+        if constexpr (std::is_same_v<T, MapUpdate>) return state_->apply_map(value);
+        if constexpr (std::is_same_v<T, ModeChange>) return state_->apply_mode(value);
+      },
+      line);
 }
 
 }  // namespace lost3dsg

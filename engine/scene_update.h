@@ -1,12 +1,16 @@
-// engine/scene_update.h: applies input lines to the store, one revision per applied change.
+// engine/scene_update.h: the Scene Update Module — input lines -> revisions of the scene graph.
 // Contract: apply() either commits exactly one revision (kApplied) or changes no scene data
 // (kDuplicate: seq not above the source's last applied seq; kUnchanged: a map line that changes
-// nothing, or a mode line). A failure rolls the whole line back and throws.
+// nothing, or a mode line). A failure rolls the whole line back and throws. The updater keeps
+// the live nodes in memory: it must be the only writer of its store while it lives.
+// The algorithm, its two profiles and every option: docs/scene-update.md.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 
 #include "engine/frame.h"
+#include "engine/similarity_models.h"
 #include "engine/store.h"
 #include "engine/update_config.h"
 
@@ -20,18 +24,20 @@ struct ApplyResult {
 
 class SceneUpdater {
  public:
+  //! Compares with `models` (borrowed; they must outlive the updater).
+  SceneUpdater(Store& store, UpdateConfig config, SimilarityModels models);
+  //! Compares with SimilarityModels::load_default(); throws if a model file is missing.
   SceneUpdater(Store& store, UpdateConfig config);
+  ~SceneUpdater();
+  SceneUpdater(const SceneUpdater&) = delete;
+  SceneUpdater& operator=(const SceneUpdater&) = delete;
 
   ApplyResult apply(const InputLine& line);
-  const UpdateConfig& config() const { return config_; }
+  const UpdateConfig& config() const;
 
  private:
-  ApplyResult apply_frame(const Frame& frame);
-  ApplyResult apply_map(const MapUpdate& map);
-  ApplyResult apply_mode(const ModeChange& change);
-
-  Store& store_;
-  UpdateConfig config_;
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 }  // namespace lost3dsg

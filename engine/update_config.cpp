@@ -5,7 +5,15 @@
 
 namespace lost3dsg {
 
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, placeholder_match_distance,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_colour,
+                                   weight_material, weight_description, lsf_semantics,
+                                   colour_metric, association, tau, paper_exploration_iou,
+                                   paper_tracking_iou, paper_uncertain_distance, tau_near, tau_move,
+                                   move_ambiguity_margin, near_gate, near_gate_per_size,
+                                   spatial_weight, spawn_min_confidence, aggregate_attributes,
+                                   visibility, paper_volume_near, paper_volume_far, occlusion,
+                                   occlusion_margin, remove_after_misses,
+                                   uncertain_remove_after_misses, recover_removed,
                                    support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
@@ -13,6 +21,12 @@ UpdateConfig UpdateConfig::builtin(const std::string& profile) {
   if (profile == "default") return config;
   if (profile == "paper") {
     config.profile = "paper";
+    config.lsf_semantics = "paper";
+    config.association = "paper";
+    config.aggregate_attributes = false;
+    config.visibility = "paper_volume";
+    config.occlusion = false;
+    config.recover_removed = false;
     return config;
   }
   throw std::invalid_argument("unknown profile \"" + profile + "\" (known: default, paper)");
@@ -30,7 +44,9 @@ UpdateConfig UpdateConfig::with_overrides(UpdateConfig base, const nlohmann::jso
     }
     merged[key] = value;
   }
-  return merged.get<UpdateConfig>();
+  UpdateConfig config = merged.get<UpdateConfig>();
+  config.validate();
+  return config;
 }
 
 UpdateConfig UpdateConfig::load(const std::string& profile,
@@ -53,5 +69,26 @@ UpdateConfig UpdateConfig::load(const std::string& profile,
 }
 
 nlohmann::json UpdateConfig::to_json() const { return *this; }
+
+void UpdateConfig::validate() const {
+  auto one_of = [](const std::string& key, const std::string& value,
+                   std::initializer_list<const char*> allowed) {
+    std::string list;
+    for (const char* option : allowed) {
+      if (value == option) return;
+      list += std::string(list.empty() ? "" : ", ") + option;
+    }
+    throw std::invalid_argument("config key \"" + key + "\" is \"" + value + "\"; expected one of " +
+                                list);
+  };
+  one_of("lsf_semantics", lsf_semantics, {"ours", "paper"});
+  one_of("colour_metric", colour_metric, {"rgb", "cielab"});
+  one_of("association", association, {"assignment", "paper"});
+  one_of("visibility", visibility, {"frustum", "paper_volume"});
+  if (remove_after_misses < 1 || uncertain_remove_after_misses < 1) {
+    throw std::invalid_argument("config keys \"remove_after_misses\" and "
+                                "\"uncertain_remove_after_misses\" must be at least 1");
+  }
+}
 
 }  // namespace lost3dsg

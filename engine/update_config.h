@@ -1,5 +1,6 @@
 // engine/update_config.h: every threshold of the scene update in one struct, with the built-in
-// profiles ("default", "paper") and JSON overrides (--config FILE).
+// profiles ("default": ours; "paper": the method as published, DESIGN.md section 3) and JSON
+// overrides (--config FILE). docs/scene-update.md explains each option and its default.
 #pragma once
 
 #include <filesystem>
@@ -13,12 +14,48 @@ namespace lost3dsg {
 struct UpdateConfig {
   std::string profile = "default";  //!< the built-in profile these values started from
 
-  //! Placeholder association (until the Scene Update Module lands): a detection updates the
-  //! nearest live node of the same layer and label whose box centre is within this distance.
-  double placeholder_match_distance = 0.5;  //!< metres
+  // --- Lost Similarity Function
+  double weight_label = 0.15;  //!< a, b, c, d of LSF (the paper's values)
+  double weight_colour = 0.30;
+  double weight_material = 0.15;
+  double weight_description = 0.40;
+  //! "ours": missing or out-of-vocabulary attributes drop out, WordNet knowledge, clamped
+  //! cosines; "paper": compared as text, OOV scores 0, raw cosines.
+  std::string lsf_semantics = "ours";
+  std::string colour_metric = "rgb";  //!< "rgb" (the paper) or "cielab" (CIEDE2000)
 
-  //! Hierarchy: an object rests on a surface when its bottom is within this height of the
-  //! surface's top and their footprints overlap.
+  // --- Association
+  //! "assignment" (ours: one-to-one per frame, spatially gated, moves keep the id) or
+  //! "paper" (greedy best match over persistent objects, delete + spawn on a move).
+  std::string association = "assignment";
+  double tau = 0.75;                  //!< paper: a match needs LSF > tau
+  double paper_exploration_iou = 0.18;  //!< paper: exploration updates the first match with this IoU
+  double paper_tracking_iou = 0.30;   //!< paper: a valid association keeps this IoU with the old box
+  double paper_uncertain_distance = 0.8;  //!< paper: the old node becomes uncertain past this move
+  double tau_near = 0.55;             //!< ours: LSF for a match at the node's place
+  double tau_move = 0.80;             //!< ours: LSF for a match far from the node's place (a move)
+  double move_ambiguity_margin = 0.05;  //!< ours: a move needs this lead over the second candidate
+  double near_gate = 0.5;             //!< ours: "at the node's place": centres within this, metres
+  double near_gate_per_size = 0.5;    //!< ... plus this times the larger box diagonal
+  double spatial_weight = 0.25;       //!< ours: assignment utility = LSF + this x closeness
+  double spawn_min_confidence = 0.3;  //!< ours: less confident unmatched detections spawn nothing
+  bool aggregate_attributes = true;   //!< ours: majority colour/material, mean embedding
+
+  // --- Evidence of absence (tracking mode, frames with a camera)
+  //! "frustum" (ours: the camera's frustum and range, with occlusion from depth) or
+  //! "paper_volume" (the world box around what the camera sees up to paper_volume_far).
+  std::string visibility = "frustum";
+  double paper_volume_near = 0.1;
+  double paper_volume_far = 1.8;
+  bool occlusion = true;              //!< ours: a box behind a nearer surface is not evidence
+  double occlusion_margin = 0.15;     //!< metres in front of the box that still count as "it"
+  int remove_after_misses = 3;        //!< ours: frames in view and not detected before removal
+  int uncertain_remove_after_misses = 2;  //!< ours: the same for uncertain nodes
+  bool recover_removed = true;        //!< ours: a removed node seen again at its place comes back
+
+  // --- Hierarchy
+  //! An object rests on a surface when its bottom is within this height of the surface's top
+  //! and their footprints overlap.
   double support_height_tolerance = 0.1;  //!< metres
   //! Labels that make a detection without a layer a supporting surface.
   std::vector<std::string> support_labels = {"table", "desk", "shelf", "counter", "countertop",
@@ -27,13 +64,15 @@ struct UpdateConfig {
 
   //! A built-in profile by name; throws std::invalid_argument listing the known names.
   static UpdateConfig builtin(const std::string& profile);
-  //! `base` with the fields present in `overrides` replaced; unknown keys are an error that
-  //! names the key (a typo must not silently keep a default).
+  //! `base` with the fields present in `overrides` replaced; an unknown key or a value of the
+  //! wrong type is an error naming the key (a typo must not silently keep a default).
   static UpdateConfig with_overrides(UpdateConfig base, const nlohmann::json& overrides);
   //! builtin(profile), then the overrides of a JSON file if `config_file` is not empty.
   static UpdateConfig load(const std::string& profile, const std::filesystem::path& config_file);
 
   nlohmann::json to_json() const;
+  //! Throws std::invalid_argument naming the key of a value out of its domain.
+  void validate() const;
 };
 
 }  // namespace lost3dsg

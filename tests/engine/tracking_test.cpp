@@ -1,0 +1,247 @@
+// The Scene Update Module against the paper's known weaknesses (DESIGN.md section 3): each
+// scenario runs with both profiles; ours must keep the scene right, and the paper profile must
+// show the weakness it is known for (so the test can tell the two apart).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "engine/embedding/minilm.h"
+#include "engine/scene_export.h"
+#include "engine/scene_graph.h"
+#include "engine/scene_update.h"
+#include "engine/similarity/word_vectors.h"
+#include "engine/similarity/wordnet.h"
+#include "tests/support/test_support.h"
+
+namespace lost3dsg {
+namespace {
+
+// The real offline models (setup.sh makes them); the tests skip without them.
+struct Models {
+  std::unique_ptr<MiniLm> minilm;
+  const WordVectors* word_vectors = nullptr;
+  std::string missing;
+
+  static Models& get() {
+    static Models models = [] {
+      Models m;
+      try {
+        m.minilm = MiniLm::load();
+        m.word_vectors = &WordVectors::shared_default();
+      } catch (const std::exception& error) {
+        m.missing = error.what();
+      }
+      return m;
+    }();
+    return models;
+  }
+  SimilarityModels similarity() const {
+    return SimilarityModels({word_vectors, WordNet::shared_default()}, minilm.get());
+  }
+};
+
+// A camera at the origin of the optical frame looking along +x (world z up) or -x.
+Camera camera_looking(double direction_x) {
+  Camera camera;
+  Eigen::Matrix3d world_R_camera;
+  if (direction_x > 0) {
+    world_R_camera << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  } else {
+    world_R_camera << 0, 0, -1, 1, 0, 0, 0, -1, 0;
+  }
+  camera.world_T_camera = Eigen::Translation3d(0, 0, 0.5) * Eigen::Quaterniond(world_R_camera);
+  return camera;
+}
+
+Detection object(const std::string& label, const std::string& colour, const std::string& material,
+                 const std::string& description, Eigen::Vector3d center) {
+  Detection d;
+  d.label = label;
+  if (colour != "unknown") d.color = colour;
+  if (material != "unknown") d.material = material;
+  if (description != "unknown") d.description = description;
+  d.box = {center - Eigen::Vector3d(0.05, 0.05, 0.05), center + Eigen::Vector3d(0.05, 0.05, 0.05)};
+  d.layer = Layer::kObject;
+  return d;
+}
+
+class Scenario {
+ public:
+  explicit Scenario(const std::string& profile)
+      : store_(Store::open(dir_ / "scene.db", OpenMode::kCreate)),
+        updater_(store_, UpdateConfig::builtin(profile), Models::get().similarity()) {}
+
+  void frame(Mode mode, std::optional<Camera> camera, std::vector<Detection> detections,
+             std::optional<DepthGrid> depth = std::nullopt) {
+    Frame f;
+    f.seq = ++seq_;
+    f.stamp = static_cast<double>(seq_);
+    f.mode = mode;
+    f.camera = camera;
+    f.depth = depth;
+    f.detections = std::move(detections);
+    updater_.apply(f);
+  }
+
+  //! Live node ids labelled `label` (persistent or uncertain).
+  std::vector<std::int64_t> live(const std::string& label) {
+    std::vector<std::int64_t> ids;
+    for (const Node& node : load_live_nodes(store_)) {
+      if (node.label == label) ids.push_back(node.id);
+    }
+    return ids;
+  }
+  Store& store() { return store_; }
+
+ private:
+  testing::TempDir dir_;
+  Store store_;
+  SceneUpdater updater_;
+  std::int64_t seq_ = 0;
+};
+
+class TrackingTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!Models::get().missing.empty()) GTEST_SKIP() << Models::get().missing;
+  }
+};
+
+const Eigen::Vector3d kHere(1.5, 0, 0.5);
+const Eigen::Vector3d kThere(-2.0, 0.5, 0.5);  // behind the camera looking +x
+
+Detection mug(Eigen::Vector3d center, const std::string& description = "white mug with a blue logo") {
+  return object("mug", "white", "ceramic", description, center);
+}
+
+TEST_F(TrackingTest, TwoLookAlikeMugsStayTwoNodes) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    const Eigen::Vector3d left = kHere + Eigen::Vector3d(0, 0.15, 0);
+    const Eigen::Vector3d right = kHere - Eigen::Vector3d(0, 0.15, 0);
+    s.frame(Mode::kExploration, camera_looking(1),
+            {mug(left, "white mug with a blue logo"), mug(right, "white mug with a red stripe")});
+    const std::vector<std::int64_t> first = s.live("mug");
+    // Tracking: the VLM no longer tells them apart (no description).
+    for (int i = 0; i < 3; ++i) {
+      s.frame(Mode::kTracking, camera_looking(1), {mug(left, "unknown"), mug(right, "unknown")});
+    }
+    return std::pair(first, s.live("mug"));
+  };
+  auto [ours_before, ours_after] = run("default");
+  ASSERT_EQ(ours_before.size(), 2u);
+  EXPECT_EQ(ours_after, ours_before) << "the same two nodes, ids kept";
+  auto [paper_before, paper_after] = run("paper");
+  ASSERT_EQ(paper_before.size(), 2u);
+  EXPECT_NE(paper_after, paper_before) << "the paper's many-to-one association churns them";
+}
+
+TEST_F(TrackingTest, AnObjectOccludedBehindABoxIsNotDeleted) {
+  // The depth grid sees the background at 1.7 m except a nearer box (1.0 m) in the middle
+  // columns, right in front of the mug at 1.5 m.
+  DepthGrid depth{4, 4, std::vector<float>(16, 1.7f)};
+  for (int r = 0; r < 4; ++r) depth.data[r * 4 + 1] = depth.data[r * 4 + 2] = 1.0f;
+  auto run = [&](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    for (int i = 0; i < 5; ++i) s.frame(Mode::kTracking, camera_looking(1), {}, depth);
+    return s.live("mug").size();
+  };
+  EXPECT_EQ(run("default"), 1u);
+  EXPECT_EQ(run("paper"), 0u) << "the paper's visible volume ignores occlusion";
+}
+
+TEST_F(TrackingTest, AnObjectMovedWhileUnobservedKeepsItsId) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::int64_t id = s.live("mug").at(0);
+    // Moved while the robot looked away; then seen at its new place.
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere, "white coffee mug with a blue logo")});
+    return std::pair(id, s.live("mug"));
+  };
+  auto [ours_id, ours_live] = run("default");
+  EXPECT_EQ(ours_live, std::vector<std::int64_t>{ours_id});
+  auto [paper_id, paper_live] = run("paper");
+  EXPECT_THAT(paper_live, ::testing::Contains(::testing::Ne(paper_id)))
+      << "the paper deletes the node and spawns a new one";
+}
+
+TEST_F(TrackingTest, AnObjectRemovedAndPutBackIsRecovered) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::int64_t id = s.live("mug").at(0);
+    for (int i = 0; i < 4; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    const std::size_t while_away = s.live("mug").size();
+    s.frame(Mode::kTracking, camera_looking(1), {mug(kHere)});
+    return std::tuple(id, while_away, s.live("mug"));
+  };
+  auto [ours_id, ours_away, ours_back] = run("default");
+  EXPECT_EQ(ours_away, 0u) << "seen empty for 4 frames: removed";
+  EXPECT_EQ(ours_back, std::vector<std::int64_t>{ours_id}) << "put back: the same node again";
+  auto [paper_id, paper_away, paper_back] = run("paper");
+  EXPECT_EQ(paper_away, 0u);
+  ASSERT_EQ(paper_back.size(), 1u);
+  EXPECT_NE(paper_back[0], paper_id) << "the paper never recovers a node";
+}
+
+TEST_F(TrackingTest, AFailedVlmCallDoesNotMergeTwoObjects) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    const Eigen::Vector3d a = kHere + Eigen::Vector3d(0, 0.4, 0);
+    const Eigen::Vector3d b = kHere - Eigen::Vector3d(0, 0.4, 0);
+    auto failed = [](Eigen::Vector3d at) { return object("unknown", "unknown", "unknown", "unknown", at); };
+    s.frame(Mode::kExploration, camera_looking(1), {failed(a), failed(b)});
+    const std::vector<std::int64_t> first = s.live("unknown");
+    s.frame(Mode::kTracking, camera_looking(1), {failed(a), failed(b)});
+    s.frame(Mode::kTracking, camera_looking(1), {failed(a), failed(b)});
+    return std::pair(first, s.live("unknown"));
+  };
+  auto [ours_before, ours_after] = run("default");
+  ASSERT_EQ(ours_before.size(), 2u);
+  EXPECT_EQ(ours_after, ours_before);
+  auto [paper_before, paper_after] = run("paper");
+  EXPECT_NE(paper_after, paper_before) << "in the paper \"unknown\" meets \"unknown\" as equal";
+}
+
+TEST_F(TrackingTest, ASingleMissedDetectionDoesNotDelete) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    s.frame(Mode::kTracking, camera_looking(1), {});
+    return s.live("mug").size();
+  };
+  EXPECT_EQ(run("default"), 1u);
+  EXPECT_EQ(run("paper"), 0u) << "the paper deletes after one missed frame in the volume";
+}
+
+TEST_F(TrackingTest, OutOfViewIsNoEvidenceAndNoCameraNeverPrunes) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  for (int i = 0; i < 5; ++i) s.frame(Mode::kTracking, camera_looking(-1), {});
+  for (int i = 0; i < 5; ++i) s.frame(Mode::kTracking, std::nullopt, {});
+  EXPECT_EQ(s.live("mug").size(), 1u);
+}
+
+TEST_F(TrackingTest, TheAuditTrailSaysWhy) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+  for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(-1), {});
+  auto events = s.store().db().prepare("SELECT kind, reason, details FROM events ORDER BY id");
+  std::vector<std::string> kinds;
+  while (events.step()) {
+    kinds.push_back(events.column_text(0));
+    EXPECT_FALSE(events.column_text(1).empty());
+    if (kinds.back() == "move") {
+      EXPECT_THAT(events.column_text(1), ::testing::HasSubstr("moved 3.54 m"));
+      auto details = nlohmann::json::parse(events.column_text(2));
+      EXPECT_TRUE(details.contains("description"));
+      EXPECT_TRUE(details.contains("from"));
+    }
+  }
+  EXPECT_EQ(kinds, (std::vector<std::string>{"spawn", "move", "remove"}));
+}
+
+}  // namespace
+}  // namespace lost3dsg
