@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "engine/migrations.h"
+#include "engine/similarity/sqlite_functions.h"
 
 namespace lost3dsg {
 
@@ -71,6 +72,8 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
     migrate(db);
   }
   db.exec("PRAGMA foreign_keys = ON");
+  // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
+  register_similarity_functions(db.handle(), {});
   return Store(std::move(db), path);
 }
 

@@ -1,5 +1,6 @@
 // engine/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
-// Opening migrates the schema; revisions are resolved here. Writes happen through the scene
+// Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
+// engine/similarity/sqlite_functions.h); revisions are resolved here. Writes happen through the scene
 // update (engine/scene_update.h), one transaction per revision. A Store belongs to one thread.
 #pragma once
 
