@@ -99,15 +99,6 @@ MatchScore match_score(const LsfComponents& c) {
           part(LsfPart::description)};
 }
 
-LsfOptions lsf_options(const UpdateConfig& config) {
-  LsfOptions options = config.lsf_semantics == "paper" ? LsfOptions::paper() : LsfOptions::ours();
-  options.weights = {config.weight_label, config.weight_colour, config.weight_material,
-                     config.weight_description};
-  options.colour_metric =
-      config.colour_metric == "cielab" ? ColourMetric::ciede2000 : ColourMetric::rgb_euclidean;
-  return options;
-}
-
 double box_diagonal(const Box& box) { return box.size().norm(); }
 
 // ---------------------------------------------------------------------------------------------
@@ -299,8 +290,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
                               std::max(box_diagonal(t.node.box), box_diagonal(e.detection->box));
       const bool near = distance <= gate;
       if (!c.total) {
-        // No semantic evidence (a failed VLM call): the place alone may match, never a move.
-        if (near) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
+        // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
+        // it never moves or brings back a node.
+        if (near && t.node.state == NodeState::kPersistent) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
         continue;
       }
       if (!best_total || *c.total > *best_total) {
@@ -311,8 +303,8 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       }
       // Removed nodes and the map's fixed surfaces match only at their place.
       const bool may_move = live(t) && !t.node.name;
-      const bool admissible = near ? *c.total >= config.tau_near
-                                   : may_move && *c.total >= config.tau_move;
+      const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
+      const bool admissible = near ? *c.total >= tau : may_move && *c.total >= config.tau_move;
       if (admissible) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), near});
     }
   }
@@ -758,7 +750,7 @@ SceneUpdater::SceneUpdater(Store& store, UpdateConfig config, SimilarityModels m
     : state_(std::make_unique<State>(store, std::move(config), std::move(models))) {}
 
 SceneUpdater::SceneUpdater(Store& store, UpdateConfig config)
-    : SceneUpdater(store, std::move(config), SimilarityModels::load_default()) {}
+    : SceneUpdater(store, config, SimilarityModels::from_config(config)) {}
 
 SceneUpdater::~SceneUpdater() = default;
 

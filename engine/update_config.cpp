@@ -7,8 +7,10 @@ namespace lost3dsg {
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_colour,
                                    weight_material, weight_description, lsf_semantics,
-                                   colour_metric, association, tau, paper_exploration_iou,
+                                   colour_metric, embedding_url, embedding_model,
+                                   embedding_api_key_env, association, tau, paper_exploration_iou,
                                    paper_tracking_iou, paper_uncertain_distance, tau_near, tau_move,
+                                   tau_recover,
                                    move_ambiguity_margin, near_gate, near_gate_per_size,
                                    spatial_weight, spawn_min_confidence, aggregate_attributes,
                                    visibility, paper_volume_near, paper_volume_far, occlusion,
@@ -85,10 +87,32 @@ void UpdateConfig::validate() const {
   one_of("colour_metric", colour_metric, {"rgb", "cielab"});
   one_of("association", association, {"assignment", "paper"});
   one_of("visibility", visibility, {"frustum", "paper_volume"});
+  if (!embedding_url.empty() && !embedding_url.starts_with("http://") &&
+      !embedding_url.starts_with("https://")) {
+    throw std::invalid_argument("config key \"embedding_url\" is \"" + embedding_url +
+                                "\"; expected an http:// or https:// URL, or \"\" for the "
+                                "offline model");
+  }
+  if (embedding_url.empty() != embedding_model.empty()) {
+    throw std::invalid_argument(embedding_url.empty()
+                                    ? "config key \"embedding_model\" is set without "
+                                      "\"embedding_url\" (the offline model takes no name)"
+                                    : "config key \"embedding_model\" must name the server's "
+                                      "model when \"embedding_url\" is set");
+  }
   if (remove_after_misses < 1 || uncertain_remove_after_misses < 1) {
     throw std::invalid_argument("config keys \"remove_after_misses\" and "
                                 "\"uncertain_remove_after_misses\" must be at least 1");
   }
+}
+
+LsfOptions lsf_options(const UpdateConfig& config) {
+  LsfOptions options = config.lsf_semantics == "paper" ? LsfOptions::paper() : LsfOptions::ours();
+  options.weights = {config.weight_label, config.weight_colour, config.weight_material,
+                     config.weight_description};
+  options.colour_metric =
+      config.colour_metric == "cielab" ? ColourMetric::ciede2000 : ColourMetric::rgb_euclidean;
+  return options;
 }
 
 }  // namespace lost3dsg

@@ -9,6 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/embedding/http_encoder.h"
+#include "engine/similarity/lsf.h"
+
 namespace lost3dsg {
 
 struct UpdateConfig {
@@ -24,6 +27,14 @@ struct UpdateConfig {
   std::string lsf_semantics = "ours";
   std::string colour_metric = "rgb";  //!< "rgb" (the paper) or "cielab" (CIEDE2000)
 
+  // --- Sentence model for descriptions (docs/embeddings.md)
+  //! "": the offline all-MiniLM-L6-v2; else the root of an OpenAI-compatible /v1/embeddings
+  //! server (http:// or https://), e.g. "http://127.0.0.1:8080".
+  std::string embedding_url;
+  std::string embedding_model;  //!< the server's model name; required with embedding_url
+  //! NAME of the environment variable holding the server's API key (never the key itself).
+  std::string embedding_api_key_env = HttpEncoderConfig{}.api_key_env;
+
   // --- Association
   //! "assignment" (ours: one-to-one per frame, spatially gated, moves keep the id) or
   //! "paper" (greedy best match over persistent objects, delete + spawn on a move).
@@ -34,6 +45,7 @@ struct UpdateConfig {
   double paper_uncertain_distance = 0.8;  //!< paper: the old node becomes uncertain past this move
   double tau_near = 0.55;             //!< ours: LSF for a match at the node's place
   double tau_move = 0.80;             //!< ours: LSF for a match far from the node's place (a move)
+  double tau_recover = 0.70;          //!< ours: LSF for an uncertain or removed node to come back
   double move_ambiguity_margin = 0.05;  //!< ours: a move needs this lead over the second candidate
   double near_gate = 0.5;             //!< ours: "at the node's place": centres within this, metres
   double near_gate_per_size = 0.5;    //!< ... plus this times the larger box diagonal
@@ -74,5 +86,8 @@ struct UpdateConfig {
   //! Throws std::invalid_argument naming the key of a value out of its domain.
   void validate() const;
 };
+
+//! The LSF options of `config`: its semantics (lsf_semantics), weights and colour metric.
+LsfOptions lsf_options(const UpdateConfig& config);
 
 }  // namespace lost3dsg
