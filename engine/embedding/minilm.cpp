@@ -6,10 +6,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <bit>
@@ -24,6 +20,7 @@
 
 #include "engine/embedding/data_dir.h"
 #include "engine/embedding/onnx_weights.h"
+#include "engine/embedding/q4_kernel.h"
 
 namespace lost3dsg {
 namespace {
@@ -35,13 +32,6 @@ static_assert(std::endian::native == std::endian::little, "the .lmm format is li
 constexpr char kMagic[8] = {'L', '3', 'D', 'S', 'G', 'L', 'M', 'M'};
 constexpr uint32_t kVersion = 1;
 constexpr uint64_t kAlignment = 64;  // of every payload
-constexpr int kTile = 16;            // output rows per 4-bit tile
-constexpr int kBlock = 32;           // inputs sharing one scale
-// One (tile, block) of a 4-bit matrix: the 16 float scales of the tile's rows, then for each of
-// the 16 input pairs (2p, 2p + 1) 16 bytes holding the 32 nibbles v[m], m = 2 * row + (input - 2p):
-// byte i holds v[i] in its low and v[i + 16] in its high nibble. A weight is (nibble - 8) * scale.
-// This is the order in which the integer kernel multiplies them (two inputs per 32-bit lane).
-constexpr uint64_t kTileBlockBytes = kTile * sizeof(float) + kBlock * kTile / 2;
 constexpr const char* kModelId = "minilm-l6-v2-q4";
 constexpr const char* kHowToCreate =
     "run ./setup.sh, or `lost3dsg models convert`, to create it from the downloaded ONNX model";
@@ -86,7 +76,7 @@ static_assert(sizeof(TensorEntry) == 80);
 
 uint64_t payload_bytes(TensorType type, uint64_t rows, uint64_t cols) {
   return type == TensorType::kF32 ? rows * cols * sizeof(float)
-                                  : rows / kTile * (cols / kBlock) * kTileBlockBytes;
+                                  : rows / kQ4Tile * (cols / kQ4Block) * kQ4TileBlockBytes;
 }
 
 uint64_t fnv1a(const void* data, size_t size, uint64_t hash = 0xcbf29ce484222325ULL) {
@@ -139,15 +129,16 @@ class Converter {
   }
 
   // A linear layer's weight: ONNX MatMulNBits layout ([rows, cols/32, 16] bytes, two inputs per
-  // byte, low nibble first; scales [rows * cols/32]) re-tiled into kTileBlockBytes blocks.
+  // byte, low nibble first; scales [rows * cols/32]) re-tiled into kQ4TileBlockBytes blocks
+  // (layout in q4_kernel.h).
   void add_q4(const std::string& name, const std::string& onnx_prefix, uint32_t rows,
               uint32_t cols) {
     const std::string q_name = onnx_prefix + ".weight_Q4", s_name = onnx_prefix + ".weight_scales";
     const OnnxTensor& q = onnx_.get(q_name);
     const OnnxTensor& s = onnx_.get(s_name);
-    const int64_t blocks = cols / kBlock;
+    const int64_t blocks = cols / kQ4Block;
     if (q.data_type != static_cast<int32_t>(OnnxDataType::kUint8) ||
-        q.dims != std::vector<int64_t>{rows, blocks, kBlock / 2}) {
+        q.dims != std::vector<int64_t>{rows, blocks, kQ4Block / 2}) {
       fail(q_name,
            "expected uint8 [" + std::to_string(rows) + ", " + std::to_string(blocks) + ", 16]");
     }
@@ -160,24 +151,24 @@ class Converter {
     std::memcpy(scales.data(), s_bytes.data(), s_bytes.size());
     const auto nibble = [&](uint32_t row, uint32_t col) {
       const auto byte = static_cast<uint8_t>(
-          q_bytes[(row * blocks + col / kBlock) * (kBlock / 2) + (col % kBlock) / 2]);
+          q_bytes[(row * blocks + col / kQ4Block) * (kQ4Block / 2) + (col % kQ4Block) / 2]);
       return (col % 2 == 0 ? byte : byte >> 4) & 0xF;
     };
     std::string out;
     out.reserve(payload_bytes(TensorType::kQ4Tiled, rows, cols));
-    for (uint32_t tile_row = 0; tile_row < rows; tile_row += kTile) {
+    for (uint32_t tile_row = 0; tile_row < rows; tile_row += kQ4Tile) {
       for (int64_t block = 0; block < blocks; ++block) {
-        for (int j = 0; j < kTile; ++j) {
+        for (int j = 0; j < kQ4Tile; ++j) {
           const float scale = scales[(tile_row + j) * blocks + block];
           out.append(reinterpret_cast<const char*>(&scale), sizeof scale);
         }
-        for (int pair = 0; pair < kBlock / 2; ++pair) {
+        for (int pair = 0; pair < kQ4Block / 2; ++pair) {
           const auto value = [&](int m) {
             return nibble(tile_row + m / 2,
-                          static_cast<uint32_t>(block * kBlock + 2 * pair + m % 2));
+                          static_cast<uint32_t>(block * kQ4Block + 2 * pair + m % 2));
           };
-          for (int i = 0; i < kTile; ++i)
-            out += static_cast<char>(value(i) | value(i + kTile) << 4);
+          for (int i = 0; i < kQ4Tile; ++i)
+            out += static_cast<char>(value(i) | value(i + kQ4Tile) << 4);
         }
       }
     }
@@ -297,12 +288,7 @@ class MappedFile {
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // y = W x + bias for a 4-bit tiled W of `outputs` x `inputs`.
-struct Linear {
-  const char* tiles = nullptr;
-  const float* bias = nullptr;
-  int outputs = 0;
-  int inputs = 0;
-};
+using Linear = Q4Matrix;
 
 struct Norm {
   const float* gamma = nullptr;
@@ -314,158 +300,11 @@ struct Layer {
   Norm attention_norm, output_norm;
 };
 
-// The activations of a linear layer as onnxruntime's MatMulNBits (accuracy_level 4) rounds them
-// before its integer dot products: per row and block of kBlock inputs, q = round(x * 127 / max|x|)
-// (ties to even) and scale = max|x| / 127. The reference vectors were computed that way; with
-// float activations the shortest texts drift to cosine 0.9987 from them.
-struct QuantisedRows {
-  std::vector<int16_t> values;  // rows x inputs, in [-127, 127], widened for the kernel
-  std::vector<float> scales;    // rows x inputs / kBlock
-};
-
-QuantisedRows quantise_rows(const RowMatrix& x) {
-  const Eigen::Index blocks = x.size() / kBlock;
-  QuantisedRows q{std::vector<int16_t>(static_cast<size_t>(x.size())),
-                  std::vector<float>(static_cast<size_t>(blocks))};
-  constexpr float kRounder = 12582912.0f;  // 1.5 * 2^23: v + it - it rounds |v| < 2^22, ties even
-  for (Eigen::Index b = 0; b < blocks; ++b) {
-    const Eigen::Map<const Eigen::Array<float, kBlock, 1>> block(x.data() + b * kBlock);
-    const float amax = block.abs().maxCoeff();
-    const float inverse = amax > 0 ? 127.0f / amax : 0.0f;
-    q.scales[b] = amax / 127.0f;
-    const Eigen::Array<float, kBlock, 1> rounded = (block * inverse + kRounder) - kRounder;
-    for (int i = 0; i < kBlock; ++i) q.values[b * kBlock + i] = static_cast<int16_t>(rounded[i]);
-  }
-  return q;
-}
-
-// Widens one tile's nibbles to int16 weights (nibble - 8), keeping the file's order: per block
-// and input pair, 32 values m = 2 * row + parity.
-void expand_tile(const char* tile, int blocks, int16_t* __restrict w) {
-  for (int b = 0; b < blocks; ++b, tile += kTileBlockBytes) {
-    const auto* bytes = reinterpret_cast<const uint8_t*>(tile + kTile * sizeof(float));
-    for (int pair = 0; pair < kBlock / 2; ++pair, bytes += kTile, w += 2 * kTile) {
-      for (int i = 0; i < kTile; ++i) {
-        w[i] = static_cast<int16_t>((bytes[i] & 0xF) - 8);
-        w[i + kTile] = static_cast<int16_t>((bytes[i] >> 4) - 8);
-      }
-    }
-  }
-}
-
-// y[r][0..kTile) = bias + sum over blocks b of float(int32 dot of block b) * (a_scale * w_scale)
-// for kRows consecutive rows: the arithmetic of MatMulNBits, exact up to float rounding.
-#if defined(__SSE2__)
-// The 16 outputs of one row in four vectors, named so that they stay in registers.
-struct Dots {
-  __m128i v0, v1, v2, v3;
-};
-struct Sums {
-  __m128 v0, v1, v2, v3;
-};
-
-// Lane l of weight vector v holds rows 4v + l for inputs 2p and 2p + 1, so one pmaddwd against the
-// broadcast input pair adds both products to each of four rows.
-inline void add_input_pair(Dots& d, const int16_t* input_pair, const __m128i* w) {
-  int32_t pair;
-  std::memcpy(&pair, input_pair, sizeof pair);
-  const __m128i inputs = _mm_set1_epi32(pair);
-  d.v0 = _mm_add_epi32(d.v0, _mm_madd_epi16(inputs, _mm_load_si128(w)));
-  d.v1 = _mm_add_epi32(d.v1, _mm_madd_epi16(inputs, _mm_load_si128(w + 1)));
-  d.v2 = _mm_add_epi32(d.v2, _mm_madd_epi16(inputs, _mm_load_si128(w + 2)));
-  d.v3 = _mm_add_epi32(d.v3, _mm_madd_epi16(inputs, _mm_load_si128(w + 3)));
-}
-
-inline void add_block(Sums& s, const Dots& d, float a_scale, const float* w_scales) {
-  const __m128 a = _mm_set1_ps(a_scale);
-  const auto add = [&](__m128 sum, __m128i dot, int v) {
-    return _mm_add_ps(
-        sum, _mm_mul_ps(_mm_cvtepi32_ps(dot), _mm_mul_ps(a, _mm_load_ps(w_scales + 4 * v))));
-  };
-  s = {add(s.v0, d.v0, 0), add(s.v1, d.v1, 1), add(s.v2, d.v2, 2), add(s.v3, d.v3, 3)};
-}
-
-inline void store(const Sums& s, float* y) {
-  _mm_storeu_ps(y, s.v0);
-  _mm_storeu_ps(y + 4, s.v1);
-  _mm_storeu_ps(y + 8, s.v2);
-  _mm_storeu_ps(y + 12, s.v3);
-}
-
-// Two rows at a time share the weight loads; a third would spill registers (measured slower).
-template <int kRows>
-void multiply_tile(const QuantisedRows& a, int first_row, int blocks, const int16_t* w,
-                   const char* tile, const float* bias, float* y, int y_stride) {
-  static_assert(kRows == 1 || kRows == 2);
-  const size_t row_inputs = static_cast<size_t>(blocks) * kBlock;
-  const int16_t* values0 = a.values.data() + first_row * row_inputs;
-  const int16_t* values1 = values0 + (kRows - 1) * row_inputs;
-  const float* scales0 = a.scales.data() + static_cast<size_t>(first_row) * blocks;
-  const float* scales1 = scales0 + (kRows - 1) * blocks;
-  const Sums initial = {_mm_loadu_ps(bias), _mm_loadu_ps(bias + 4), _mm_loadu_ps(bias + 8),
-                        _mm_loadu_ps(bias + 12)};
-  Sums sums0 = initial, sums1 = initial;
-  for (int b = 0; b < blocks; ++b, tile += kTileBlockBytes) {
-    const __m128i zero = _mm_setzero_si128();
-    Dots dots0 = {zero, zero, zero, zero}, dots1 = dots0;
-    for (int pair = 0; pair < kBlock / 2; ++pair, w += 2 * kTile) {
-      const auto* weights = reinterpret_cast<const __m128i*>(w);
-      const int input = b * kBlock + 2 * pair;
-      add_input_pair(dots0, values0 + input, weights);
-      if constexpr (kRows == 2) add_input_pair(dots1, values1 + input, weights);
-    }
-    const auto* w_scales = reinterpret_cast<const float*>(tile);
-    add_block(sums0, dots0, scales0[b], w_scales);
-    if constexpr (kRows == 2) add_block(sums1, dots1, scales1[b], w_scales);
-  }
-  store(sums0, y);
-  if constexpr (kRows == 2) store(sums1, y + y_stride);
-}
-#else
-template <int kRows>
-void multiply_tile(const QuantisedRows& a, int first_row, int blocks, const int16_t* w,
-                   const char* tile, const float* bias, float* y, int y_stride) {
-  for (int r = 0; r < kRows; ++r) {
-    const int16_t* values = a.values.data() + static_cast<size_t>(first_row + r) * blocks * kBlock;
-    const float* scales = a.scales.data() + static_cast<size_t>(first_row + r) * blocks;
-    for (int j = 0; j < kTile; ++j) {
-      float sum = bias[j];
-      for (int b = 0; b < blocks; ++b) {
-        const int16_t* block_w = w + static_cast<size_t>(b) * kBlock * kTile;
-        int32_t dot = 0;
-        for (int i = 0; i < kBlock; ++i)
-          dot += values[b * kBlock + i] * block_w[(i / 2) * 2 * kTile + 2 * j + i % 2];
-        const float w_scale = reinterpret_cast<const float*>(tile + b * kTileBlockBytes)[j];
-        sum += static_cast<float>(dot) * (scales[b] * w_scale);
-      }
-      y[r * y_stride + j] = sum;
-    }
-  }
-}
-#endif
-
-void linear(const RowMatrix& x, const Linear& layer, RowMatrix& y) {
-  const QuantisedRows a = quantise_rows(x);
-  const auto rows = static_cast<int>(x.rows());
-  const int blocks = layer.inputs / kBlock;
-  y.resize(rows, layer.outputs);
-  std::vector<int16_t, Eigen::aligned_allocator<int16_t>> w(static_cast<size_t>(layer.inputs) *
-                                                            kTile);
-  for (int tile = 0; tile < layer.outputs / kTile; ++tile) {
-    const char* tile_data = layer.tiles + static_cast<size_t>(tile) * blocks * kTileBlockBytes;
-    expand_tile(tile_data, blocks, w.data());
-    const float* bias = layer.bias + tile * kTile;
-    float* out = y.data() + tile * kTile;
-    int r = 0;
-    for (; r + 2 <= rows; r += 2) {
-      multiply_tile<2>(a, r, blocks, w.data(), tile_data, bias, out + r * layer.outputs,
-                       layer.outputs);
-    }
-    if (r < rows) {
-      multiply_tile<1>(a, r, blocks, w.data(), tile_data, bias, out + r * layer.outputs,
-                       layer.outputs);
-    }
-  }
+void linear(const RowMatrix& x, const Linear& layer, Q4Kernel kernel, RowMatrix& y) {
+  const QuantisedRows a =
+      quantise_rows(x.data(), static_cast<int>(x.rows()), static_cast<int>(x.cols()));
+  y.resize(x.rows(), layer.outputs);
+  multiply_q4(kernel, a, layer, y.data());
 }
 
 void layer_norm(RowMatrix& x, const Norm& norm, float eps) {
@@ -501,6 +340,7 @@ struct MiniLm::Model {
   std::unique_ptr<MappedFile> file;
   WordPieceTokenizer tokenizer;
   std::string model_id;
+  Q4Kernel kernel = Q4Kernel::kPortable;  // chosen once, at load: the CPU and LOST3DSG_NO_AVX2
   int hidden = 0, heads = 0, max_positions = 0;
   float eps = 0;
   const float* word = nullptr;
@@ -553,17 +393,17 @@ void MiniLm::Model::forward(std::span<const std::vector<int32_t>> ids,
 
   RowMatrix q, k, v, context, projected, intermediate;
   for (const Layer& layer : layers) {
-    linear(h, layer.q, q);
-    linear(h, layer.k, k);
-    linear(h, layer.v, v);
+    linear(h, layer.q, kernel, q);
+    linear(h, layer.k, kernel, k);
+    linear(h, layer.v, kernel, v);
     attention(q, k, v, segments, context);
-    linear(context, layer.o, projected);
+    linear(context, layer.o, kernel, projected);
     h += projected;
     layer_norm(h, layer.attention_norm, eps);
-    linear(h, layer.fc1, intermediate);
+    linear(h, layer.fc1, kernel, intermediate);
     auto a = intermediate.array();  // exact GELU: x/2 (1 + erf(x / sqrt 2))
     a = 0.5f * a * (1.0f + (a * (1.0f / std::numbers::sqrt2_v<float>)).erf());
-    linear(intermediate, layer.fc2, projected);
+    linear(intermediate, layer.fc2, kernel, projected);
     h += projected;
     layer_norm(h, layer.output_norm, eps);
   }
@@ -714,9 +554,9 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
   const auto within = [](uint32_t value, uint32_t low, uint32_t high) {
     return value >= low && value <= high;
   };
-  if (!within(header.hidden, kBlock, 1 << 14) || !within(header.heads, 1, header.hidden) ||
-      header.hidden % header.heads != 0 || header.hidden % kBlock != 0 ||
-      !within(header.ffn, kBlock, 1 << 16) || header.ffn % kBlock != 0 ||
+  if (!within(header.hidden, kQ4Block, 1 << 14) || !within(header.heads, 1, header.hidden) ||
+      header.hidden % header.heads != 0 || header.hidden % kQ4Block != 0 ||
+      !within(header.ffn, kQ4Block, 1 << 16) || header.ffn % kQ4Block != 0 ||
       !within(header.layers, 1, 1 << 10) || !within(header.max_positions, 2, 1 << 16) ||
       !within(header.type_vocab, 1, 1 << 10) || !within(header.vocab_size, 1, 1 << 24) ||
       !(header.layer_norm_eps > 0)) {
@@ -763,7 +603,7 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
     if (it == entries.end()) refuse(model_file, "tensor '" + name + "' is missing");
     const TensorEntry& e = it->second;
     if (e.type != static_cast<uint32_t>(type) || e.rows != rows || e.cols != cols ||
-        (type == TensorType::kQ4Tiled && (rows % kTile != 0 || cols % kBlock != 0)) ||
+        (type == TensorType::kQ4Tiled && (rows % kQ4Tile != 0 || cols % kQ4Block != 0)) ||
         e.bytes != payload_bytes(type, rows, cols) || e.offset % kAlignment != 0 ||
         e.offset < header.payload_offset || e.offset > header.file_bytes ||
         e.bytes > header.file_bytes - e.offset) {
@@ -784,6 +624,7 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
   };
 
   m->model_id = fixed_string(header.model_id, sizeof header.model_id);
+  m->kernel = choose_q4_kernel();
   m->hidden = static_cast<int>(header.hidden);
   m->heads = static_cast<int>(header.heads);
   m->max_positions = static_cast<int>(header.max_positions);

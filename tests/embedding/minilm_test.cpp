@@ -6,12 +6,17 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
+#include <random>
 
 #include "engine/embedding/onnx_weights.h"
+#include "engine/embedding/q4_kernel.h"
 
 namespace lost3dsg {
 namespace {
@@ -20,6 +25,37 @@ namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+
+// Sets an environment variable for the scope, then restores its previous value.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    ::setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      ::setenv(name_, old_->c_str(), 1);
+    } else {
+      ::unsetenv(name_);
+    }
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// The index of the first float whose bits differ, or -1 (sizes must match).
+template <typename Floats>
+long first_bit_difference(const Floats& a, const Floats& b) {
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (std::memcmp(&a[i], &b[i], sizeof a[i]) != 0) return static_cast<long>(i);
+  }
+  return -1;
+}
 
 struct Reference {
   std::string text;
@@ -70,6 +106,190 @@ std::string load_error(const fs::path& file) {
     return e.what();
   }
   return "(no error)";
+}
+
+// ---- The 4-bit kernels, on synthetic matrices ----
+
+// A 4-bit matrix in the file's tile layout, with its bias, and the plain reading of that layout.
+struct TiledMatrix {
+  int outputs, inputs;
+  std::string tiles;
+  std::vector<float> bias;
+
+  Q4Matrix view() const { return {tiles.data(), bias.data(), outputs, inputs}; }
+  const char* tile_block(int output, int block) const {
+    return tiles.data() + (static_cast<size_t>(output / kQ4Tile) * (inputs / kQ4Block) + block) *
+                              kQ4TileBlockBytes;
+  }
+  int nibble(int output, int input) const {
+    const int pair = input % kQ4Block / 2, m = 2 * (output % kQ4Tile) + input % 2;
+    const auto byte = static_cast<uint8_t>(
+        tile_block(output, input / kQ4Block)[kQ4Tile * sizeof(float) + kQ4Tile * pair + m % 16]);
+    return m < 16 ? byte & 0xF : byte >> 4;
+  }
+  float scale(int output, int block) const {
+    float s;
+    std::memcpy(&s, tile_block(output, block) + (output % kQ4Tile) * sizeof(float), sizeof s);
+    return s;
+  }
+};
+
+// Random scales in [0.001, 0.1]; nibbles random, or all `fixed_byte` if given.
+TiledMatrix random_matrix(int outputs, int inputs, std::mt19937& rng,
+                          std::optional<uint8_t> fixed_byte = std::nullopt) {
+  TiledMatrix m{outputs, inputs,
+                std::string(outputs / kQ4Tile * (inputs / kQ4Block) * kQ4TileBlockBytes, '\0'),
+                std::vector<float>(outputs)};
+  std::uniform_real_distribution<float> scale(0.001f, 0.1f), bias(-1.0f, 1.0f);
+  for (size_t at = 0; at < m.tiles.size(); at += kQ4TileBlockBytes) {
+    for (int j = 0; j < kQ4Tile; ++j) {
+      const float s = scale(rng);
+      std::memcpy(&m.tiles[at + j * sizeof(float)], &s, sizeof s);
+    }
+    for (size_t i = kQ4Tile * sizeof(float); i < kQ4TileBlockBytes; ++i) {
+      m.tiles[at + i] = static_cast<char>(fixed_byte ? *fixed_byte : rng() & 0xFF);
+    }
+  }
+  for (float& b : m.bias) b = bias(rng);
+  return m;
+}
+
+// MatMulNBits as the kernels promise to compute it, one output at a time, in plain C++.
+std::vector<float> reference_product(const QuantisedRows& a, const TiledMatrix& w) {
+  const int blocks = w.inputs / kQ4Block;
+  std::vector<float> y(static_cast<size_t>(a.rows) * w.outputs);
+  for (int r = 0; r < a.rows; ++r) {
+    for (int o = 0; o < w.outputs; ++o) {
+      float sum = w.bias[o];
+      for (int b = 0; b < blocks; ++b) {
+        int32_t dot = 0;
+        for (int i = b * kQ4Block; i < (b + 1) * kQ4Block; ++i) {
+          dot += (w.nibble(o, i) - 8) * a.values[static_cast<size_t>(r) * w.inputs + i];
+        }
+        sum += static_cast<float>(dot) * (a.scales[r * blocks + b] * w.scale(o, b));
+      }
+      y[static_cast<size_t>(r) * w.outputs + o] = sum;
+    }
+  }
+  return y;
+}
+
+// Activations with every kind of block: random, all zero, one outlier, all at +-max (values 127).
+std::vector<float> random_activations(int rows, int inputs, std::mt19937& rng) {
+  std::vector<float> x(static_cast<size_t>(rows) * inputs);
+  std::normal_distribution<float> normal(0.0f, 2.0f);
+  for (float& v : x) v = normal(rng);
+  for (size_t block = 0; block < x.size() / kQ4Block; ++block) {
+    float* values = x.data() + block * kQ4Block;
+    switch (block % 7) {
+      case 1:
+        std::fill(values, values + kQ4Block, 0.0f);
+        break;
+      case 3:
+        values[block % kQ4Block] = 1000.0f;
+        break;
+      case 5:
+        std::fill(values, values + kQ4Block, block % 2 == 0 ? 3.0f : -3.0f);
+        break;
+      default:
+        break;
+    }
+  }
+  return x;
+}
+
+std::vector<float> multiplied(Q4Kernel kernel, const QuantisedRows& a, const TiledMatrix& w) {
+  std::vector<float> y(static_cast<size_t>(a.rows) * w.outputs, -1.0f);
+  multiply_q4(kernel, a, w.view(), y.data());
+  return y;
+}
+
+TEST(Q4KernelTest, ActivationsRoundPerBlockTo127TimesTheirMaximum) {
+  std::vector<float> x(2 * kQ4Block, 0.0f);  // one row: a block of ramps, an all-zero block
+  for (int i = 0; i < kQ4Block; ++i) x[i] = static_cast<float>(i - 16) / 4;  // -4 .. 3.75
+  const QuantisedRows a = quantise_rows(x.data(), 1, 2 * kQ4Block);
+  ASSERT_EQ(a.values.size(), x.size());
+  ASSERT_EQ(a.scales.size(), 2u);
+  EXPECT_FLOAT_EQ(a.scales[0], 4.0f / 127);
+  EXPECT_EQ(a.values[0], -127);  // -4: the maximum magnitude
+  EXPECT_EQ(a.values[16], 0);    // 0
+  EXPECT_EQ(a.values[18], 16);   // 0.5 * 127 / 4 = 15.875
+  EXPECT_EQ(a.values[31], 119);  // 3.75 * 127 / 4 = 119.06
+  EXPECT_EQ(a.scales[1], 0.0f);  // an all-zero block stays zero
+  EXPECT_EQ(a.values[kQ4Block + 5], 0);
+}
+
+TEST(Q4KernelTest, EveryKernelComputesTheDocumentedArithmeticBitForBit) {
+  std::mt19937 rng(20240611);
+  std::vector<Q4Kernel> kernels = {Q4Kernel::kPortable};
+  if (can_run(Q4Kernel::kAvx2)) kernels.push_back(Q4Kernel::kAvx2);
+  // Row counts cover every remainder of the kernels' row groups; shapes those of MiniLM's layers.
+  for (const auto& [outputs, inputs] :
+       {std::pair{32, 64}, std::pair{48, 384}, std::pair{16, 1536}}) {
+    const TiledMatrix w = random_matrix(outputs, inputs, rng);
+    for (int rows = 1; rows <= 7; ++rows) {
+      const std::vector<float> x = random_activations(rows, inputs, rng);
+      const QuantisedRows a = quantise_rows(x.data(), rows, inputs);
+      const std::vector<float> expected = reference_product(a, w);
+      for (Q4Kernel kernel : kernels) {
+        SCOPED_TRACE(std::string(q4_kernel_name(kernel)) + ", " + std::to_string(rows) + " x " +
+                     std::to_string(inputs) + " -> " + std::to_string(outputs));
+        EXPECT_EQ(first_bit_difference(multiplied(kernel, a, w), expected), -1);
+      }
+    }
+  }
+  if (kernels.size() == 1) GTEST_SKIP() << "this CPU has no AVX2: only the portable kernel ran";
+}
+
+TEST(Q4KernelTest, ExtremeWeightsAndActivationsDoNotOverflowAnyKernel) {
+  if (!can_run(Q4Kernel::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2";
+  std::mt19937 rng(7);
+  // Nibbles all 15 or all 0 (weights 7 and -8) against activations all +-127: the largest sums
+  // (16 * 15 * 127 within the AVX2 kernel's int16 lanes, 32 * 8 * 127 per block).
+  for (const uint8_t byte : {uint8_t{0xFF}, uint8_t{0x00}, uint8_t{0x0F}}) {
+    const TiledMatrix w = random_matrix(32, 128, rng, byte);
+    for (const float value : {1.0f, -1.0f}) {
+      const std::vector<float> x(4 * 128, value);
+      const QuantisedRows a = quantise_rows(x.data(), 4, 128);
+      ASSERT_EQ(a.values[0], value > 0 ? 127 : -127);
+      const std::vector<float> expected = reference_product(a, w);
+      EXPECT_EQ(first_bit_difference(multiplied(Q4Kernel::kPortable, a, w), expected), -1);
+      EXPECT_EQ(first_bit_difference(multiplied(Q4Kernel::kAvx2, a, w), expected), -1);
+    }
+  }
+}
+
+TEST(Q4KernelTest, NoAvx2EnvironmentVariableForcesThePortableKernel) {
+  const Q4Kernel best = can_run(Q4Kernel::kAvx2) ? Q4Kernel::kAvx2 : Q4Kernel::kPortable;
+  {
+    const ScopedEnv env("LOST3DSG_NO_AVX2", "1");
+    EXPECT_EQ(choose_q4_kernel(), Q4Kernel::kPortable);
+  }
+  {
+    const ScopedEnv env("LOST3DSG_NO_AVX2", "0");
+    EXPECT_EQ(choose_q4_kernel(), best);
+  }
+  {
+    const ScopedEnv env("LOST3DSG_NO_AVX2", "");
+    EXPECT_EQ(choose_q4_kernel(), best);
+  }
+  EXPECT_TRUE(can_run(Q4Kernel::kPortable));
+  EXPECT_STREQ(q4_kernel_name(Q4Kernel::kAvx2), "avx2");
+  EXPECT_STREQ(q4_kernel_name(Q4Kernel::kPortable), "portable");
+}
+
+TEST(Q4KernelTest, MismatchedShapesAreRefused) {
+  std::mt19937 rng(3);
+  const TiledMatrix w = random_matrix(16, 64, rng);
+  const std::vector<float> x(32, 1.0f);
+  const QuantisedRows a = quantise_rows(x.data(), 1, 32);
+  std::vector<float> y(16);
+  try {
+    multiply_q4(Q4Kernel::kPortable, a, w.view(), y.data());
+    ADD_FAILURE() << "32 inputs accepted for a matrix of 64";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), AllOf(HasSubstr("32"), HasSubstr("64")));
+  }
 }
 
 // One model for the whole suite: the installed file if there is one, else a conversion of the
@@ -131,6 +351,32 @@ TEST_F(MiniLmTest, MatchesAllReferenceTokenIdsAndVectors) {
   }
   EXPECT_EQ(model_->model_id(), "minilm-l6-v2-q4");
   EXPECT_EQ(model_->dimension(), 384);
+}
+
+TEST_F(MiniLmTest, PortableAndAvx2KernelsGiveIdenticalReferenceVectors) {
+  if (!can_run(Q4Kernel::kAvx2)) GTEST_SKIP() << "this CPU has no AVX2: one kernel only";
+  const auto load_with = [&](const char* no_avx2) {
+    const ScopedEnv env("LOST3DSG_NO_AVX2", no_avx2);  // read by MiniLm::load
+    return MiniLm::load(model_file_);
+  };
+  const std::unique_ptr<MiniLm> portable = load_with("1"), avx2 = load_with("0");
+  const std::vector<Reference> references = read_references();
+  ASSERT_EQ(references.size(), 26u);
+  std::vector<std::string> texts;
+  for (const Reference& r : references) texts.push_back(r.text);
+  const auto portable_vectors = portable->embed(texts), avx2_vectors = avx2->embed(texts);
+  for (size_t i = 0; i < references.size(); ++i) {
+    SCOPED_TRACE(references[i].text);
+    ASSERT_EQ(avx2_vectors[i].size(), 384u);
+    EXPECT_EQ(first_bit_difference(avx2_vectors[i], portable_vectors[i]), -1);
+    EXPECT_GE(cosine(portable_vectors[i], references[i].embedding), 0.999);
+    EXPECT_GE(cosine(avx2_vectors[i], references[i].embedding), 0.999);
+  }
+  // Texts alone (4 and 5 tokens) give the kernels other row counts than the batch's 141.
+  for (const size_t i : {3u, 15u}) {
+    const std::span<const std::string> one(&texts[i], 1);
+    EXPECT_EQ(first_bit_difference(avx2->embed(one).at(0), portable->embed(one).at(0)), -1);
+  }
 }
 
 TEST_F(MiniLmTest, BatchGivesTheSameVectorsAsOneByOne) {
