@@ -46,6 +46,14 @@ Node read_node(const Statement& row) {
   return node;
 }
 
+// Binds min_x, min_y, min_z, max_x, max_y, max_z to parameters first..first+5.
+void bind_box(Statement& stmt, int first, const Box& box) {
+  for (int axis = 0; axis < 3; ++axis) {
+    stmt.bind(first + axis, box.min[axis]);
+    stmt.bind(first + 3 + axis, box.max[axis]);
+  }
+}
+
 // Binds the node's state to parameters first..first+16 in the column order of kNodeColumns
 // after id: layer, name, state, parent_id, label, color, material, description, box, seen, count.
 void bind_state(Statement& stmt, int first, const Node& node) {
@@ -57,10 +65,7 @@ void bind_state(Statement& stmt, int first, const Node& node) {
       .bind(first + 5, node.color)
       .bind(first + 6, node.material)
       .bind(first + 7, node.description);
-  for (int axis = 0; axis < 3; ++axis) {
-    stmt.bind(first + 8 + axis, node.box.min[axis]);
-    stmt.bind(first + 11 + axis, node.box.max[axis]);
-  }
+  bind_box(stmt, first + 8, node.box);
   stmt.bind(first + 14, node.first_seen_seq)
       .bind(first + 15, node.last_seen_seq)
       .bind(first + 16, node.observations);
@@ -128,10 +133,7 @@ std::int64_t RevisionWriter::add_observation(int det_index, const Detection& det
   stmt.bind(1, rev_).bind(2, det_index).bind(3, node_id).bind(4, decision);
   stmt.bind(5, detection.label).bind(6, detection.color).bind(7, detection.material);
   stmt.bind(8, detection.description);
-  for (int axis = 0; axis < 3; ++axis) {
-    stmt.bind(9 + axis, detection.box.min[axis]);
-    stmt.bind(12 + axis, detection.box.max[axis]);
-  }
+  bind_box(stmt, 9, detection.box);
   stmt.bind(15, detection.confidence);
   stmt.bind(16, detection.layer ? std::optional<std::string>(to_string(*detection.layer))
                                 : std::nullopt);
@@ -216,10 +218,7 @@ void RevisionWriter::write_version(const Node& node) {
       "?16, ?17)");
   stmt.bind(1, node.id).bind(2, rev_).bind(3, to_string(node.state)).bind(4, node.parent_id);
   stmt.bind(5, node.label).bind(6, node.color).bind(7, node.material).bind(8, node.description);
-  for (int axis = 0; axis < 3; ++axis) {
-    stmt.bind(9 + axis, node.box.min[axis]);
-    stmt.bind(12 + axis, node.box.max[axis]);
-  }
+  bind_box(stmt, 9, node.box);
   stmt.bind(15, node.first_seen_seq).bind(16, node.last_seen_seq).bind(17, node.observations);
   stmt.run();
   auto box = store_.db().prepare(
