@@ -13,15 +13,15 @@ std::string format_number(double value) {
   return std::string(buffer, result.ptr);
 }
 
-const char* why_word(EventKind kind) {
+const char* why_word(WhyKind kind) {
   switch (kind) {
-    case EventKind::kSpawn: return "spawned";
-    case EventKind::kUpdate: return "updated";
-    case EventKind::kMove: return "moved";
-    case EventKind::kUncertain: return "uncertain";
-    case EventKind::kRecover: return "recovered";
-    case EventKind::kRemove: return "removed";
-    case EventKind::kReparent: return "reparented";
+    case WhyKind::kSpawn: return "spawned";
+    case WhyKind::kUpdate: return "updated";
+    case WhyKind::kMove: return "moved";
+    case WhyKind::kUncertain: return "uncertain";
+    case WhyKind::kRecover: return "recovered";
+    case WhyKind::kRemove: return "removed";
+    case WhyKind::kReparent: return "reparented";
   }
   return "removed";
 }
@@ -96,15 +96,15 @@ const char* to_string(Form form) {
   return "locate";
 }
 
-const char* to_string(EventKind kind) {
+const char* to_string(WhyKind kind) {
   switch (kind) {
-    case EventKind::kSpawn: return "spawn";
-    case EventKind::kUpdate: return "update";
-    case EventKind::kMove: return "move";
-    case EventKind::kUncertain: return "uncertain";
-    case EventKind::kRecover: return "recover";
-    case EventKind::kRemove: return "remove";
-    case EventKind::kReparent: return "reparent";
+    case WhyKind::kSpawn: return "spawn";
+    case WhyKind::kUpdate: return "update";
+    case WhyKind::kMove: return "move";
+    case WhyKind::kUncertain: return "uncertain";
+    case WhyKind::kRecover: return "recover";
+    case WhyKind::kRemove: return "remove";
+    case WhyKind::kReparent: return "reparent";
   }
   return "remove";
 }

@@ -88,15 +88,16 @@ enum class Form {
   kWhy,      //!< why was ... removed: the audit events of one kind
 };
 
-//! Kinds of audit events a "why" asks about (the `events.kind` values of the schema).
-enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent };
+//! Kinds of audit events a "why" asks about (the `events.kind` values of the schema; the
+//! engine's own EventKind also has "map").
+enum class WhyKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent };
 
 struct Query {
   Form form = Form::kLocate;
   Phrase subject;                //!< every form but kChanges
   std::optional<TimeRef> at;     //!< as of; kChanges: the upper end (default head)
   std::optional<TimeRef> since;  //!< kChanges: lower end, exclusive; absent: the one revision `at`
-  EventKind why = EventKind::kRemove;  //!< kWhy
+  WhyKind why = WhyKind::kRemove;  //!< kWhy
 };
 
 const char* to_string(NodeClass node_class);
@@ -104,7 +105,7 @@ const char* to_string(StateFilter state);
 const char* to_string(Relation relation);
 const char* to_string(Form form);
 //! The schema's name: "spawn", "update", "move", "uncertain", "recover", "remove", "reparent".
-const char* to_string(EventKind kind);
+const char* to_string(WhyKind kind);
 
 //! Canonical text: lower-case, no determiners, e.g. "where is red hammer on kitchen table at
 //! revision 12". parse(to_string(q)) prints the same text again.

@@ -101,28 +101,28 @@ std::optional<StateFilter> state_word(std::string_view word) {
 
 struct KindWord {
   std::string_view word;
-  EventKind kind;
+  WhyKind kind;
 };
 constexpr std::array<KindWord, 32> kWhyKinds = {{
-    {"removed", EventKind::kRemove},     {"deleted", EventKind::kRemove},
-    {"gone", EventKind::kRemove},        {"missing", EventKind::kRemove},
-    {"disappear", EventKind::kRemove},   {"disappeared", EventKind::kRemove},
-    {"lost", EventKind::kRemove},        {"pruned", EventKind::kRemove},
-    {"uncertain", EventKind::kUncertain}, {"doubtful", EventKind::kUncertain},
-    {"unsure", EventKind::kUncertain},   {"moved", EventKind::kMove},
-    {"move", EventKind::kMove},          {"relocated", EventKind::kMove},
-    {"updated", EventKind::kUpdate},     {"update", EventKind::kUpdate},
-    {"changed", EventKind::kUpdate},     {"change", EventKind::kUpdate},
-    {"spawned", EventKind::kSpawn},      {"spawn", EventKind::kSpawn},
-    {"created", EventKind::kSpawn},      {"added", EventKind::kSpawn},
-    {"appear", EventKind::kSpawn},       {"appeared", EventKind::kSpawn},
-    {"new", EventKind::kSpawn},          {"found", EventKind::kSpawn},
-    {"recovered", EventKind::kRecover},  {"recover", EventKind::kRecover},
-    {"restored", EventKind::kRecover},   {"back", EventKind::kRecover},
-    {"reparented", EventKind::kReparent}, {"reparent", EventKind::kReparent},
+    {"removed", WhyKind::kRemove},     {"deleted", WhyKind::kRemove},
+    {"gone", WhyKind::kRemove},        {"missing", WhyKind::kRemove},
+    {"disappear", WhyKind::kRemove},   {"disappeared", WhyKind::kRemove},
+    {"lost", WhyKind::kRemove},        {"pruned", WhyKind::kRemove},
+    {"uncertain", WhyKind::kUncertain}, {"doubtful", WhyKind::kUncertain},
+    {"unsure", WhyKind::kUncertain},   {"moved", WhyKind::kMove},
+    {"move", WhyKind::kMove},          {"relocated", WhyKind::kMove},
+    {"updated", WhyKind::kUpdate},     {"update", WhyKind::kUpdate},
+    {"changed", WhyKind::kUpdate},     {"change", WhyKind::kUpdate},
+    {"spawned", WhyKind::kSpawn},      {"spawn", WhyKind::kSpawn},
+    {"created", WhyKind::kSpawn},      {"added", WhyKind::kSpawn},
+    {"appear", WhyKind::kSpawn},       {"appeared", WhyKind::kSpawn},
+    {"new", WhyKind::kSpawn},          {"found", WhyKind::kSpawn},
+    {"recovered", WhyKind::kRecover},  {"recover", WhyKind::kRecover},
+    {"restored", WhyKind::kRecover},   {"back", WhyKind::kRecover},
+    {"reparented", WhyKind::kReparent}, {"reparent", WhyKind::kReparent},
 }};
 
-std::optional<EventKind> why_kind(std::string_view word) {
+std::optional<WhyKind> why_kind(std::string_view word) {
   for (const KindWord& entry : kWhyKinds)
     if (entry.word == word) return entry.kind;
   return std::nullopt;
@@ -162,6 +162,21 @@ class Parser {
  public:
   explicit Parser(std::string_view text) : text_(text), tokens_(tokenize(text)) {}
 
+  TimeRef parse_bare_time() {
+    TimeRef time;
+    if (peek().kind == TokenKind::kNumber && !ago_ahead()) {
+      time.kind = TimeRef::Kind::kRevision;
+      time.span = peek().span;
+      time.number = expect_integer("revision");
+    } else {
+      time = parse_reference("the time");
+    }
+    while (peek().kind == TokenKind::kEnd && !peek().text.empty()) advance();
+    if (!(peek().kind == TokenKind::kEnd && peek().text.empty()))
+      fail("unexpected " + describe(peek()) + " after the time", peek().span);
+    return time;
+  }
+
   Query parse_query() {
     Query query;
     skip_politeness();
@@ -175,9 +190,18 @@ class Parser {
     const std::string word = first.text;
     if (word == "where" || word == "where's" || word == "wheres") {
       advance();
-      if (word == "where") expect_be("where is <thing>");
       query.form = Form::kLocate;
-      query.subject = parse_subject(no_stops, "where is", "where is the red hammer");
+      if (word == "where" && !peek_word_in(kBe)) {
+        // "(tell me) where the hammer is": the verb comes last.
+        const Span verb{peek().span.offset, 0};
+        query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
+        if (!peek_word_in(kBe))
+          fail("expected 'is' or 'was' here", verb, replace(verb, "is"));
+        advance();
+      } else {
+        if (word == "where") advance();
+        query.subject = parse_subject(no_stops, "where is", "where is the red hammer");
+      }
     } else if (one_of(word, {"find", "locate", "search", "look"})) {
       advance();
       if (word == "search" || word == "look") accept("for");
@@ -218,6 +242,13 @@ class Parser {
       unknown_start(first);
     }
     parse_time_clauses(query);
+    // A place may also follow the time: "where was the mug at revision 3 on the desk".
+    if (query.at && relation_ahead() &&
+        (query.form == Form::kLocate || query.form == Form::kList ||
+         query.form == Form::kCount || query.form == Form::kHistory)) {
+      parse_trailing_place(query.subject, query.form == Form::kCount ? count_stops : no_stops);
+      parse_time_clauses(query);
+    }
     if (query.form == Form::kChanges && !query.since && !query.at)
       fail("expected since, between or at after 'changes'", peek().span,
            "changes since revision <n>");
@@ -711,7 +742,7 @@ class Parser {
     query.subject = parse_subject(why_stops, "why was", "why was the tape removed");
     while (peek_word_in(kWhyAuxiliaries)) advance();
     const Token& token = peek();
-    const std::optional<EventKind> kind =
+    const std::optional<WhyKind> kind =
         token.kind == TokenKind::kWord ? why_kind(token.text) : std::nullopt;
     if (!kind) {
       // The phrase swallowed every word: the last one should have said what happened.
@@ -765,6 +796,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 }
 
 Query parse(std::string_view text) { return Parser(text).parse_query(); }
+
+TimeRef parse_time_reference(std::string_view text) { return Parser(text).parse_bare_time(); }
 
 const std::vector<std::string_view>& example_queries() {
   static const std::vector<std::string_view> examples = {

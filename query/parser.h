@@ -18,6 +18,10 @@ inline constexpr int kMaxPlaceDepth = 8;
 //! suggestion when one can be built (misspelt keyword, missing verb, missing relation).
 Query parse(std::string_view text);
 
+//! Parses a bare time reference, as the shell's `.at` takes it: "12" or "revision 12", "seq 40",
+//! "2026-12-13T10:00:00Z", "time 1765650000", "5 minutes ago", "head". Throws QueryError.
+TimeRef parse_time_reference(std::string_view text);
+
 //! One example per form and variant, as listed in `.help` and the documentation.
 const std::vector<std::string_view>& example_queries();
 

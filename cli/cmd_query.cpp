@@ -1,0 +1,51 @@
+// lost3dsg query DB "TEXT" [--json] [--at-seq N | --at-revision R]: one query, answered.
+#include <iostream>
+
+#include "cli/commands.h"
+#include "query/command.h"
+#include "query/phrase_scorer.h"
+
+namespace lost3dsg::cli {
+
+namespace {
+
+struct QueryArgs {
+  std::string db;
+  std::string text;
+  query::CommandOptions options;
+};
+
+void add_query_command(CLI::App& app, int& exit_status) {
+  auto args = std::make_shared<QueryArgs>();
+  CLI::App* command = app.add_subcommand(
+      "query", "Answer one query, e.g. \"where is the red hammer\" (docs/query-language.md)");
+  command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
+  command->add_option("TEXT", args->text, "the query")->required();
+  command->add_flag("--json", args->options.json, "print the answer as JSON");
+  command->add_flag("--pretty", args->options.pretty, "print the answer as indented JSON");
+  command->add_flag("--explain", args->options.explain,
+                    "print how the query is read and planned instead of answering it");
+  auto* seq = command->add_option("--at-seq", args->options.at_seq,
+                                  "answer for the scene right after the frame with this seq");
+  auto* rev = command->add_option("--at-revision", args->options.at_revision,
+                                  "answer for the scene right after this revision");
+  seq->excludes(rev);
+  command->add_option("--now", args->options.now,
+                      "Unix seconds that \"5 minutes ago\" counts from (default: the clock)");
+  command->add_option("--limit", args->options.limit, "most results of a ranked query")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  command->add_option("--scorer", args->options.scorer, "how phrases are matched")
+      ->check(CLI::IsMember(query::scorer_names()))
+      ->capture_default_str();
+  command->callback([args, &exit_status] {
+    exit_status = guarded(
+        [&] { return query::run_command(args->db, args->text, args->options, std::cout, std::cerr); });
+  });
+}
+
+[[maybe_unused]] const bool registered = register_command("query", add_query_command);
+
+}  // namespace
+
+}  // namespace lost3dsg::cli

@@ -1,0 +1,679 @@
+#include "query/executor.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "query/parser.h"
+#include "query/planner.h"
+
+namespace lost3dsg::query {
+
+struct QueryEngine::State {
+  std::vector<std::unique_ptr<PreparedPhrase>> phrases;  //!< by slot (kPhraseSlot)
+  double floor = 0;  //!< scores below this may be cut short (the scorer's match threshold)
+};
+
+namespace {
+
+using nlohmann::json;
+
+// ---- the SQL function ----
+
+std::optional<std::string_view> text_arg(sqlite3_value* value) {
+  if (sqlite3_value_type(value) == SQLITE_NULL) return std::nullopt;
+  const auto* text = reinterpret_cast<const char*>(sqlite3_value_text(value));
+  return std::string_view(text ? text : "", static_cast<std::size_t>(sqlite3_value_bytes(value)));
+}
+
+//! lost3dsg_phrase_score(slot, label, name, color, material, description): the prepared
+//! phrase `slot` of the running query scores one row; slot NULL (no words) scores 1.
+void phrase_score(sqlite3_context* context, int, sqlite3_value** argv) {
+  if (sqlite3_value_type(argv[0]) == SQLITE_NULL) {
+    sqlite3_result_double(context, 1.0);
+    return;
+  }
+  auto* state = static_cast<QueryEngine::State*>(sqlite3_user_data(context));
+  const sqlite3_int64 slot = sqlite3_value_int64(argv[0]);
+  if (slot < 0 || static_cast<std::size_t>(slot) >= state->phrases.size()) {
+    sqlite3_result_error(context, "lost3dsg_phrase_score: no such phrase in the running query",
+                         -1);
+    return;
+  }
+  NodeText node;
+  node.label = text_arg(argv[1]).value_or("");
+  node.name = text_arg(argv[2]);
+  node.color = text_arg(argv[3]);
+  node.material = text_arg(argv[4]);
+  node.description = text_arg(argv[5]);
+  try {
+    sqlite3_result_double(context,
+                          state->phrases[static_cast<std::size_t>(slot)]->score(node, state->floor));
+  } catch (const std::exception& error) {
+    sqlite3_result_error(context, error.what(), -1);
+  }
+}
+
+// ---- reading ----
+
+//! A read transaction for the whole answer: every statement sees the same committed revision
+//! even while another process commits new ones (WAL).
+class ReadSnapshot {
+ public:
+  explicit ReadSnapshot(Database& db) : db_(db), owns_(sqlite3_get_autocommit(db.handle()) != 0) {
+    if (owns_) db_.exec("BEGIN");
+  }
+  ~ReadSnapshot() {
+    if (owns_) sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr);
+  }
+  ReadSnapshot(const ReadSnapshot&) = delete;
+  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
+
+ private:
+  Database& db_;
+  bool owns_;
+};
+
+double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
+
+Box read_box(const Statement& row, int first) {
+  Box box;
+  box.min = {row.column_double(first), row.column_double(first + 1),
+             row.column_double(first + 2)};
+  box.max = {row.column_double(first + 3), row.column_double(first + 4),
+             row.column_double(first + 5)};
+  return box;
+}
+
+double box_distance(const Box& a, const Box& b) {
+  const Eigen::Vector3d gap =
+      (a.min - b.max).cwiseMax(b.min - a.max).cwiseMax(Eigen::Vector3d::Zero());
+  return gap.norm();
+}
+
+json parse_details(const std::optional<std::string>& text) {
+  if (!text) return nullptr;
+  json details = json::parse(*text, nullptr, false);
+  return details.is_discarded() ? json(*text) : details;
+}
+
+//! Events columns shared by history, why and changes: e.id, e.rev, e.kind, e.reason,
+//! e.details, r.seq, r.stamp, then the observation (o.*), NULL when none.
+constexpr std::string_view kEventColumns =
+    "e.id, e.rev, e.kind, e.reason, e.details, r.seq, r.stamp, o.id, o.det_index, o.decision, "
+    "o.label, o.color, o.material, o.description, o.score, o.s_label, o.s_colour, o.s_material, "
+    "o.s_description";
+constexpr std::string_view kEventJoins =
+    "LEFT JOIN revisions r ON r.rev = e.rev LEFT JOIN observations o ON o.id = e.observation_id";
+constexpr int kEventColumnCount = 19;
+
+EventEntry read_event(const Statement& row) {
+  EventEntry event;
+  event.id = row.column_int(0);
+  event.rev = row.column_int(1);
+  event.kind = row.column_text(2);
+  event.reason = row.column_text(3);
+  event.details = parse_details(row.column_optional_text(4));
+  event.seq = row.column_optional_int(5);
+  event.stamp = row.column_optional_double(6);
+  if (!row.is_null(7)) {
+    ObservationRef observation;
+    observation.id = row.column_int(7);
+    observation.det_index = row.column_int(8);
+    observation.decision = row.column_text(9);
+    observation.label = row.column_text(10);
+    observation.color = row.column_optional_text(11);
+    observation.material = row.column_optional_text(12);
+    observation.description = row.column_optional_text(13);
+    observation.score = row.column_optional_double(14);
+    observation.s_label = row.column_optional_double(15);
+    observation.s_colour = row.column_optional_double(16);
+    observation.s_material = row.column_optional_double(17);
+    observation.s_description = row.column_optional_double(18);
+    event.observation = std::move(observation);
+  }
+  return event;
+}
+
+//! A candidate row of a NodeSelect, before ranking.
+struct Candidate {
+  NodeHit hit;
+  double phrase_score = 1;
+  std::optional<std::int64_t> parent_id;
+};
+
+//! Rooms and surfaces of nodes at one revision (or the latest state), cached per query.
+class Places {
+ public:
+  Places(Store& store, std::optional<std::int64_t> revision) : store_(store), revision_(revision) {}
+
+  //! Fills hit.room and hit.surface from the node's parent chain.
+  void resolve(NodeHit& hit, std::optional<std::int64_t> parent_id) {
+    const Parent* parent = find(parent_id);
+    if (hit.layer == "room" || parent == nullptr) return;
+    if (parent->layer == "support" && hit.layer == "object") {
+      hit.surface = parent->ref;
+      const Parent* room = find(parent->parent_id);
+      if (room != nullptr && room->layer == "room") hit.room = room->ref;
+    } else if (parent->layer == "room") {
+      hit.room = parent->ref;
+    }
+  }
+
+  //! The same at another revision (history steps): a fresh lookup per call.
+  static void resolve_at(Store& store, std::int64_t revision, NodeHit& hit,
+                         std::optional<std::int64_t> parent_id) {
+    Places places(store, revision);
+    places.resolve(hit, parent_id);
+  }
+
+ private:
+  struct Parent {
+    std::string layer;
+    PlaceRef ref;
+    std::optional<std::int64_t> parent_id;
+  };
+
+  const Parent* find(std::optional<std::int64_t> id) {
+    if (!id) return nullptr;
+    auto it = cache_.find(*id);
+    if (it == cache_.end()) it = cache_.emplace(*id, load(*id)).first;
+    return it->second ? &*it->second : nullptr;
+  }
+
+  std::optional<Parent> load(std::int64_t id) {
+    if (!revision_) {
+      auto stmt = store_.db().prepare(
+          "SELECT layer, label, name, parent_id FROM nodes WHERE id = ?1");
+      stmt.bind(1, id);
+      if (!stmt.step()) return std::nullopt;
+      return Parent{stmt.column_text(0), {id, stmt.column_text(1), stmt.column_optional_text(2)},
+                    stmt.column_optional_int(3)};
+    }
+    auto stmt = store_.db().prepare(
+        "SELECT n.layer, v.label, n.name, v.parent_id, v.rev_to FROM node_versions v "
+        "JOIN nodes n ON n.id = v.node_id WHERE v.node_id = ?1 AND v.rev_from <= ?2 "
+        "ORDER BY v.rev_from DESC LIMIT 1");
+    stmt.bind(1, id).bind(2, *revision_);
+    if (!stmt.step() || stmt.column_int(4) <= *revision_) return std::nullopt;
+    return Parent{stmt.column_text(0), {id, stmt.column_text(1), stmt.column_optional_text(2)},
+                  stmt.column_optional_int(3)};
+  }
+
+  Store& store_;
+  std::optional<std::int64_t> revision_;
+  std::map<std::int64_t, std::optional<Parent>> cache_;
+};
+
+//! Runs one query's plan.
+class Run {
+ public:
+  Run(Store& store, const PhraseScorer& scorer, QueryEngine::State& state, const Plan& plan,
+      const QueryOptions& options)
+      : store_(store), scorer_(scorer), state_(state), plan_(plan), options_(options) {
+    state_.phrases.clear();
+    state_.floor = scorer.match_threshold();
+    if (plan.form != Form::kChanges) assign_slots(plan.subject);
+    if (plan.unfiltered) assign_slots(*plan.unfiltered);
+  }
+  ~Run() { state_.phrases.clear(); }
+
+  void answer(Answer& answer) {
+    answer.revision = revision_ref(plan_.revision);
+    switch (plan_.form) {
+      case Form::kLocate:
+      case Form::kList:
+      case Form::kCount: answer_nodes(answer); break;
+      case Form::kHistory: answer_history(answer); break;
+      case Form::kWhy: answer_why(answer); break;
+      case Form::kChanges: answer_changes(answer); break;
+    }
+    if (!explained_) answer.unmatched = unmatched();
+  }
+
+ private:
+  void assign_slots(const NodeSelect& select) {
+    if (!select.phrase->words.empty()) {
+      slots_[&select] = static_cast<std::int64_t>(state_.phrases.size());
+      state_.phrases.push_back(scorer_.prepare(*select.phrase));
+    }
+    if (select.place) assign_slots(select.place->anchor);
+  }
+
+  RevisionRef revision_ref(std::int64_t revision) {
+    RevisionRef ref{revision, std::nullopt, std::nullopt};
+    auto stmt = store_.db().prepare(
+        "SELECT seq, stamp FROM revisions WHERE kind = 'frame' AND rev <= ?1 ORDER BY rev DESC "
+        "LIMIT 1");
+    stmt.bind(1, revision);
+    if (stmt.step()) {
+      ref.seq = stmt.column_optional_int(0);
+      ref.stamp = stmt.column_optional_double(1);
+    }
+    return ref;
+  }
+
+  //! Binds the parameters of `select` that do not depend on an anchor.
+  void bind_common(Statement& stmt, const NodeSelect& select) {
+    const auto uses = [&](Param param) {
+      return std::find(select.sql.params.begin(), select.sql.params.end(), param) !=
+             select.sql.params.end();
+    };
+    auto slot = slots_.find(&select);
+    if (slot == slots_.end()) {
+      stmt.bind_null(kPhraseSlot);
+    } else {
+      stmt.bind(kPhraseSlot, slot->second);
+      executed_.insert(slot->second);
+    }
+    const auto layer = [&](Param param, bool allowed, const char* name) {
+      if (allowed) {
+        stmt.bind(param, name);
+      } else {
+        stmt.bind_null(param);
+      }
+    };
+    layer(kLayerRoom, select.layers.room, "room");
+    layer(kLayerSupport, select.layers.support, "support");
+    layer(kLayerObject, select.layers.object, "object");
+    if (select.state) {
+      stmt.bind(kState, *select.state);
+    } else {
+      stmt.bind_null(kState);
+    }
+    if (uses(kRevision)) stmt.bind(kRevision, plan_.revision);
+    if (uses(kEventKind)) stmt.bind(kEventKind, to_string(*select.having_event));
+  }
+
+  void bind_place(Statement& stmt, const NodeSelect& select, const NodeHit& anchor) {
+    const PlaceStep& place = *select.place;
+    const PlaceBounds b = place_bounds(place.relation, place.distance, anchor.box);
+    stmt.bind(kAnchorId, anchor.id);
+    if (place.relation == Relation::kOn || place.relation == Relation::kIn) {
+      stmt.bind(kParentId, anchor.id);
+    } else {
+      stmt.bind_null(kParentId);
+    }
+    stmt.bind(kFootX0, b.foot_x0).bind(kFootX1, b.foot_x1);
+    stmt.bind(kFootY0, b.foot_y0).bind(kFootY1, b.foot_y1);
+    stmt.bind(kMinZ0, b.min_z0).bind(kMinZ1, b.min_z1);
+    stmt.bind(kCentreZ0, b.centre_z0).bind(kCentreZ1, b.centre_z1);
+    stmt.bind(kDistance2, b.distance2);
+    stmt.bind(kAnchorX0, anchor.box.min.x()).bind(kAnchorY0, anchor.box.min.y());
+    stmt.bind(kAnchorZ0, anchor.box.min.z()).bind(kAnchorX1, anchor.box.max.x());
+    stmt.bind(kAnchorY1, anchor.box.max.y()).bind(kAnchorZ1, anchor.box.max.z());
+    if (select.access == Access::kHead) {
+      stmt.bind(kBoxX0, b.search.min.x()).bind(kBoxX1, b.search.max.x());
+      stmt.bind(kBoxY0, b.search.min.y()).bind(kBoxY1, b.search.max.y());
+      stmt.bind(kBoxZ0, b.search.min.z()).bind(kBoxZ1, b.search.max.z());
+    }
+  }
+
+  //! Steps `stmt`, keeping rows whose phrase score reaches the threshold (all without words).
+  void collect(Statement& stmt, const NodeSelect& select, std::vector<Candidate>& out) {
+    const bool scored = slots_.count(&select) > 0;
+    const double threshold = scorer_.match_threshold();
+    while (stmt.step()) {
+      const double score = stmt.column_double(kColScore);
+      if (scored && score < threshold) continue;
+      Candidate candidate;
+      NodeHit& hit = candidate.hit;
+      hit.id = stmt.column_int(kColId);
+      hit.layer = stmt.column_text(kColLayer);
+      hit.name = stmt.column_optional_text(kColName);
+      hit.state = stmt.column_text(kColState);
+      candidate.parent_id = stmt.column_optional_int(kColParent);
+      hit.label = stmt.column_text(kColLabel);
+      hit.color = stmt.column_optional_text(kColColor);
+      hit.material = stmt.column_optional_text(kColMaterial);
+      hit.description = stmt.column_optional_text(kColDescription);
+      hit.box = read_box(stmt, kColMinX);
+      candidate.phrase_score = score;
+      hit.score = score;
+      out.push_back(std::move(candidate));
+    }
+  }
+
+  static void rank(std::vector<Candidate>& candidates) {
+    for (Candidate& candidate : candidates) candidate.hit.score = round3(candidate.hit.score);
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+      return a.hit.score != b.hit.score ? a.hit.score > b.hit.score : a.hit.id < b.hit.id;
+    });
+  }
+
+  //! Every candidate of `select`, ranked best first.
+  std::vector<Candidate> select_nodes(const NodeSelect& select,
+                                      std::vector<NodeHit>* anchors_out = nullptr) {
+    std::vector<Candidate> candidates;
+    Statement stmt = store_.db().prepare(select.sql.text);
+    bind_common(stmt, select);
+    if (!select.place) {
+      collect(stmt, select, candidates);
+      rank(candidates);
+      return candidates;
+    }
+    const std::vector<NodeHit> anchors = choose_anchors(select_nodes(select.place->anchor));
+    if (anchors_out != nullptr) *anchors_out = anchors;
+    const PlaceStep& place = *select.place;
+    std::map<std::int64_t, Candidate> best;  // a node near two anchors counts once, at its best
+    for (const NodeHit& anchor : anchors) {
+      std::vector<Candidate> rows;
+      bind_place(stmt, select, anchor);
+      collect(stmt, select, rows);
+      stmt.reset();
+      for (Candidate& row : rows) {
+        double proximity = 1;
+        if (place.relation == Relation::kNear || place.relation == Relation::kWithin) {
+          row.hit.distance = round3(box_distance(row.hit.box, anchor.box));
+          proximity = place.distance > 0 ? 1.0 - 0.5 * *row.hit.distance / place.distance : 1.0;
+        }
+        row.hit.anchor_id = anchor.id;
+        row.hit.score = row.phrase_score * anchor.score * proximity;
+        auto [it, inserted] = best.emplace(row.hit.id, row);
+        if (!inserted && row.hit.score > it->second.hit.score) it->second = std::move(row);
+      }
+    }
+    for (auto& [id, candidate] : best) candidates.push_back(std::move(candidate));
+    rank(candidates);
+    return candidates;
+  }
+
+  static std::vector<NodeHit> choose_anchors(const std::vector<Candidate>& ranked) {
+    std::vector<NodeHit> anchors;
+    for (const Candidate& candidate : ranked) {
+      if (anchors.size() >= kMaxAnchors ||
+          candidate.hit.score < ranked.front().hit.score - kAnchorMargin)
+        break;
+      anchors.push_back(candidate.hit);
+    }
+    return anchors;
+  }
+
+  //! The places of the final hits (rooms and surfaces at the answer's revision).
+  void place_hits(std::vector<Candidate>& candidates, std::vector<NodeHit>& out) {
+    Places places(store_, plan_.access == Access::kHead
+                              ? std::nullopt
+                              : std::optional<std::int64_t>(plan_.revision));
+    for (Candidate& candidate : candidates) {
+      places.resolve(candidate.hit, candidate.parent_id);
+      out.push_back(std::move(candidate.hit));
+    }
+  }
+
+  void answer_nodes(Answer& answer) {
+    std::vector<Candidate> candidates = select_nodes(plan_.subject, &answer.anchors);
+    const bool ranked = !plan_.subject.phrase->words.empty();
+    if (plan_.form == Form::kCount) {
+      if (ranked) {
+        const double threshold = scorer_.count_threshold();
+        std::erase_if(candidates,
+                      [&](const Candidate& c) { return c.phrase_score < threshold; });
+      }
+      answer.count = static_cast<std::int64_t>(candidates.size());
+    } else if (plan_.form == Form::kLocate && ranked && candidates.size() > options_.limit) {
+      candidates.resize(options_.limit);
+    }
+    place_hits(candidates, answer.results);
+  }
+
+  //! The node's version alive at the answer's revision: its state and box then.
+  std::optional<std::pair<std::string, Box>> state_at(std::int64_t node_id) {
+    auto stmt = store_.db().prepare(
+        "SELECT state, rev_to, min_x, min_y, min_z, max_x, max_y, max_z FROM node_versions "
+        "WHERE node_id = ?1 AND rev_from <= ?2 ORDER BY rev_from DESC LIMIT 1");
+    stmt.bind(1, node_id).bind(2, plan_.revision);
+    if (!stmt.step() || stmt.column_int(1) <= plan_.revision) return std::nullopt;
+    return std::pair(stmt.column_text(0), read_box(stmt, 2));
+  }
+
+  //! The best candidates of a history or why, with their state at the answer's revision.
+  std::vector<NodeHit> audit_subjects() {
+    std::vector<Candidate> candidates = select_nodes(plan_.subject, nullptr);
+    if (candidates.size() > options_.audit_limit) candidates.resize(options_.audit_limit);
+    std::vector<NodeHit> hits;
+    Places places(store_, plan_.revision);
+    for (Candidate& candidate : candidates) {
+      NodeHit& hit = candidate.hit;
+      if (auto alive = state_at(hit.id)) {
+        hit.state = alive->first;
+        hit.box = alive->second;
+        places.resolve(hit, candidate.parent_id);
+      } else {
+        hit.state = "removed";
+      }
+      hits.push_back(std::move(hit));
+    }
+    return hits;
+  }
+
+  std::vector<EventEntry> events_of(std::int64_t node_id, std::optional<WhyKind> kind) {
+    std::string sql = "SELECT " + std::string(kEventColumns) + " FROM events e " +
+                      std::string(kEventJoins) + " WHERE e.node_id = ?1 AND e.rev <= ?2";
+    if (kind) sql += " AND e.kind = ?3";
+    sql += " ORDER BY e.rev, e.id";
+    Statement stmt = store_.db().prepare(sql);
+    stmt.bind(1, node_id).bind(2, plan_.revision);
+    if (kind) stmt.bind(3, to_string(*kind));
+    std::vector<EventEntry> events;
+    while (stmt.step()) events.push_back(read_event(stmt));
+    return events;
+  }
+
+  void answer_history(Answer& answer) {
+    for (NodeHit& node : audit_subjects()) {
+      NodeHistory history;
+      auto stmt = store_.db().prepare(
+          "SELECT v.rev_from, v.rev_to, v.state, v.parent_id, v.label, v.color, v.material, "
+          "v.description, v.min_x, v.min_y, v.min_z, v.max_x, v.max_y, v.max_z, r.seq, r.stamp "
+          "FROM node_versions v LEFT JOIN revisions r ON r.rev = v.rev_from "
+          "WHERE v.node_id = ?1 AND v.rev_from <= ?2 ORDER BY v.rev_from");
+      stmt.bind(1, node.id).bind(2, plan_.revision);
+      std::optional<std::int64_t> ended;  // rev_to of the previous version, if it ended
+      while (stmt.step()) {
+        HistoryStep step;
+        step.rev = stmt.column_int(0);
+        if (ended && *ended < step.rev) history.steps.push_back(removal_step(*ended, history));
+        const std::int64_t rev_to = stmt.column_int(1);
+        if (rev_to <= plan_.revision) step.until_rev = rev_to;
+        ended = step.until_rev;
+        step.state = stmt.column_text(2);
+        step.label = stmt.column_text(4);
+        step.color = stmt.column_optional_text(5);
+        step.material = stmt.column_optional_text(6);
+        step.description = stmt.column_optional_text(7);
+        step.box = read_box(stmt, 8);
+        step.seq = stmt.column_optional_int(14);
+        step.stamp = stmt.column_optional_double(15);
+        NodeHit where;
+        where.layer = node.layer;
+        Places::resolve_at(store_, step.rev, where, stmt.column_optional_int(3));
+        step.room = where.room;
+        step.surface = where.surface;
+        history.steps.push_back(std::move(step));
+      }
+      if (ended) history.steps.push_back(removal_step(*ended, history));
+      // Every event belongs to the step that began at its revision (or the last one before).
+      for (EventEntry& event : events_of(node.id, std::nullopt)) {
+        auto step = std::find_if(history.steps.rbegin(), history.steps.rend(),
+                                 [&](const HistoryStep& s) { return s.rev <= event.rev; });
+        if (step != history.steps.rend()) step->events.push_back(std::move(event));
+      }
+      history.node = std::move(node);
+      answer.histories.push_back(std::move(history));
+    }
+  }
+
+  HistoryStep removal_step(std::int64_t rev, const NodeHistory& history) {
+    HistoryStep step;
+    step.rev = rev;
+    step.state = "removed";
+    const RevisionRef ref = revision_ref_exact(rev);
+    step.seq = ref.seq;
+    step.stamp = ref.stamp;
+    if (!history.steps.empty()) step.label = history.steps.back().label;
+    return step;
+  }
+
+  RevisionRef revision_ref_exact(std::int64_t rev) {
+    auto stmt = store_.db().prepare("SELECT seq, stamp FROM revisions WHERE rev = ?1");
+    stmt.bind(1, rev);
+    RevisionRef ref{rev, std::nullopt, std::nullopt};
+    if (stmt.step()) {
+      ref.seq = stmt.column_optional_int(0);
+      ref.stamp = stmt.column_optional_double(1);
+    }
+    return ref;
+  }
+
+  void answer_why(Answer& answer) {
+    answer.why = *plan_.why;
+    for (NodeHit& node : audit_subjects()) {
+      NodeAudit audit;
+      audit.events = events_of(node.id, plan_.why);
+      audit.node = std::move(node);
+      answer.audits.push_back(std::move(audit));
+    }
+    if (!answer.audits.empty()) return;
+    // Nothing had such an event: say whether the phrase fits nodes at all (then its words are
+    // not unknown, they just name nodes this never happened to).
+    const std::size_t fitting = select_nodes(*plan_.unfiltered).size();
+    if (fitting == 0) return;
+    const std::string kind = to_string(*plan_.why);
+    const bool vowel = kind.find_first_of("aeiou") == 0;
+    answer.notes.push_back(std::to_string(fitting) + (fitting == 1 ? " node fits" : " nodes fit") +
+                           " the phrase, but none had " + (vowel ? "an " : "a ") + kind +
+                           " event up to revision " + std::to_string(plan_.revision));
+    explained_ = true;
+  }
+
+  void answer_changes(Answer& answer) {
+    answer.since = revision_ref(*plan_.since);
+    Statement stmt = store_.db().prepare(
+        "SELECT " + std::string(kEventColumns) +
+        ", e.node_id, n.layer, n.name, coalesce(v.label, n.label), v.state, v.min_x, v.min_y, "
+        "v.min_z, v.max_x, v.max_y, v.max_z FROM events e JOIN nodes n ON n.id = e.node_id " +
+        std::string(kEventJoins) +
+        " LEFT JOIN node_versions v ON v.node_id = e.node_id AND v.rev_from = e.rev "
+        "WHERE e.rev > ?1 AND e.rev <= ?2 ORDER BY e.rev, e.id");
+    stmt.bind(1, *plan_.since).bind(2, plan_.revision);
+    constexpr int c = kEventColumnCount;
+    while (stmt.step()) {
+      ChangeEntry change;
+      change.event = read_event(stmt);
+      change.node_id = stmt.column_int(c);
+      change.layer = stmt.column_text(c + 1);
+      change.name = stmt.column_optional_text(c + 2);
+      change.label = stmt.column_text(c + 3);
+      change.state = stmt.column_optional_text(c + 4);
+      if (change.state) change.box = read_box(stmt, c + 5);
+      answer.changes.push_back(std::move(change));
+    }
+  }
+
+  //! Words no scored node fitted, with the nearest word the database has.
+  std::vector<UnmatchedWord> unmatched() {
+    std::vector<UnmatchedWord> words;
+    std::set<std::string> seen;
+    for (std::int64_t slot : executed_)
+      for (UnmatchedWord& word : state_.phrases[static_cast<std::size_t>(slot)]->unmatched())
+        if (seen.insert(word.word).second) words.push_back(std::move(word));
+    if (words.empty()) return words;
+    std::set<std::string> vocabulary;
+    auto stmt = store_.db().prepare(
+        "SELECT label FROM nodes UNION SELECT name FROM nodes UNION SELECT color FROM nodes "
+        "UNION SELECT material FROM nodes UNION SELECT description FROM nodes");
+    while (stmt.step()) {
+      if (stmt.is_null(0)) continue;
+      std::string word;
+      for (char c : stmt.column_text(0) + " ") {
+        if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' ||
+            static_cast<unsigned char>(c) >= 0x80) {
+          word += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        } else if (!word.empty()) {
+          vocabulary.insert(word);
+          word.clear();
+        }
+      }
+    }
+    for (UnmatchedWord& word : words) {
+      std::size_t best = std::string::npos;
+      for (const std::string& known : vocabulary) {
+        const std::size_t distance = edit_distance(word.word, known);
+        const std::size_t allowed = std::max<std::size_t>(1, word.word.size() / 3);
+        if (distance <= allowed && distance < best && distance > 0) {
+          best = distance;
+          word.suggestion = known;
+        }
+      }
+    }
+    return words;
+  }
+
+  Store& store_;
+  const PhraseScorer& scorer_;
+  QueryEngine::State& state_;
+  const Plan& plan_;
+  const QueryOptions& options_;
+  std::map<const NodeSelect*, std::int64_t> slots_;
+  std::set<std::int64_t> executed_;  //!< slots whose phrase scored rows
+  bool explained_ = false;           //!< a note already says why nothing was found
+};
+
+PlanOptions plan_options(const QueryOptions& options) {
+  return PlanOptions{options.at, options.now, options.force_versions};
+}
+
+}  // namespace
+
+QueryEngine::QueryEngine(Store& store, const PhraseScorer& scorer)
+    : store_(store), scorer_(scorer), state_(std::make_unique<State>()) {
+  const int rc = sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 6,
+                                            SQLITE_UTF8 | SQLITE_DIRECTONLY, state_.get(),
+                                            phrase_score, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK)
+    throw SqliteError("cannot register lost3dsg_phrase_score: " + std::string(sqlite3_errstr(rc)),
+                      rc);
+}
+
+QueryEngine::~QueryEngine() {
+  sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 6, SQLITE_UTF8,
+                             nullptr, nullptr, nullptr, nullptr, nullptr);
+}
+
+Answer QueryEngine::ask(std::string_view text, const QueryOptions& options) {
+  const Query query = parse(text);
+  return ask(query, text, options);
+}
+
+Answer QueryEngine::ask(const Query& query, std::string_view text, const QueryOptions& options) {
+  ReadSnapshot snapshot(store_.db());
+  const Plan plan = make_plan(query, store_, plan_options(options));
+  Answer answer;
+  answer.query = std::string(text);
+  answer.canonical = to_string(query);
+  answer.form = query.form;
+  answer.scorer = scorer_.name();
+  Run run(store_, scorer_, *state_, plan, options);
+  run.answer(answer);
+  return answer;
+}
+
+std::string QueryEngine::explain(std::string_view text, const QueryOptions& options) {
+  const Query query = parse(text);
+  ReadSnapshot snapshot(store_.db());
+  const Plan plan = make_plan(query, store_, plan_options(options));
+  std::string out = "canonical: " + to_string(query) + "\nscorer: " + scorer_.name() + "\n";
+  for (const Phrase* phrase = &query.subject; phrase != nullptr;
+       phrase = phrase->place ? &phrase->place->anchor : nullptr) {
+    if (query.form == Form::kChanges) break;
+    if (!phrase->words.empty())
+      out += "phrase '" + to_string(*phrase) + "': " + scorer_.prepare(*phrase)->interpretation() +
+             "\n";
+  }
+  return out + plan.describe();
+}
+
+}  // namespace lost3dsg::query

@@ -1,0 +1,308 @@
+#include "query/phrase_scorer.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <set>
+#include <stdexcept>
+#include <utility>
+
+namespace lost3dsg::query {
+
+namespace {
+
+// Curated, small on purpose: a word here is read as a colour or material of the thing, not as
+// part of its name. Gold and silver are both; they are read as colours.
+constexpr std::string_view kColourWords[] = {
+    "red",    "green",   "blue",   "yellow",  "orange", "purple", "violet",  "pink",
+    "brown",  "black",   "white",  "gray",    "silver", "gold",   "beige",   "cyan",
+    "magenta", "turquoise", "teal", "navy",   "maroon", "crimson", "olive",  "tan",
+    "cream",  "ivory",   "khaki",  "lime",    "indigo", "lavender", "scarlet", "burgundy",
+    "amber",   "coral",  "salmon",  "mint",   "aqua",   "charcoal", "transparent",
+    "clear",  "dark",    "light",  "pale",    "bright"};
+constexpr std::string_view kMaterialWords[] = {
+    "wood",    "metal",   "plastic",  "glass",    "ceramic",   "porcelain", "steel",
+    "iron",    "aluminium", "paper",  "cardboard", "fabric",   "cloth",     "cotton",
+    "wool",    "leather", "rubber",   "stone",    "marble",    "concrete",  "silicone",
+    "foam",    "copper",  "brass",    "bronze",   "chrome",    "bamboo",    "wicker",
+    "clay",    "cork",    "vinyl",    "nylon",    "polyester", "denim",     "velvet",
+    "silk",    "linen",   "granite",  "tin",      "titanium",  "acrylic",   "carbon"};
+
+struct Rewrite {
+  std::string_view from;
+  std::string_view to;
+};
+// Adjectives and spellings that name the same material or colour as a stored noun.
+constexpr std::array<Rewrite, 20> kRewrites = {{{"wooden", "wood"},
+                                                {"woody", "wood"},
+                                                {"metallic", "metal"},
+                                                {"metal's", "metal"},
+                                                {"glassy", "glass"},
+                                                {"woolen", "wool"},
+                                                {"woollen", "wool"},
+                                                {"leathery", "leather"},
+                                                {"stony", "stone"},
+                                                {"rubbery", "rubber"},
+                                                {"steely", "steel"},
+                                                {"papery", "paper"},
+                                                {"plasticky", "plastic"},
+                                                {"aluminum", "aluminium"},
+                                                {"ceramics", "ceramic"},
+                                                {"grey", "gray"},
+                                                {"greyish", "gray"},
+                                                {"grayish", "gray"},
+                                                {"golden", "gold"},
+                                                {"silvery", "silver"}}};
+
+template <std::size_t N>
+bool contains(const std::string_view (&words)[N], std::string_view word) {
+  return std::find(std::begin(words), std::end(words), word) != std::end(words);
+}
+
+bool ends_with(std::string_view word, std::string_view suffix) {
+  return word.size() >= suffix.size() && word.substr(word.size() - suffix.size()) == suffix;
+}
+
+//! Words of stored attribute text: runs of letters, digits, '-' and '\'' (and UTF-8 bytes).
+std::vector<std::string> text_words(std::string_view text) {
+  std::vector<std::string> words;
+  std::string word;
+  const auto flush = [&] {
+    while (!word.empty() && (word.back() == '-' || word.back() == '\'')) word.pop_back();
+    if (!word.empty()) words.push_back(normalise_word(word));
+    word.clear();
+  };
+  for (char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (std::isalnum(byte) || byte >= 0x80 || ((c == '-' || c == '\'') && !word.empty())) {
+      word += static_cast<char>(std::tolower(byte));
+    } else {
+      flush();
+    }
+  }
+  flush();
+  return words;
+}
+
+bool has(const std::vector<std::string>& words, std::string_view word) {
+  return std::find(words.begin(), words.end(), word) != words.end();
+}
+
+// Weights of the components (docs/query-language.md, "Scoring"); renormalised over the
+// components the phrase has.
+constexpr double kLabelWeight = 0.45;
+constexpr double kColourWeight = 0.20;
+constexpr double kMaterialWeight = 0.15;
+constexpr double kDetailWeight = 0.20;
+//! A colour or material asked for, against a node where it is unknown.
+constexpr double kUnknownAttribute = 0.4;
+//! The head noun naming a modifier of the node's label or name ("kitchen" for "kitchen table").
+constexpr double kHeadAsModifier = 0.6;
+//! The head noun found only in the description ("hammer" in "handle of a hammer").
+constexpr double kHeadInDescription = 0.5;
+//! A colour or material word found only in the description ("blue" in "with a blue logo").
+constexpr double kAttributeInDescription = 0.6;
+
+enum class Role { kHead, kColour, kMaterial, kDetail };
+
+//! A colour or material word against the node's attribute words (empty: unknown).
+double attribute_score(const std::vector<std::string>& attribute, std::string_view word,
+                       bool in_description) {
+  if (has(attribute, word)) return 1.0;
+  if (in_description) return kAttributeInDescription;
+  return attribute.empty() ? kUnknownAttribute : 0.0;
+}
+
+struct PhraseWord {
+  std::string original;
+  std::string normal;
+  Role role;
+  bool matched = false;
+};
+
+class LexicalPhrase : public PreparedPhrase {
+ public:
+  explicit LexicalPhrase(const Phrase& phrase) {
+    for (std::size_t i = 0; i < phrase.words.size(); ++i) {
+      const std::string normal = normalise_word(phrase.words[i].text);
+      Role role = Role::kDetail;
+      if (i < phrase.detail_begin) {
+        if (contains(kColourWords, normal)) {
+          role = Role::kColour;
+        } else if (contains(kMaterialWords, normal)) {
+          role = Role::kMaterial;
+        }
+      }
+      words_.push_back({phrase.words[i].text, normal, role});
+    }
+    // The head noun: the last word before "with" that is no colour or material word.
+    for (std::size_t i = std::min(phrase.detail_begin, words_.size()); i-- > 0;) {
+      if (words_[i].role == Role::kDetail) {
+        words_[i].role = Role::kHead;
+        break;
+      }
+    }
+    for (const PhraseWord& word : words_) {
+      if (word.role == Role::kHead) weight_total_ += kLabelWeight;
+      if (word.role == Role::kColour) has_colour_ = true;
+      if (word.role == Role::kMaterial) has_material_ = true;
+      if (word.role == Role::kDetail) ++detail_count_;
+    }
+    if (has_colour_) weight_total_ += kColourWeight;
+    if (has_material_) weight_total_ += kMaterialWeight;
+    if (detail_count_ > 0) weight_total_ += kDetailWeight;
+  }
+
+  double score(const NodeText& node, double floor) override {
+    if (words_.empty()) return 1.0;
+    // The head of a label or name is its last word: "table" names a "kitchen table", "kitchen"
+    // only qualifies it.
+    std::vector<std::string> names = text_words(node.label);
+    std::vector<std::string> heads;
+    if (!names.empty()) heads.push_back(names.back());
+    if (node.name) {
+      std::vector<std::string> name_words = text_words(*node.name);
+      if (!name_words.empty()) heads.push_back(name_words.back());
+      for (std::string& word : name_words) names.push_back(std::move(word));
+    }
+    const std::vector<std::string> colours = node.color ? text_words(*node.color)
+                                                        : std::vector<std::string>();
+    const std::vector<std::string> materials =
+        node.material ? text_words(*node.material) : std::vector<std::string>();
+
+    // Cheap components first; the description only when the score can still reach `floor`.
+    double label = 0;
+    bool head_needs_description = false;
+    for (const PhraseWord& word : words_) {
+      if (word.role != Role::kHead) continue;
+      if (has(heads, word.normal)) {
+        label = 1;
+      } else if (has(names, word.normal)) {
+        label = kHeadAsModifier;
+      } else {
+        head_needs_description = true;
+      }
+    }
+    const double bound = (kLabelWeight * (head_needs_description ? kHeadInDescription : label) +
+                          (has_colour_ ? kColourWeight : 0) +
+                          (has_material_ ? kMaterialWeight : 0) +
+                          (detail_count_ > 0 ? kDetailWeight : 0)) /
+                         weight_total_;
+    if (bound < floor) return bound;
+
+    const std::vector<std::string> description =
+        node.description ? text_words(*node.description) : std::vector<std::string>();
+    double colour_sum = 0, material_sum = 0, detail_sum = 0;
+    int colour_count = 0, material_count = 0;
+    std::vector<bool> matched(words_.size(), false);
+    for (std::size_t i = 0; i < words_.size(); ++i) {
+      const PhraseWord& word = words_[i];
+      const bool in_description = has(description, word.normal);
+      switch (word.role) {
+        case Role::kHead:
+          if (has(names, word.normal)) {
+            matched[i] = true;
+          } else if (in_description) {
+            label = kHeadInDescription;
+            matched[i] = true;
+          }
+          break;
+        case Role::kColour:
+          ++colour_count;
+          colour_sum += attribute_score(colours, word.normal, in_description);
+          matched[i] = has(colours, word.normal) || in_description;
+          break;
+        case Role::kMaterial:
+          ++material_count;
+          material_sum += attribute_score(materials, word.normal, in_description);
+          matched[i] = has(materials, word.normal) || in_description;
+          break;
+        case Role::kDetail:
+          matched[i] = in_description || has(names, word.normal) || has(colours, word.normal) ||
+                       has(materials, word.normal);
+          detail_sum += matched[i] ? 1.0 : 0.0;
+          break;
+      }
+    }
+    for (std::size_t i = 0; i < words_.size(); ++i) words_[i].matched |= matched[i];
+    double total = 0;
+    for (const PhraseWord& word : words_)
+      if (word.role == Role::kHead) total += kLabelWeight * label;
+    if (colour_count > 0) total += kColourWeight * colour_sum / colour_count;
+    if (material_count > 0) total += kMaterialWeight * material_sum / material_count;
+    if (detail_count_ > 0) total += kDetailWeight * detail_sum / detail_count_;
+    return total / weight_total_;
+  }
+
+  std::vector<UnmatchedWord> unmatched() const override {
+    std::vector<UnmatchedWord> words;
+    std::set<std::string> seen;
+    for (const PhraseWord& word : words_)
+      if (!word.matched && seen.insert(word.original).second) words.push_back({word.original, {}});
+    return words;
+  }
+
+  std::string interpretation() const override {
+    std::string out;
+    const auto list = [&](Role role, std::string_view title) {
+      std::string part;
+      for (const PhraseWord& word : words_) {
+        if (word.role != role) continue;
+        part += part.empty() ? "" : " ";
+        part += word.normal;
+      }
+      if (part.empty()) return;
+      out += out.empty() ? "" : "; ";
+      out += std::string(title) + ": " + part;
+    };
+    list(Role::kHead, "label");
+    list(Role::kColour, "colour");
+    list(Role::kMaterial, "material");
+    list(Role::kDetail, "details");
+    return out.empty() ? "(any)" : out;
+  }
+
+ private:
+  std::vector<PhraseWord> words_;
+  double weight_total_ = 0;
+  bool has_colour_ = false;
+  bool has_material_ = false;
+  int detail_count_ = 0;
+};
+
+}  // namespace
+
+std::string normalise_word(std::string_view word) {
+  std::string out(word);
+  if (ends_with(out, "'s")) out.resize(out.size() - 2);
+  while (!out.empty() && (out.back() == '\'' || out.back() == '-')) out.pop_back();
+  for (const Rewrite& rewrite : kRewrites)
+    if (out == rewrite.from) return std::string(rewrite.to);
+  // English plurals, conservatively: "mugs", "boxes", "batteries"; not "glass", "cactus".
+  const std::string_view view = out;
+  if (view.size() > 4 && ends_with(view, "ies")) return out.substr(0, out.size() - 3) + "y";
+  if (view.size() > 4 && (ends_with(view, "ches") || ends_with(view, "shes") ||
+                          ends_with(view, "sses") || ends_with(view, "xes") ||
+                          ends_with(view, "zes")))
+    return out.substr(0, out.size() - 2);
+  if (view.size() > 3 && ends_with(view, "s") && !ends_with(view, "ss") &&
+      !ends_with(view, "us") && !ends_with(view, "is"))
+    return out.substr(0, out.size() - 1);
+  return out;
+}
+
+const std::vector<std::string>& scorer_names() {
+  static const std::vector<std::string> names = {"lexical"};
+  return names;
+}
+
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name) {
+  if (name == "lexical") return std::make_unique<LexicalScorer>();
+  throw std::invalid_argument("unknown scorer '" + std::string(name) + "' (known: lexical)");
+}
+
+std::unique_ptr<PreparedPhrase> LexicalScorer::prepare(const Phrase& phrase) const {
+  return std::make_unique<LexicalPhrase>(phrase);
+}
+
+}  // namespace lost3dsg::query

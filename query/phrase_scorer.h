@@ -1,0 +1,84 @@
+// query/phrase_scorer.h: how well a node fits the words of a phrase ("the red hammer with a
+// scratched head"). The executor prepares each phrase once per query and then scores every
+// candidate node through an SQL function, so that a scorer can do its expensive work (embedding
+// the phrase) once and cheap work per node.
+// Implementations: LexicalScorer (here: deterministic word matching, no models; the golden tests
+// and the fallback when no model is installed); a semantic scorer on engine/similarity (word
+// vectors, colour names, sentence embeddings) plugs in behind the same interface.
+// Thread safety: a PhraseScorer is immutable and may be shared; a PreparedPhrase belongs to one
+// query on one thread.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "query/ast.h"
+
+namespace lost3dsg::query {
+
+//! The text of one node version, as stored (absent attributes are unknown, never "no colour").
+struct NodeText {
+  std::string_view label;
+  std::optional<std::string_view> name;
+  std::optional<std::string_view> color;
+  std::optional<std::string_view> material;
+  std::optional<std::string_view> description;
+};
+
+//! A phrase word that fitted no scored node, and the nearest word the scorer knows, if any.
+struct UnmatchedWord {
+  std::string word;
+  std::string suggestion;  //!< empty when nothing is near
+};
+
+class PreparedPhrase {
+ public:
+  virtual ~PreparedPhrase() = default;
+  //! Score in [0, 1] of `node` for the phrase, 1 a perfect fit. May return any value below
+  //! `floor` as soon as it is certain the true score is below `floor` (the caller drops those).
+  virtual double score(const NodeText& node, double floor) = 0;
+  //! Words of the phrase that fitted no node scored so far (only nodes scored fully count).
+  virtual std::vector<UnmatchedWord> unmatched() const = 0;
+  //! How the words were read, e.g. "label: hammer; colour: red" (for .explain).
+  virtual std::string interpretation() const = 0;
+};
+
+class PhraseScorer {
+ public:
+  virtual ~PhraseScorer() = default;
+  //! Short name reported with every answer ("lexical", "semantic").
+  virtual std::string name() const = 0;
+  //! Prepares the words of `phrase` (its place is not part of it). Never throws for any words.
+  virtual std::unique_ptr<PreparedPhrase> prepare(const Phrase& phrase) const = 0;
+  //! Nodes scoring below this are not candidates at all.
+  virtual double match_threshold() const = 0;
+  //! Nodes scoring at least this are counted by "how many" (a confident match).
+  virtual double count_threshold() const = 0;
+};
+
+//! Word matching: each word of the phrase is looked up in the node's label and name, colour,
+//! material and description, after normalisation (case, plural "mugs", possessive "robot's",
+//! material adjectives "wooden" -> "wood", "grey" -> "gray"). The head noun (the last word
+//! before "with" that is no colour or material word) weighs most; a colour or material word
+//! against a node whose colour/material is unknown counts as half-agreement, never as a match.
+//! Components and weights: docs/query-language.md, "Scoring".
+class LexicalScorer : public PhraseScorer {
+ public:
+  std::string name() const override { return "lexical"; }
+  std::unique_ptr<PreparedPhrase> prepare(const Phrase& phrase) const override;
+  double match_threshold() const override { return 0.5; }
+  double count_threshold() const override { return 0.9; }
+};
+
+//! Names make_scorer() accepts, the default first.
+const std::vector<std::string>& scorer_names();
+//! The scorer called `name` (one of scorer_names()); throws std::invalid_argument otherwise.
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name);
+
+//! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood").
+std::string normalise_word(std::string_view word);
+
+}  // namespace lost3dsg::query

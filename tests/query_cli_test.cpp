@@ -1,0 +1,218 @@
+// `lost3dsg query`, `lost3dsg history` and `lost3dsg shell` as a user runs them: exit statuses,
+// messages, the shell through a pipe and through a pseudo-terminal (GNU readline).
+#include <poll.h>
+#include <pty.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/test_support.h"
+
+namespace lost3dsg {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::quoted;
+using testing::run_command;
+using testing::TempDir;
+
+const std::string kBinary = LOST3DSG_BINARY;
+const std::string kStream = std::string(LOST3DSG_SOURCE_DIR) + "/tests/golden/query/stream.jsonl";
+
+class QueryCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto ingest = lost3dsg("ingest " + quoted(db()) + " " + quoted(kStream));
+    ASSERT_EQ(ingest.status, 0) << ingest.err;
+  }
+  std::string db() const { return (dir_ / "scene.db").string(); }
+  testing::CommandResult lost3dsg(const std::string& args) {
+    return run_command(quoted(kBinary) + " " + args);
+  }
+  testing::CommandResult query(const std::string& text, const std::string& options = "") {
+    return lost3dsg("query " + quoted(db()) + " " + quoted(text) + " " + options);
+  }
+  testing::CommandResult shell(const std::string& input, const std::string& options = "") {
+    testing::write_file(dir_ / "input.txt", input);
+    return run_command(quoted(kBinary) + " shell " + quoted(db()) + " " + options + " < " +
+                       quoted((dir_ / "input.txt").string()));
+  }
+  TempDir dir_;
+};
+
+TEST_F(QueryCli, AnswersAsJsonWithTheSpecMembers) {
+  const auto result = query("where is the red hammer", "--json");
+  ASSERT_EQ(result.status, 0) << result.err;
+  const nlohmann::json answer = nlohmann::json::parse(result.out);
+  EXPECT_EQ(answer["query"], "where is the red hammer");
+  EXPECT_EQ(answer["revision"], 11);
+  ASSERT_FALSE(answer["results"].empty());
+  for (const char* member : {"id", "label", "score", "min", "max", "room", "surface", "state"})
+    EXPECT_TRUE(answer["results"][0].contains(member)) << member;
+  EXPECT_EQ(answer["results"][0]["label"], "hammer");
+}
+
+TEST_F(QueryCli, AnswersAsATableForPeople) {
+  const auto result = query("what is on the kitchen table");
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_THAT(result.out, HasSubstr("revision 11 (seq 10, 2025-12-13T18:21:40Z)"));
+  EXPECT_THAT(result.out, HasSubstr("id  label"));
+  EXPECT_THAT(result.out, HasSubstr("place read as: #3 kitchen table"));
+}
+
+TEST_F(QueryCli, NothingFoundIsStillSuccess) {
+  const auto result = query("what is on the sofa", "--json");
+  EXPECT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(nlohmann::json::parse(result.out)["results"], nlohmann::json::array());
+}
+
+TEST_F(QueryCli, RefusedQueriesExitOneWithACaret) {
+  auto result = query("wher is the hammer");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_EQ(result.out, "");
+  EXPECT_THAT(result.err, HasSubstr("lost3dsg: query: unknown word 'wher'"));
+  EXPECT_THAT(result.err, HasSubstr("\n  ^^^^\n"));
+  EXPECT_THAT(result.err, HasSubstr("did you mean: where is the hammer"));
+
+  result = query("where is the mug at revision 99");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("revision 99 does not exist"));
+
+  result = query(std::string(5000, 'a'));
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("too long"));
+  EXPECT_LT(result.err.size(), 200u) << "refused input is not echoed";
+
+  result = query("where is \x01\x02 the mug");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("binary input refused"));
+
+  result = query("where is \xff\xfe");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("invalid UTF-8"));
+}
+
+TEST_F(QueryCli, RevisionOptionsApplyUnlessTheTextSaysWhen) {
+  auto result = query("list objects", "--json --at-seq 3");
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(nlohmann::json::parse(result.out)["revision"], 4);
+  result = query("list objects", "--json --at-revision 2");
+  EXPECT_EQ(nlohmann::json::parse(result.out)["revision"], 2);
+  result = query("list objects at seq 3", "--at-seq 3");
+  EXPECT_EQ(result.status, 2);
+  EXPECT_THAT(result.err, HasSubstr("at seq 3"));
+  result = query("list objects", "--at-seq 3 --at-revision 2");
+  EXPECT_EQ(result.status, 2);
+  result = query("list objects", "--at-revision 99");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("revision 99 does not exist"));
+}
+
+TEST_F(QueryCli, HistoryIsAShortcut) {
+  const auto result = lost3dsg("history " + quoted(db()) + " 'the bottle' --json");
+  ASSERT_EQ(result.status, 0) << result.err;
+  const nlohmann::json answer = nlohmann::json::parse(result.out);
+  EXPECT_EQ(answer["form"], "history");
+  EXPECT_EQ(answer["results"][0]["label"], "bottle");
+  EXPECT_FALSE(answer["results"][0]["history"].empty());
+}
+
+TEST_F(QueryCli, QueriesNeverChangeTheFile) {
+  const std::string before = testing::read_file(db());
+  for (const char* text : {"list objects", "history of the hammer", "changes since revision 0",
+                           "why was the tape removed"})
+    EXPECT_EQ(query(text).status, 0) << text;
+  EXPECT_EQ(testing::read_file(db()), before);
+}
+
+TEST_F(QueryCli, ShellReadsPipedLinesWithoutPrompts) {
+  const auto result = shell(".mode json\nwhere is the red hammer\n.at 2\nlist rooms\n.quit\n");
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_THAT(result.out, Not(HasSubstr("lost3dsg>")));
+  std::istringstream lines(result.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "mode json");
+  std::getline(lines, line);
+  EXPECT_EQ(nlohmann::json::parse(line)["revision"], 11);
+  std::getline(lines, line);
+  EXPECT_EQ(line, "answering for revision 2");
+  std::getline(lines, line);
+  const nlohmann::json rooms = nlohmann::json::parse(line);
+  EXPECT_EQ(rooms["revision"], 2);
+  EXPECT_EQ(rooms["results"].size(), 2u);
+}
+
+TEST_F(QueryCli, ShellReportsFailedLinesAndKeepsGoing) {
+  const std::string before = testing::read_file(db());
+  const auto result = shell(
+      "wher is the mug\n.sql DELETE FROM nodes\n.sql SELECT count(*) AS n FROM nodes\n");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("did you mean: where is the mug"));
+  EXPECT_THAT(result.err, HasSubstr(".sql is read-only"));
+  EXPECT_THAT(result.out, HasSubstr("(1 row)"));
+  EXPECT_EQ(testing::read_file(db()), before);
+}
+
+TEST_F(QueryCli, ShellRefusesOverlongPipedLines) {
+  const auto result = shell(std::string(100 * 1024, 'x') + "\nlist rooms\n");
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.err, HasSubstr("longer than"));
+  EXPECT_THAT(result.out, HasSubstr("kitchen")) << "the next line still runs";
+}
+
+//! Reads from `fd` until `wanted` appears or 10 s pass; returns everything read.
+std::string read_until(int fd, const std::string& wanted) {
+  std::string seen;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (seen.find(wanted) == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    pollfd poller{fd, POLLIN, 0};
+    if (poll(&poller, 1, 100) <= 0) continue;
+    char buffer[4096];
+    const ssize_t n = read(fd, buffer, sizeof buffer);
+    if (n <= 0) break;
+    seen.append(buffer, static_cast<std::size_t>(n));
+  }
+  return seen;
+}
+
+TEST_F(QueryCli, ShellOnATerminalPromptsAndKeepsHistory) {
+  int terminal = -1;
+  const pid_t child = forkpty(&terminal, nullptr, nullptr, nullptr);
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    setenv("HOME", dir_.path().c_str(), 1);
+    setenv("TERM", "dumb", 1);
+    execl(kBinary.c_str(), kBinary.c_str(), "shell", db().c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::string banner = read_until(terminal, "lost3dsg> ");
+  EXPECT_THAT(banner, HasSubstr("head revision 11"));
+  EXPECT_THAT(banner, HasSubstr("lost3dsg> "));
+  const std::string line = "list rooms\n";
+  ASSERT_EQ(write(terminal, line.data(), line.size()), static_cast<ssize_t>(line.size()));
+  const std::string answer = read_until(terminal, "office");
+  EXPECT_THAT(answer, HasSubstr("kitchen"));
+  const std::string at = ".at 4\n";
+  ASSERT_EQ(write(terminal, at.data(), at.size()), static_cast<ssize_t>(at.size()));
+  EXPECT_THAT(read_until(terminal, "lost3dsg@4> "), HasSubstr("lost3dsg@4> "));
+  const std::string quit = ".quit\n";
+  ASSERT_EQ(write(terminal, quit.data(), quit.size()), static_cast<ssize_t>(quit.size()));
+  read_until(terminal, "\x04");  // drain until the child closes the terminal
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  close(terminal);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  EXPECT_THAT(testing::read_file(dir_ / ".lost3dsg_history"), HasSubstr("list rooms"));
+}
+
+}  // namespace
+}  // namespace lost3dsg
