@@ -18,6 +18,7 @@
 #include <map>
 #include <memory>
 #include <sstream>
+#include <unordered_map>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -27,6 +28,7 @@
 #include "engine/sim/plot.h"
 #include "engine/sim/scenario.h"
 #include "engine/sim/visibility.h"
+#include "engine/similarity_models.h"
 #include "ingest/frame_parser.h"
 
 namespace lost3dsg::cli {
@@ -104,10 +106,17 @@ class TempDir {
 
 //! Bytes the database spends, by purpose (dbstat: record payload and whole pages).
 struct Footprint {
-  std::int64_t nodes = 0;  //!< surface and object nodes stored (rooms excluded)
+  std::int64_t nodes = 0;  //!< surface and object nodes ever stored (rooms excluded)
   std::map<std::string, std::pair<std::int64_t, std::int64_t>> tables;  //!< payload, pages
   std::int64_t file_bytes = 0;
+  std::int64_t empty_file_bytes = 0;  //!< a fresh database: the schema alone
 };
+
+std::int64_t file_bytes(Store& store) {
+  auto pages =
+      store.db().prepare("SELECT page_count * page_size FROM pragma_page_count, pragma_page_size");
+  return pages.step() ? pages.column_int(0) : 0;
+}
 
 Footprint measure_footprint(Store& store) {
   Footprint out;
@@ -116,43 +125,86 @@ Footprint measure_footprint(Store& store) {
   auto stat = store.db().prepare(
       "SELECT s.name, SUM(s.payload), SUM(s.pgsize) FROM dbstat s GROUP BY s.name");
   while (stat.step()) out.tables[stat.column_text(0)] = {stat.column_int(1), stat.column_int(2)};
-  auto pages = store.db().prepare(
-      "SELECT page_count * page_size FROM pragma_page_count, "
-      "pragma_page_size");
-  if (pages.step()) out.file_bytes = pages.column_int(0);
+  out.file_bytes = file_bytes(store);
+  const TempDir scratch;
+  Store empty = Store::open(scratch.path() / "empty.db", OpenMode::kCreate);
+  out.empty_file_bytes = file_bytes(empty);
   return out;
 }
 
-// Which tables (and their indexes) hold what, for bytes per object.
-enum class Purpose { kGraph, kEmbeddings, kHistory, kOther };
+// What each table (with its indexes) holds, for bytes per object.
+enum Purpose { kGraph, kNodeEmbeddings, kEmbeddingCache, kHistory, kOther, kPurposes };
 Purpose purpose_of(const std::string& table) {
   auto starts = [&](const char* prefix) { return table.rfind(prefix, 0) == 0; };
-  if (starts("nodes") || starts("node_boxes") || starts("sqlite_autoindex_nodes"))
-    return Purpose::kGraph;
-  if (starts("embeddings") || starts("sqlite_autoindex_embeddings")) return Purpose::kEmbeddings;
+  if (starts("node_embeddings")) return kNodeEmbeddings;
+  if (starts("embeddings") || starts("sqlite_autoindex_embeddings")) return kEmbeddingCache;
   if (starts("node_versions") || starts("observations") || starts("events") ||
-      starts("revisions") || starts("sqlite_autoindex_node_versions"))
-    return Purpose::kHistory;
-  return Purpose::kOther;
+      starts("revisions") || starts("sqlite_autoindex_observations") ||
+      starts("sqlite_autoindex_node_versions"))
+    return kHistory;
+  if (starts("node") || starts("sqlite_autoindex_node")) return kGraph;  // nodes, boxes, votes
+  return kOther;
 }
 
 json footprint_json(const Footprint& f) {
-  std::int64_t sums[4] = {0, 0, 0, 0};
+  std::int64_t sums[kPurposes] = {};
   json tables = json::object();
   for (const auto& [name, bytes] : f.tables) {
     tables[name] = {{"payload", bytes.first}, {"pages", bytes.second}};
-    sums[static_cast<int>(purpose_of(name))] += bytes.first;
+    sums[purpose_of(name)] += bytes.first;
   }
+  std::int64_t all = 0;
+  for (std::int64_t sum : sums) all += sum;
   const double n = f.nodes > 0 ? static_cast<double>(f.nodes) : 1.0;
   return {{"nodes", f.nodes},
           {"file_bytes", f.file_bytes},
+          {"empty_file_bytes", f.empty_file_bytes},
           {"bytes_per_object",
-           {{"graph", sums[0] / n},
-            {"with_embeddings", (sums[0] + sums[1]) / n},
-            {"with_embeddings_and_history", (sums[0] + sums[1] + sums[2]) / n},
-            {"file", static_cast<double>(f.file_bytes) / n}}},
+           {{"graph", sums[kGraph] / n},
+            {"node_embeddings", sums[kNodeEmbeddings] / n},
+            {"embedding_cache", sums[kEmbeddingCache] / n},
+            {"history", sums[kHistory] / n},
+            {"all", all / n},
+            {"file_growth", static_cast<double>(f.file_bytes - f.empty_file_bytes) / n}}},
           {"tables", tables}};
 }
+
+//! The default models, loaded once per process, with sentence embeddings remembered across runs:
+//! a suite replays the same texts through a dozen fresh databases, and embedding them is most
+//! of the engine's time. Each text is embedded on its own, so that a vector never depends on
+//! which texts shared its batch (runs stay bit-identical whatever ran before). Every database
+//! still stores the vectors it uses (the engine's own cache), so footprints are unchanged.
+class SharedModels final : public SentenceEncoder {
+ public:
+  static SharedModels& instance() {
+    static SharedModels shared;
+    return shared;
+  }
+  SimilarityModels models() { return SimilarityModels(defaults_.lexicon(), this); }
+
+  const std::string& model_id() const override { return model().model_id(); }
+  int dimension() const override { return model().dimension(); }
+  std::vector<std::vector<float>> embed(std::span<const std::string> texts) override {
+    std::vector<std::vector<float>> out;
+    out.reserve(texts.size());
+    for (const std::string& text : texts) {
+      auto it = memo_.find(text);
+      if (it == memo_.end())
+        it = memo_.emplace(text, std::move(model().embed(std::span(&text, 1)).at(0))).first;
+      out.push_back(it->second);
+    }
+    return out;
+  }
+
+ private:
+  SharedModels() : defaults_(SimilarityModels::load_default()) {}
+  SentenceEncoder& model() const {
+    if (!defaults_.sentences()) throw std::runtime_error("no sentence model loaded");
+    return *defaults_.sentences();
+  }
+  SimilarityModels defaults_;
+  std::unordered_map<std::string, std::vector<float>> memo_;
+};
 
 struct RunOutput {
   sim::Report report;
@@ -184,7 +236,7 @@ RunOutput run_engine(const ParsedStream& stream, sim::Truth truth, const UpdateC
   run.detections = stream.truths;
   {
     Store store = Store::open(db_path, OpenMode::kCreate);
-    SceneUpdater updater(store, config);
+    SceneUpdater updater(store, config, SharedModels::instance().models());
     std::vector<std::int64_t> seqs;
     for (const InputLine& line : stream.lines) {
       const ApplyResult result = updater.apply(line);
@@ -249,9 +301,10 @@ void print_report(std::ostream& out, const RunOutput& run, const std::string& pr
     const json f = footprint_json(*run.footprint);
     const json& b = f["bytes_per_object"];
     out << "  " << std::setw(20) << "bytes per object"
-        << "graph " << fixed(b["graph"], 0) << ", + embeddings " << fixed(b["with_embeddings"], 0)
-        << ", + history " << fixed(b["with_embeddings_and_history"], 0) << ", file "
-        << fixed(b["file"], 0) << " (" << run.footprint->nodes << " nodes)\n";
+        << "graph " << fixed(b["graph"], 0) << ", node embeddings "
+        << fixed(b["node_embeddings"], 0) << ", embedding cache " << fixed(b["embedding_cache"], 0)
+        << ", history " << fixed(b["history"], 0) << "; file growth " << fixed(b["file_growth"], 0)
+        << " (" << run.footprint->nodes << " nodes)\n";
   }
 }
 
@@ -497,22 +550,31 @@ int run_paper_suite(const SuiteArgs& args) {
     }
   }
   if (!footprints.empty()) {
-    out << "\n## Memory footprint (level 2, seed 1)\n\n"
-        << "| store | bytes per object |\n|---|---|\n"
-        << "| paper: scene graph | 157 |\n";
-    for (const auto& [profile, f] : footprints) {
-      const json& b = f["bytes_per_object"];
-      out << "| lost3dsg `" << profile << "`: graph (nodes, R*Tree) | " << fixed(b["graph"], 0)
-          << " |\n"
-          << "| lost3dsg `" << profile << "`: + embeddings | " << fixed(b["with_embeddings"], 0)
-          << " |\n"
-          << "| lost3dsg `" << profile << "`: + history (versions, observations, events) | "
-          << fixed(b["with_embeddings_and_history"], 0) << " |\n"
-          << "| lost3dsg `" << profile << "`: whole file / nodes (" << f["nodes"].get<int>()
-          << " nodes, " << f["file_bytes"].get<std::int64_t>() << " B) | " << fixed(b["file"], 0)
-          << " |\n";
+    out << "\n## Memory footprint (level 2, seed 1): bytes per stored node\n\n"
+        << "Record payload per node ever stored (removed ones included), by what it serves; "
+           "file growth: (database file - empty database) / nodes.\n\n"
+        << "| store |";
+    for (const auto& [profile, f] : footprints) out << " `" << profile << "` |";
+    out << "\n|---|";
+    for (std::size_t i = 0; i < footprints.size(); ++i) out << "---|";
+    out << "\n";
+    const std::pair<const char*, const char*> rows[] = {
+        {"graph: nodes, boxes (R*Tree), attribute votes", "graph"},
+        {"node embeddings (one description vector per node)", "node_embeddings"},
+        {"text embedding cache (one vector per distinct description)", "embedding_cache"},
+        {"history: versions, observations, events, revisions", "history"},
+        {"all tables", "all"},
+        {"file growth", "file_growth"}};
+    for (const auto& [label, key] : rows) {
+      out << "| " << label << " |";
+      for (const auto& [profile, f] : footprints)
+        out << " " << fixed(f["bytes_per_object"][key].get<double>(), 0) << " |";
+      out << "\n";
     }
-    out << "| paper: CLIP features per voxel (dense baseline) | 641 MB per map |\n";
+    out << "| nodes stored |";
+    for (const auto& [profile, f] : footprints) out << " " << f["nodes"].get<int>() << " |";
+    out << "\n\nThe paper: 157 B per object for its scene graph; 641 MB of per-voxel CLIP "
+           "features for the dense baseline of the same map.\n";
   }
   out << "\n" << seeds * args.levels.size() << " scenarios in " << fixed(seconds, 0) << " s\n";
   return 0;
