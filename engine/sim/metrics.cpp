@@ -245,7 +245,11 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
     if (!judge.ever_detected(static_cast<int>(o))) continue;
     Count& count = truth.objects[o].support ? report.support_detections : report.detections;
     ++count.total;
-    if (ever_noded.count(static_cast<int>(o))) ++count.hit;
+    if (ever_noded.count(static_cast<int>(o))) {
+      ++count.hit;
+    } else {
+      report.never_noded.push_back(truth.objects[o].id);
+    }
   }
 
   // deletions and updates, each judged just before the object's next event.
@@ -350,6 +354,7 @@ json to_json(const Report& report, const Truth& truth) {
     events.push_back(entry);
   }
   out["events"] = events;
+  out["never_noded"] = report.never_noded;
   return out;
 }
 

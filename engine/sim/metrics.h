@@ -87,6 +87,7 @@ struct Report {
   double history_f1 = 1;                                //!< mean of history's f1
   int history_consistent = 0;  //!< sampled seqs whose export equals the live one
   std::vector<EventOutcome> events;
+  std::vector<std::string> never_noded;  //!< detected objects that never had a node of theirs
 };
 
 //! Evenly spaced seqs among `frame_seqs` (ascending), the last one included; all if fewer.
