@@ -1,15 +1,19 @@
-// bench/embedding_bench.cpp: MiniLM latency (one description, a frame of 10), load time, memory.
+// bench/embedding_bench.cpp: MiniLM latency (one description, a frame of 10; with the dispatched
+// and the portable kernel), load time, memory.
 // Uses the installed model (data_dir()/models/all-MiniLM-L6-v2-q4.lmm), else converts the
 // downloaded ONNX folder into a temporary file first. Single-threaded by construction.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <string>
 
 #include "engine/embedding/minilm.h"
+#include "engine/embedding/q4_kernel.h"
 
 namespace {
 
@@ -44,9 +48,32 @@ fs::path model_file() {
   return file;
 }
 
-lost3dsg::MiniLm& model() {
-  static const std::unique_ptr<lost3dsg::MiniLm> loaded = lost3dsg::MiniLm::load(model_file());
-  return *loaded;
+// The model with the kernel MiniLm::load picks on this machine (AVX2 if the CPU has it, unless
+// LOST3DSG_NO_AVX2=1 is set for the whole run), or with the portable kernel forced, so that one
+// run measures both.
+enum class Kernel { kDispatched, kPortable };
+
+lost3dsg::MiniLm& model(Kernel kernel = Kernel::kDispatched) {
+  static const std::unique_ptr<lost3dsg::MiniLm> dispatched = lost3dsg::MiniLm::load(model_file());
+  static const std::unique_ptr<lost3dsg::MiniLm> portable = [] {
+    const char* old = std::getenv("LOST3DSG_NO_AVX2");
+    const bool was_set = old != nullptr;
+    const std::string saved = was_set ? old : "";
+    ::setenv("LOST3DSG_NO_AVX2", "1", 1);  // read by MiniLm::load
+    auto loaded = lost3dsg::MiniLm::load(model_file());
+    if (was_set) {
+      ::setenv("LOST3DSG_NO_AVX2", saved.c_str(), 1);
+    } else {
+      ::unsetenv("LOST3DSG_NO_AVX2");
+    }
+    return loaded;
+  }();
+  return kernel == Kernel::kPortable ? *portable : *dispatched;
+}
+
+const char* kernel_name(Kernel kernel) {
+  return kernel == Kernel::kPortable ? "portable"
+                                     : lost3dsg::q4_kernel_name(lost3dsg::choose_q4_kernel());
 }
 
 // Adds a "min" statistic to --benchmark_repetitions runs: on a shared machine the fastest run is
@@ -65,22 +92,34 @@ double resident_mib() {
          (1024.0 * 1024.0);
 }
 
-void BM_EmbedOneDescription(benchmark::State& state) {
+void BM_EmbedOneDescription(benchmark::State& state, Kernel kernel) {
   const std::vector<std::string> texts = {kDescription};
   state.counters["tokens"] = static_cast<double>(model().tokenizer().encode(kDescription).size());
-  for (auto _ : state) benchmark::DoNotOptimize(model().embed(texts));
+  state.SetLabel(kernel_name(kernel));
+  for (auto _ : state) benchmark::DoNotOptimize(model(kernel).embed(texts));
 }
-BENCHMARK(BM_EmbedOneDescription)->Unit(benchmark::kMillisecond)->Apply(with_min);
+BENCHMARK_CAPTURE(BM_EmbedOneDescription, dispatched, Kernel::kDispatched)
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(with_min);
+BENCHMARK_CAPTURE(BM_EmbedOneDescription, portable, Kernel::kPortable)
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(with_min);
 
-void BM_EmbedFrameOf10Detections(benchmark::State& state) {
+void BM_EmbedFrameOf10Detections(benchmark::State& state, Kernel kernel) {
   size_t tokens = 0;
   for (const auto& text : kFrame) tokens += model().tokenizer().encode(text).size();
   state.counters["tokens"] = static_cast<double>(tokens);
-  for (auto _ : state) benchmark::DoNotOptimize(model().embed(kFrame));
+  state.SetLabel(kernel_name(kernel));
+  for (auto _ : state) benchmark::DoNotOptimize(model(kernel).embed(kFrame));
   state.counters["texts/s"] =
       benchmark::Counter(static_cast<double>(state.iterations()) * 10, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_EmbedFrameOf10Detections)->Unit(benchmark::kMillisecond)->Apply(with_min);
+BENCHMARK_CAPTURE(BM_EmbedFrameOf10Detections, dispatched, Kernel::kDispatched)
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(with_min);
+BENCHMARK_CAPTURE(BM_EmbedFrameOf10Detections, portable, Kernel::kPortable)
+    ->Unit(benchmark::kMillisecond)
+    ->Apply(with_min);
 
 // The same ten texts, one call each: what batching saves.
 void BM_EmbedFrameOneByOne(benchmark::State& state) {
