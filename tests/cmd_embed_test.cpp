@@ -121,6 +121,19 @@ TEST(CmdEmbed, AnUnreachableServerExitsOneNamingIt) {
   EXPECT_EQ(result.out, "");
 }
 
+TEST(CmdEmbed, IngestStopsAtAnUnreachableServerWithoutApplyingTheFrame) {
+  TempDir dir;
+  testing::write_file(dir / "server.json",
+                      R"({"embedding_url": "http://127.0.0.1:9", "embedding_model": "m"})");
+  const testing::CommandResult ingest =
+      lost3dsg("ingest -q " + quoted(dir / "scene.db") + " " + quoted(kExample) + " --config " +
+               quoted(dir / "server.json"));
+  EXPECT_EQ(ingest.status, 1);
+  EXPECT_THAT(ingest.err, HasSubstr("http://127.0.0.1:9/v1/embeddings"));
+  Store store = Store::open(dir / "scene.db", OpenMode::kReadOnly);
+  EXPECT_EQ(store.head_revision(), 1) << "the map line only; the first frame needs the server";
+}
+
 // An OpenAI-compatible /v1/embeddings server on 127.0.0.1 that logs every request (path,
 // Authorization header, model, inputs) as a JSON line and answers text t with the unnormalised
 // vector [len(t), 1, 0, 2]. It stops when the test ends (stop file) or after 120 s.
