@@ -293,6 +293,8 @@ void print_report(std::ostream& out, const RunOutput& run, const std::string& pr
   row("deletions", r.deletions);
   row("updates", r.updates);
   row("updates same id", r.updates_same_id);
+  out << "  " << std::setw(20) << "false deletions" << r.false_deletions
+      << " (an unmoved object lost its last node)\n";
   out << "  " << std::setw(20) << "final" << score(r.final) << '\n';
   out << "  " << std::setw(20) << "final (objects)" << score(r.final_objects) << '\n';
   out << "  " << std::setw(20) << "history F1" << fixed(r.history_f1) << " over "
@@ -324,6 +326,7 @@ json run_json(const RunOutput& run, const sim::Truth& truth, const UpdateConfig&
 struct Tally {
   sim::Count detections, deletions, updates, same_id;
   double final_f1 = 0, history_f1 = 0, objects = 0, seconds = 0;
+  int false_deletions = 0;
   int runs = 0;
 
   void add(const RunOutput& run, int object_count) {
@@ -336,6 +339,7 @@ struct Tally {
     plus(deletions, r.deletions);
     plus(updates, r.updates);
     plus(same_id, r.updates_same_id);
+    false_deletions += r.false_deletions;
     final_f1 += r.final.f1;
     history_f1 += r.history_f1;
     objects += object_count;
@@ -350,6 +354,7 @@ struct Tally {
             {"deletions", {{"hit", deletions.hit}, {"total", deletions.total}}},
             {"updates", {{"hit", updates.hit}, {"total", updates.total}}},
             {"updates_same_id", {{"hit", same_id.hit}, {"total", same_id.total}}},
+            {"false_deletions", false_deletions},
             {"final_f1", mean(final_f1)},
             {"history_f1", mean(history_f1)},
             {"seconds", seconds}};
@@ -508,19 +513,19 @@ int run_paper_suite(const SuiteArgs& args) {
       << args.noise << "\"; hit/total summed over seeds, F1 averaged. Paper: one run on a "
       << "TIAGo robot.\n\n"
       << "| level | source | objects | detections | deletions | updates | updates same id | "
-         "final F1 | history F1 |\n"
-      << "|---|---|---|---|---|---|---|---|---|\n";
+         "false deletions | final F1 | history F1 |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const PaperLevel& paper : kPaperTable1) {
     if (std::find(args.levels.begin(), args.levels.end(), paper.level) == args.levels.end())
       continue;
     out << "| " << paper.level << " | paper | " << paper.objects << " | " << cell(paper.detections)
-        << " | " << cell(paper.deletions) << " | " << cell(paper.updates) << " | - | - | - |\n";
+        << " | " << cell(paper.deletions) << " | " << cell(paper.updates) << " | - | - | - | - |\n";
     for (const std::string& profile : args.profiles) {
       const Tally& t = table1[profile][paper.level];
       out << "| " << paper.level << " | sim, `" << profile << "` | " << fixed(t.mean(t.objects), 1)
           << " | " << cell(t.detections) << " | " << cell(t.deletions) << " | " << cell(t.updates)
-          << " | " << cell(t.same_id) << " | " << fixed(t.mean(t.final_f1), 3) << " | "
-          << fixed(t.mean(t.history_f1), 3) << " |\n";
+          << " | " << cell(t.same_id) << " | " << t.false_deletions << " | "
+          << fixed(t.mean(t.final_f1), 3) << " | " << fixed(t.mean(t.history_f1), 3) << " |\n";
     }
   }
   if (args.ablation) {
@@ -528,22 +533,22 @@ int run_paper_suite(const SuiteArgs& args) {
     if (!ablation_error.empty()) {
       out << "Not available: " << ablation_error << "\n";
     } else {
-      out << "| LSF | paper | ";
-      for (const std::string& profile : args.profiles) out << "sim, `" << profile << "` | ";
-      for (const std::string& profile : args.profiles) out << "final F1, `" << profile << "` | ";
+      out << "| LSF | paper |";
+      for (const std::string& profile : args.profiles) out << " sim, `" << profile << "` |";
+      for (const std::string& profile : args.profiles) out << " final F1, `" << profile << "` |";
       out << "\n|---|---|";
       for (std::size_t i = 0; i < 2 * args.profiles.size(); ++i) out << "---|";
       out << '\n';
       for (const Ablation& a : kAblations) {
         out << "| " << a.name << " | " << fixed(a.paper_deletions) << " / "
-            << fixed(a.paper_updates) << " | ";
+            << fixed(a.paper_updates) << " |";
         for (const std::string& profile : args.profiles) {
           const Tally& t = table2[profile][a.name];
-          out << rate(t.deletions) << " / " << rate(t.updates) << " | ";
+          out << " " << rate(t.deletions) << " / " << rate(t.updates) << " |";
         }
         for (const std::string& profile : args.profiles) {
           const Tally& t = table2[profile][a.name];
-          out << fixed(t.mean(t.final_f1)) << " | ";
+          out << " " << fixed(t.mean(t.final_f1)) << " |";
         }
         out << '\n';
       }
@@ -660,7 +665,7 @@ int run_noise_suite(const SuiteArgs& args) {
       fs::create_directories(args.plots);
       const fs::path png = fs::path(args.plots) / (std::string("noise-") + sweep.name + ".png");
       sim::write_line_chart(chart, png);
-      if (!args.json) out << "\n![" << sweep.name << "](" << png.string() << ")\n";
+      if (!args.json) out << "\n![" << sweep.name << "](" << png.filename().string() << ")\n";
     }
   }
   const double seconds =

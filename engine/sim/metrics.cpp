@@ -309,6 +309,24 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
     report.events.push_back(outcome);
   }
 
+  // false deletions: an object present and unmoved from one frame to the next loses its nodes.
+  std::set<int> noded_before;
+  std::int64_t previous_seq = -1;
+  for (const auto& [seq, scene] : run.live) {
+    std::set<int> noded;
+    for (const NodeSnapshot& node : scene.nodes)
+      if (Judge::scored(node)) noded.insert(judge.truth_of(node));
+    std::set<int> changed;  // objects with an event after the previous frame
+    for (const TruthEvent& event : truth.events)
+      if (event.seq > previous_seq && event.seq <= seq) changed.insert(truth.find(event.id));
+    const std::map<int, Box> present = judge.present_at(seq);
+    for (int object : noded_before)
+      if (object >= 0 && present.count(object) && !changed.count(object) && !noded.count(object))
+        ++report.false_deletions;
+    noded_before = std::move(noded);
+    previous_seq = seq;
+  }
+
   report.final = judge.score(end, end_seq, Judge::Layers::kAll);
   report.final_objects = judge.score(end, end_seq, Judge::Layers::kObjects);
 
@@ -332,6 +350,7 @@ json to_json(const Report& report, const Truth& truth) {
               {"deletions", count_json(report.deletions)},
               {"updates", count_json(report.updates)},
               {"updates_same_id", count_json(report.updates_same_id)},
+              {"false_deletions", report.false_deletions},
               {"final", score_json(report.final)},
               {"final_objects", score_json(report.final_objects)}};
   json history = json::array();

@@ -15,6 +15,8 @@
 //   least once from the event up to that next event (TruthEvent::in_view_seqs).
 // - updates_same_id: the node that was the object's match just before the move (else its
 //   lowest-id live node) is the one at the new place.
+// - false_deletions (not in the spec): how many times an object that stayed where it was lost
+//   its last live node between two frames: the price of deleting on too little evidence.
 #pragma once
 
 #include <cstdint>
@@ -82,6 +84,7 @@ struct EventOutcome {
 struct Report {
   std::string scenario;
   Count detections, support_detections, deletions, updates, updates_same_id;
+  int false_deletions = 0;
   Score final, final_objects;
   std::vector<std::pair<std::int64_t, Score>> history;  //!< by sampled seq
   double history_f1 = 1;                                //!< mean of history's f1

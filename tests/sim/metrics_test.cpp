@@ -120,6 +120,15 @@ TEST(Metrics, PhantomsCountMapSurfacesDoNot) {
   EXPECT_EQ(r.final.fp, 1);
 }
 
+TEST(Metrics, LosingAnUnmovedObjectIsAFalseDeletion) {
+  RunRecord run = ideal();
+  EXPECT_EQ(evaluate(two_cups(), run).false_deletions, 0);
+  // cup-2 (present and unmoved until seq 4) has no node at seq 1, and again at seq 2.
+  std::erase_if(run.live[1].nodes, [](const NodeSnapshot& n) { return n.id == 11; });
+  const Report r = evaluate(two_cups(), run);
+  EXPECT_EQ(r.false_deletions, 1);  // lost at 1; at 2 it had no node to lose
+}
+
 TEST(Metrics, EventsNeverInViewAreNotCounted) {
   Truth truth = two_cups();
   truth.events[3].in_view_seqs = std::vector<std::int64_t>{};
