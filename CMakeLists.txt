@@ -121,5 +121,6 @@ endforeach()
 
 enable_testing()
 add_subdirectory(tests)
-# The extension test loads build/liblost3dsg.so.
+# The extension tests load build/liblost3dsg.so.
 add_dependencies(sqlite_functions_test lost3dsg_extension)
+add_dependencies(extension_test lost3dsg_extension)
