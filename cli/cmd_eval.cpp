@@ -602,6 +602,7 @@ int run_noise_suite(const SuiteArgs& args) {
        {0.0, 0.25, 0.5, 0.75, 1.0},
        nullptr,
        &sim::WordingNoise::paraphrase_rate},
+      {"unknown-rate", {0.0, 0.1, 0.2, 0.3, 0.4}, nullptr, &sim::WordingNoise::unknown_rate},
   };
   json report = {{"suite", "noise"}, {"seeds", seeds}};
   std::ostream& out = std::cout;
@@ -700,7 +701,8 @@ void add_eval_command(CLI::App& app, int& exit_status) {
       "and history F1 (time travel at sampled seqs); see docs/evaluation.md.\n"
       "--suite paper generates levels 1..3 over several seeds, runs the paper and default\n"
       "profiles and the LSF ablation, and prints the paper's Table 1 and Table 2 beside the\n"
-      "paper's numbers; --suite noise sweeps the miss and paraphrase rates (--plots DIR: PNGs).\n"
+      "paper's numbers; --suite noise sweeps the miss, paraphrase and unknown-attribute\n"
+      "rates (--plots DIR: PNGs).\n"
       "Examples: lost3dsg sim --level 2 --seed 7 --out /tmp/l2 &&\n"
       "          lost3dsg eval --frames /tmp/l2/frames.jsonl --truth /tmp/l2/truth.json --json\n"
       "          lost3dsg eval --suite paper --seeds 5");

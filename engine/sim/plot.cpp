@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <vector>
 
 namespace lost3dsg::sim {
 
@@ -56,12 +57,24 @@ void write_line_chart(const Chart& chart, const std::filesystem::path& png, int 
   const int font = cv::FONT_HERSHEY_SIMPLEX;
   const cv::Scalar ink(40, 40, 40), grid(225, 225, 225);
 
+  // x ticks at the measured values when there are few, else at fifths of the range.
+  std::vector<double> x_ticks;
+  for (const Series& series : chart.series)
+    for (const auto& point : series.points) x_ticks.push_back(point.first);
+  std::sort(x_ticks.begin(), x_ticks.end());
+  x_ticks.erase(std::unique(x_ticks.begin(), x_ticks.end()), x_ticks.end());
+  if (x_ticks.size() > 12) {
+    x_ticks.clear();
+    for (int i = 0; i <= 5; ++i) x_ticks.push_back(x_min + (x_max - x_min) * i / 5);
+  }
   for (int i = 0; i <= 5; ++i) {
-    const double y = chart.y_min + y_span * i / 5, x = x_min + (x_max - x_min) * i / 5;
+    const double y = chart.y_min + y_span * i / 5;
     cv::line(image, to_pixel(x_min, y), to_pixel(x_max, y), grid, 1);
-    cv::line(image, to_pixel(x, chart.y_min), to_pixel(x, chart.y_max), grid, 1);
     cv::putText(image, tick_text(y), to_pixel(x_min, y) + cv::Point(-50, 5), font, 0.45, ink, 1,
                 cv::LINE_AA);
+  }
+  for (double x : x_ticks) {
+    cv::line(image, to_pixel(x, chart.y_min), to_pixel(x, chart.y_max), grid, 1);
     cv::putText(image, tick_text(x), to_pixel(x, chart.y_min) + cv::Point(-12, 22), font, 0.45, ink,
                 1, cv::LINE_AA);
   }
