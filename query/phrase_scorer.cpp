@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <utility>
+
+#include "query/semantic_scorer.h"
 
 namespace lost3dsg::query {
 
@@ -88,14 +91,6 @@ bool has(const std::vector<std::string>& words, std::string_view word) {
   return std::find(words.begin(), words.end(), word) != words.end();
 }
 
-// Weights of the components (docs/query-language.md, "Scoring"); renormalised over the
-// components the phrase has.
-constexpr double kLabelWeight = 0.45;
-constexpr double kColourWeight = 0.20;
-constexpr double kMaterialWeight = 0.15;
-constexpr double kDetailWeight = 0.20;
-//! A colour or material asked for, against a node where it is unknown.
-constexpr double kUnknownAttribute = 0.4;
 //! The head noun naming a modifier of the node's label or name ("kitchen" for "kitchen table").
 constexpr double kHeadAsModifier = 0.6;
 //! The head noun found only in the description ("hammer" in "handle of a hammer").
@@ -103,7 +98,7 @@ constexpr double kHeadInDescription = 0.5;
 //! A colour or material word found only in the description ("blue" in "with a blue logo").
 constexpr double kAttributeInDescription = 0.6;
 
-enum class Role { kHead, kColour, kMaterial, kDetail };
+using Role = WordRole;
 
 //! A colour or material word against the node's attribute words (empty: unknown).
 double attribute_score(const std::vector<std::string>& attribute, std::string_view word,
@@ -123,27 +118,10 @@ struct PhraseWord {
 class LexicalPhrase : public PreparedPhrase {
  public:
   explicit LexicalPhrase(const Phrase& phrase) {
-    for (std::size_t i = 0; i < phrase.words.size(); ++i) {
-      const std::string normal = normalise_word(phrase.words[i].text);
-      Role role = Role::kDetail;
-      if (i < phrase.detail_begin) {
-        if (contains(kColourWords, normal)) {
-          role = Role::kColour;
-        } else if (contains(kMaterialWords, normal)) {
-          role = Role::kMaterial;
-        }
-      }
-      words_.push_back({phrase.words[i].text, normal, role});
-    }
-    // The head noun: the last word before "with" that is no colour or material word.
-    for (std::size_t i = std::min(phrase.detail_begin, words_.size()); i-- > 0;) {
-      if (words_[i].role == Role::kDetail) {
-        words_[i].role = Role::kHead;
-        break;
-      }
-    }
+    for (RoledWord& word : assign_roles(phrase))
+      words_.push_back({std::move(word.text), std::move(word.normal), word.role});
     for (const PhraseWord& word : words_) {
-      if (word.role == Role::kHead) weight_total_ += kLabelWeight;
+      if (word.role == Role::kHead) weight_total_ += kHeadWeight;
       if (word.role == Role::kColour) has_colour_ = true;
       if (word.role == Role::kMaterial) has_material_ = true;
       if (word.role == Role::kDetail) ++detail_count_;
@@ -157,18 +135,17 @@ class LexicalPhrase : public PreparedPhrase {
     if (words_.empty()) return 1.0;
     // The head of a label or name is its last word: "table" names a "kitchen table", "kitchen"
     // only qualifies it.
-    std::vector<std::string> names = text_words(node.label);
+    std::vector<std::string> names = words_of(node.label);
     std::vector<std::string> heads;
     if (!names.empty()) heads.push_back(names.back());
     if (node.name) {
-      std::vector<std::string> name_words = text_words(*node.name);
+      const std::vector<std::string>& name_words = words_of(*node.name);
       if (!name_words.empty()) heads.push_back(name_words.back());
-      for (std::string& word : name_words) names.push_back(std::move(word));
+      names.insert(names.end(), name_words.begin(), name_words.end());
     }
-    const std::vector<std::string> colours = node.color ? text_words(*node.color)
-                                                        : std::vector<std::string>();
-    const std::vector<std::string> materials =
-        node.material ? text_words(*node.material) : std::vector<std::string>();
+    static const std::vector<std::string> kNone;
+    const std::vector<std::string>& colours = node.color ? words_of(*node.color) : kNone;
+    const std::vector<std::string>& materials = node.material ? words_of(*node.material) : kNone;
 
     // Cheap components first; the description only when the score can still reach `floor`.
     double label = 0;
@@ -183,7 +160,7 @@ class LexicalPhrase : public PreparedPhrase {
         head_needs_description = true;
       }
     }
-    const double bound = (kLabelWeight * (head_needs_description ? kHeadInDescription : label) +
+    const double bound = (kHeadWeight * (head_needs_description ? kHeadInDescription : label) +
                           (has_colour_ ? kColourWeight : 0) +
                           (has_material_ ? kMaterialWeight : 0) +
                           (detail_count_ > 0 ? kDetailWeight : 0)) /
@@ -227,7 +204,7 @@ class LexicalPhrase : public PreparedPhrase {
     for (std::size_t i = 0; i < words_.size(); ++i) words_[i].matched |= matched[i];
     double total = 0;
     for (const PhraseWord& word : words_)
-      if (word.role == Role::kHead) total += kLabelWeight * label;
+      if (word.role == Role::kHead) total += kHeadWeight * label;
     if (colour_count > 0) total += kColourWeight * colour_sum / colour_count;
     if (material_count > 0) total += kMaterialWeight * material_sum / material_count;
     if (detail_count_ > 0) total += kDetailWeight * detail_sum / detail_count_;
@@ -263,7 +240,16 @@ class LexicalPhrase : public PreparedPhrase {
   }
 
  private:
+  //! The normalised words of a label, name, colour or material text, tokenised once per query
+  //! (a scene has few distinct ones).
+  const std::vector<std::string>& words_of(std::string_view text) {
+    auto it = tokenised_.find(text);
+    if (it == tokenised_.end()) it = tokenised_.emplace(std::string(text), text_words(text)).first;
+    return it->second;
+  }
+
   std::vector<PhraseWord> words_;
+  std::map<std::string, std::vector<std::string>, std::less<>> tokenised_;
   double weight_total_ = 0;
   bool has_colour_ = false;
   bool has_material_ = false;
@@ -271,6 +257,30 @@ class LexicalPhrase : public PreparedPhrase {
 };
 
 }  // namespace
+
+std::vector<RoledWord> assign_roles(const Phrase& phrase) {
+  std::vector<RoledWord> words;
+  for (std::size_t i = 0; i < phrase.words.size(); ++i) {
+    std::string normal = normalise_word(phrase.words[i].text);
+    Role role = Role::kDetail;
+    if (i < phrase.detail_begin) {
+      if (contains(kColourWords, normal)) {
+        role = Role::kColour;
+      } else if (contains(kMaterialWords, normal)) {
+        role = Role::kMaterial;
+      }
+    }
+    words.push_back({phrase.words[i].text, std::move(normal), role});
+  }
+  // The head noun: the last word before "with" that is no colour or material word.
+  for (std::size_t i = std::min(phrase.detail_begin, words.size()); i-- > 0;) {
+    if (words[i].role == Role::kDetail) {
+      words[i].role = Role::kHead;
+      break;
+    }
+  }
+  return words;
+}
 
 std::string normalise_word(std::string_view word) {
   std::string out(word);
@@ -292,13 +302,15 @@ std::string normalise_word(std::string_view word) {
 }
 
 const std::vector<std::string>& scorer_names() {
-  static const std::vector<std::string> names = {"lexical"};
+  static const std::vector<std::string> names = {"lexical", "semantic"};
   return names;
 }
 
 std::unique_ptr<PhraseScorer> make_scorer(std::string_view name) {
   if (name == "lexical") return std::make_unique<LexicalScorer>();
-  throw std::invalid_argument("unknown scorer '" + std::string(name) + "' (known: lexical)");
+  if (name == "semantic") return std::make_unique<SemanticScorer>(SimilarityModels::load_default());
+  throw std::invalid_argument("unknown scorer '" + std::string(name) +
+                              "' (known: lexical, semantic)");
 }
 
 std::unique_ptr<PreparedPhrase> LexicalScorer::prepare(const Phrase& phrase) const {

@@ -10,7 +10,9 @@
 #pragma once
 
 #include <memory>
+#include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -19,8 +21,18 @@
 
 namespace lost3dsg::query {
 
+//! Where a scorer gets a node's description embedding, only for the rows that need it.
+class DescriptionVectors {
+ public:
+  virtual ~DescriptionVectors() = default;
+  //! The node's (aggregated) description embedding of the scorer's model; empty when none.
+  virtual std::span<const float> find(std::int64_t node_id) = 0;
+};
+
 //! The text of one node version, as stored (absent attributes are unknown, never "no colour").
 struct NodeText {
+  std::int64_t id = 0;
+  DescriptionVectors* vectors = nullptr;  //!< null when the scorer names no description model
   std::string_view label;
   std::optional<std::string_view> name;
   std::optional<std::string_view> color;
@@ -57,7 +69,31 @@ class PhraseScorer {
   virtual double match_threshold() const = 0;
   //! Nodes scoring at least this are counted by "how many" (a confident match).
   virtual double count_threshold() const = 0;
+  //! The sentence model whose node description embeddings (table node_embeddings) score()
+  //! wants through NodeText::vectors; none: descriptions are read as text.
+  virtual std::optional<std::string> description_model() const { return std::nullopt; }
 };
+
+//! Weights of the components of a phrase score (renormalised over those the phrase has), and
+//! the score of a colour or material asked for against a node where it is unknown: half-way to
+//! agreement, never a match (docs/query-language.md, "Scoring").
+inline constexpr double kHeadWeight = 0.45;
+inline constexpr double kColourWeight = 0.20;
+inline constexpr double kMaterialWeight = 0.15;
+inline constexpr double kDetailWeight = 0.20;
+inline constexpr double kUnknownAttribute = 0.4;
+
+//! What a phrase word says about a node: its colour, its material, what it is (the head: the
+//! last other word before "with"), or a detail (every other word, every word after "with").
+//! Colour and material words come from small curated lists (docs/query-language.md).
+enum class WordRole { kHead, kColour, kMaterial, kDetail };
+struct RoledWord {
+  std::string text;    //!< as typed
+  std::string normal;  //!< normalise_word(text)
+  WordRole role;
+};
+//! The words of `phrase` (not its place) with their roles, in order.
+std::vector<RoledWord> assign_roles(const Phrase& phrase);
 
 //! Word matching: each word of the phrase is looked up in the node's label and name, colour,
 //! material and description, after normalisation (case, plural "mugs", possessive "robot's",
@@ -75,7 +111,8 @@ class LexicalScorer : public PhraseScorer {
 
 //! Names make_scorer() accepts, the default first.
 const std::vector<std::string>& scorer_names();
-//! The scorer called `name` (one of scorer_names()); throws std::invalid_argument otherwise.
+//! The scorer called `name` (one of scorer_names()); throws std::invalid_argument otherwise,
+//! std::runtime_error naming the missing file when "semantic" finds no installed model.
 std::unique_ptr<PhraseScorer> make_scorer(std::string_view name);
 
 //! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood").

@@ -21,7 +21,7 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr std::string_view kNodeColumns =
     "SELECT P.ID, n.layer, n.name, P.state, P.parent_id, P.label, P.color, P.material, "
     "P.description, P.min_x, P.min_y, P.min_z, P.max_x, P.max_y, P.max_z, "
-    "lost3dsg_phrase_score(?1, P.label, n.name, P.color, P.material, P.description) ";
+    "lost3dsg_phrase_score(?1, P.ID, P.label, n.name, P.color, P.material, P.description) ";
 
 constexpr std::string_view kFromHead =
     "FROM nodes n WHERE n.state IN ('persistent', 'uncertain')";
@@ -141,13 +141,16 @@ NodeSelect make_select(const Phrase& phrase, Access access, Access anchor_access
   return select;
 }
 
-//! Versions alive at `revision` are read through node_versions_alive when few versions ended
-//! after it (a recent revision), else node by node through the primary key (an old one): the
-//! first costs one index row per version ended after R, the second a few lookups per node.
+//! Versions alive at `revision` are read node by node through the primary key (the last
+//! version of each node started at or before R: two lookups per node, in key order, so nearly
+//! sequential pages), unless few versions ended after R compared with the nodes ever created:
+//! then node_versions_alive finds them directly (one random lookup each). Measured on 10,000
+//! nodes and 1,000,000 versions: per node 2.5 ms per 1,000 nodes, alive index about 4 times
+//! that per version, hence the budget of a quarter of the nodes.
 Access versions_access(Store& store, std::int64_t revision) {
   auto nodes = store.db().prepare("SELECT coalesce(max(id), 0) FROM nodes");
   nodes.step();
-  const std::int64_t budget = 4 * nodes.column_int(0) + 64;
+  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
   auto probe = store.db().prepare(
       "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
   probe.bind(1, revision).bind(2, budget);

@@ -148,7 +148,7 @@ TEST_F(ShellTest, RawSqlCannotWrite) {
       ".sql ANALYZE",
       ".sql BEGIN",
       ".sql SAVEPOINT s",
-      ".sql SELECT lost3dsg_phrase_score(0, 'a', NULL, NULL, NULL, NULL)",
+      ".sql SELECT lost3dsg_phrase_score(0, 1, 'a', NULL, NULL, NULL, NULL)",
   };
   for (const std::string& attempt : attempts) {
     const Output output = run(attempt);

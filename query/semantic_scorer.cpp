@@ -1,0 +1,209 @@
+#include "query/semantic_scorer.h"
+
+#include <algorithm>
+#include <functional>
+#include <map>
+#include <set>
+
+#include "engine/similarity/lsf.h"
+
+namespace lost3dsg::query {
+
+namespace {
+
+// Calibration of the LSF similarities for questions (measured on tests/golden/query): GloVe
+// puts unrelated nouns of one domain at 0.4 to 0.7 ("wood" / "plastic", "cup" / "box" by
+// WordNet's two steps 0.7), so term similarities are mapped linearly from [kTermUnrelated, 1] to
+// [0, 1]: WordNet synonyms (0.95) and direct hypernyms (0.85: steel is a metal) stay high.
+// MiniLM puts unrelated short texts at cosine 0.25 to 0.35 and paraphrases at 0.6 to 0.9
+// (spec/embeddings.md): description cosines are mapped from [kUnrelated, kRelated] to [0, 1].
+constexpr double kTermUnrelated = 0.5;
+constexpr double kUnrelated = 0.3;
+constexpr double kRelated = 0.85;
+//! A component at least this similar counts as the word having fitted (unmatched words).
+constexpr double kFitted = 0.5;
+
+std::string joined(const std::vector<RoledWord>& words, WordRole role, bool normal) {
+  std::string out;
+  for (const RoledWord& word : words) {
+    if (word.role != role) continue;
+    out += (out.empty() ? "" : " ") + (normal ? word.normal : word.text);
+  }
+  return out;
+}
+
+double similarity(const LsfComponents::Component& component) {
+  return std::clamp(component.similarity.value_or(0.0), 0.0, 1.0);
+}
+
+double term_similarity(const LsfComponents::Component& component) {
+  return std::clamp((similarity(component) - kTermUnrelated) / (1.0 - kTermUnrelated), 0.0, 1.0);
+}
+
+//! Memoised similarity of one phrase part to the distinct texts of the scanned nodes.
+template <typename Compare>
+class Memo {
+ public:
+  explicit Memo(Compare compare) : compare_(std::move(compare)) {}
+  double operator()(std::string_view text) {
+    auto it = cache_.find(text);
+    if (it == cache_.end()) it = cache_.emplace(std::string(text), compare_(text)).first;
+    return it->second;
+  }
+
+ private:
+  Compare compare_;
+  std::map<std::string, double, std::less<>> cache_;
+};
+
+class SemanticPhrase : public PreparedPhrase {
+ public:
+  SemanticPhrase(const Phrase& phrase, const SimilarityModels& models, const LsfOptions& options)
+      : words_(assign_roles(phrase)),
+        lexicon_(models.lexicon()),
+        options_(options),
+        head_(encode_term(joined(words_, WordRole::kHead, true), lexicon_)),
+        colour_(encode_colour(joined(words_, WordRole::kColour, false), lexicon_)),
+        material_(encode_term(joined(words_, WordRole::kMaterial, true), lexicon_)),
+        labels_([this](std::string_view text) {
+          return term_similarity(compare_terms(head_, encode_term(text, lexicon_), options_));
+        }),
+        colours_([this](std::string_view text) {
+          return similarity(compare_colours(colour_, encode_colour(text, lexicon_), options_));
+        }),
+        materials_([this](std::string_view text) {
+          return term_similarity(compare_terms(material_, encode_term(text, lexicon_), options_));
+        }) {
+    for (const RoledWord& word : words_) {
+      has_head_ = has_head_ || word.role == WordRole::kHead;
+      has_colour_ = has_colour_ || word.role == WordRole::kColour;
+      has_material_ = has_material_ || word.role == WordRole::kMaterial;
+      details_.push_back(word.role == WordRole::kDetail ? word.normal : std::string());
+    }
+    has_details_ = std::any_of(words_.begin(), words_.end(),
+                               [](const RoledWord& w) { return w.role == WordRole::kDetail; });
+    weight_total_ = (has_head_ ? kHeadWeight : 0) + (has_colour_ ? kColourWeight : 0) +
+                    (has_material_ ? kMaterialWeight : 0) + (has_details_ ? kDetailWeight : 0);
+    // Details are read by the sentence model, as one text with what they qualify.
+    if (has_details_ && models.sentences() != nullptr) {
+      std::string text;
+      for (std::size_t i = 0; i < phrase.words.size(); ++i) {
+        if (i == phrase.detail_begin && i > 0) text += " with";
+        text += (text.empty() ? "" : " ") + phrase.words[i].text;
+      }
+      sentence_ = text;
+      vector_ = models.sentences()->embed(std::vector<std::string>{text}).front();
+    }
+  }
+
+  double score(const NodeText& node, double floor) override {
+    if (words_.empty()) return 1.0;
+    double label = 0;
+    if (has_head_) {
+      label = labels_(node.label);
+      if (node.name) label = std::max(label, labels_(*node.name));
+      fitted_head_ = fitted_head_ || label >= kFitted;
+    }
+    double colour = 0, material = 0;
+    if (has_colour_) {
+      colour = node.color ? colours_(*node.color) : kUnknownAttribute;
+      fitted_colour_ = fitted_colour_ || (node.color && colour >= kFitted);
+    }
+    if (has_material_) {
+      material = node.material ? materials_(*node.material) : kUnknownAttribute;
+      fitted_material_ = fitted_material_ || (node.material && material >= kFitted);
+    }
+    double total = kHeadWeight * label + kColourWeight * colour + kMaterialWeight * material;
+    if (!has_details_) return total / weight_total_;
+    const double bound = (total + kDetailWeight) / weight_total_;
+    if (bound < floor) return bound;
+    return (total + kDetailWeight * details(node)) / weight_total_;
+  }
+
+  std::vector<UnmatchedWord> unmatched() const override {
+    std::vector<UnmatchedWord> out;
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < words_.size(); ++i) {
+      const RoledWord& word = words_[i];
+      const bool fitted = word.role == WordRole::kHead       ? fitted_head_
+                          : word.role == WordRole::kColour   ? fitted_colour_
+                          : word.role == WordRole::kMaterial ? fitted_material_
+                          : !vector_.empty() || fitted_details_.count(i) > 0;
+      if (!fitted && seen.insert(word.text).second) out.push_back({word.text, {}});
+    }
+    return out;
+  }
+
+  std::string interpretation() const override {
+    std::string out;
+    const auto part = [&](const char* title, const std::string& text) {
+      if (text.empty()) return;
+      out += (out.empty() ? "" : "; ") + std::string(title) + ": " + text;
+    };
+    part("label", joined(words_, WordRole::kHead, true));
+    part("colour", joined(words_, WordRole::kColour, false));
+    part("material", joined(words_, WordRole::kMaterial, true));
+    part(vector_.empty() ? "details" : "details (sentence model)",
+         vector_.empty() ? joined(words_, WordRole::kDetail, true) : sentence_);
+    return out.empty() ? "(any)" : out;
+  }
+
+ private:
+  //! The details component: the sentence model's cosine to the node's description embedding,
+  //! else (no model, no embedding) the share of detail words in the description.
+  double details(const NodeText& node) {
+    if (!vector_.empty() && node.vectors != nullptr) {
+      const std::span<const float> stored = node.vectors->find(node.id);
+      if (stored.size() == vector_.size()) {
+        const double cosine = similarity(compare_descriptions(vector_, stored, options_));
+        return std::clamp((cosine - kUnrelated) / (kRelated - kUnrelated), 0.0, 1.0);
+      }
+      if (stored.empty() && !node.description) return kUnknownAttribute;
+    }
+    if (!node.description) return kUnknownAttribute;
+    std::string description;
+    for (char c : *node.description)
+      description += static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+    std::size_t found = 0, count = 0;
+    for (std::size_t i = 0; i < details_.size(); ++i) {
+      if (details_[i].empty()) continue;
+      ++count;
+      if (description.find(details_[i]) != std::string::npos) {
+        ++found;
+        fitted_details_.insert(i);
+      }
+    }
+    return count == 0 ? 0.0 : static_cast<double>(found) / static_cast<double>(count);
+  }
+
+  std::vector<RoledWord> words_;
+  Lexicon lexicon_;
+  LsfOptions options_;
+  TermAttribute head_;
+  ColourAttribute colour_;
+  TermAttribute material_;
+  Memo<std::function<double(std::string_view)>> labels_, colours_, materials_;
+  std::vector<std::string> details_;  //!< normalised detail words by position, "" for others
+  bool has_head_ = false, has_colour_ = false, has_material_ = false, has_details_ = false;
+  double weight_total_ = 0;
+  std::string sentence_;
+  std::vector<float> vector_;
+  bool fitted_head_ = false, fitted_colour_ = false, fitted_material_ = false;
+  std::set<std::size_t> fitted_details_;
+};
+
+}  // namespace
+
+SemanticScorer::SemanticScorer(SimilarityModels models)
+    : models_(std::move(models)), options_(LsfOptions::ours()) {}
+
+std::unique_ptr<PreparedPhrase> SemanticScorer::prepare(const Phrase& phrase) const {
+  return std::make_unique<SemanticPhrase>(phrase, models_, options_);
+}
+
+std::optional<std::string> SemanticScorer::description_model() const {
+  if (models_.sentences() == nullptr) return std::nullopt;
+  return models_.sentences()->model_id();
+}
+
+}  // namespace lost3dsg::query

@@ -1,0 +1,101 @@
+// The semantic phrase scorer (query/semantic_scorer.h) with the installed offline models: it
+// finds what the words mean, not only what they spell. Skipped when the models are missing
+// (./setup.sh installs them).
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "query/parser.h"
+#include "query/semantic_scorer.h"
+
+namespace lost3dsg::query {
+namespace {
+
+class SemanticScorerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    try {
+      models_ = new SimilarityModels(SimilarityModels::load_default());
+    } catch (const std::exception& error) {
+      skipped_ = error.what();
+    }
+  }
+  static void TearDownTestSuite() { delete models_; }
+  void SetUp() override {
+    if (models_ == nullptr) GTEST_SKIP() << "models not installed: " << skipped_;
+    scorer_ = std::make_unique<SemanticScorer>(*models_);
+  }
+
+  double score(const std::string& query, const NodeText& node) {
+    const Query parsed = parse(query);
+    return scorer_->prepare(parsed.subject)->score(node, 0);
+  }
+
+  static NodeText node(std::string_view label, std::optional<std::string_view> color,
+                       std::optional<std::string_view> material) {
+    NodeText text;
+    text.label = label;
+    text.color = color;
+    text.material = material;
+    return text;
+  }
+
+  static inline SimilarityModels* models_ = nullptr;
+  static inline std::string skipped_;
+  std::unique_ptr<SemanticScorer> scorer_;
+};
+
+TEST_F(SemanticScorerTest, ColourNamesMeanColours) {
+  const double red = score("where is the crimson hammer", node("hammer", "red", "metal"));
+  const double blue = score("where is the crimson hammer", node("hammer", "blue", "metal"));
+  EXPECT_GT(red, blue);
+  EXPECT_GE(red, scorer_->count_threshold());
+}
+
+TEST_F(SemanticScorerTest, MaterialsKnowTheirKinds) {
+  const double steel = score("find metal objects", node("ruler", "silver", "steel"));
+  const double plastic = score("find metal objects", node("bottle", "clear", "plastic"));
+  EXPECT_GE(steel, scorer_->match_threshold());
+  EXPECT_LT(plastic, scorer_->match_threshold());
+  EXPECT_GT(score("where is the wooden thing", node("spoon", "brown", "wood")),
+            score("where is the wooden thing", node("mug", "white", "ceramic")));
+}
+
+TEST_F(SemanticScorerTest, LabelsMatchSynonymsNotStrangers) {
+  EXPECT_GE(score("where is the couch", node("sofa", std::nullopt, std::nullopt)),
+            scorer_->match_threshold());
+  EXPECT_LT(score("where is the hammer", node("banana", std::nullopt, std::nullopt)),
+            scorer_->match_threshold());
+}
+
+//! Serves one node's description embedding, made by the same sentence model.
+class OneVector : public DescriptionVectors {
+ public:
+  explicit OneVector(std::vector<float> vector) : vector_(std::move(vector)) {}
+  std::span<const float> find(std::int64_t) override { return vector_; }
+
+ private:
+  std::vector<float> vector_;
+};
+
+TEST_F(SemanticScorerTest, DetailsAreReadByTheSentenceModel) {
+  ASSERT_TRUE(scorer_->description_model());
+  const auto embed = [&](const std::string& text) {
+    return models_->sentences()->embed(std::vector<std::string>{text}).front();
+  };
+  OneVector logo(embed("white coffee mug with a blue logo"));
+  OneVector plain(embed("green hardcover cookbook"));
+  NodeText mug = node("mug", "white", "ceramic");
+  mug.description = "white coffee mug with a blue logo";
+  mug.vectors = &logo;
+  const double near = score("where is the mug with the blue logo", mug);
+  mug.vectors = &plain;
+  const double far = score("where is the mug with the blue logo", mug);
+  EXPECT_GT(near, far);
+  const Query query = parse("where is the mug with the blue logo");
+  EXPECT_NE(scorer_->prepare(query.subject)->interpretation().find("sentence model"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace lost3dsg::query
