@@ -21,7 +21,7 @@ namespace {
 
 struct ShellArgs {
   std::string db;
-  std::string scorer = "lexical";
+  std::string scorer = "auto";
   bool json = false;
   std::optional<double> now;
 };
@@ -125,7 +125,13 @@ void add_shell_command(CLI::App& app, int& exit_status) {
       ->capture_default_str();
   command->callback([args, &exit_status] {
     exit_status = guarded([&] {
-      const std::unique_ptr<query::PhraseScorer> scorer = query::make_scorer(args->scorer);
+      std::string fallback;
+      const std::unique_ptr<query::PhraseScorer> scorer =
+          query::make_scorer(args->scorer, &fallback);
+      if (!fallback.empty())
+        std::cerr << "lost3dsg: note: matching words lexically, the similarity models are not "
+                     "installed ("
+                  << fallback << ")\n";
       Store store = Store::open(args->db, OpenMode::kReadOnly);
       query::QueryOptions options;
       options.now = args->now;

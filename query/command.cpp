@@ -30,7 +30,11 @@ int run_command(const std::filesystem::path& db, std::string_view text,
                            ? TimeRef{TimeRef::Kind::kSeq, *options.at_seq, 0, {}, {}}
                            : TimeRef{TimeRef::Kind::kRevision, *options.at_revision, 0, {}, {}};
   }
-  const std::unique_ptr<PhraseScorer> scorer = make_scorer(options.scorer);
+  std::string fallback;
+  const std::unique_ptr<PhraseScorer> scorer = make_scorer(options.scorer, &fallback);
+  if (!fallback.empty())
+    err << "lost3dsg: note: matching words lexically, the similarity models are not installed ("
+        << fallback << ")\n";
   Store store = Store::open(db, OpenMode::kReadOnly);
   QueryEngine engine(store, *scorer);
   try {

@@ -20,7 +20,7 @@ struct CommandOptions {
   std::optional<std::int64_t> at_revision; //!< --at-revision R
   std::optional<double> now;               //!< --now STAMP: "ago" counts from this
   std::size_t limit = 10;                  //!< --limit N
-  std::string scorer = "lexical";          //!< --scorer NAME
+  std::string scorer = "auto";             //!< --scorer NAME (query/phrase_scorer.h)
 };
 
 //! Answers `text` on `db`. Returns 0 (answered; no results is still 0), 1 (the query cannot be

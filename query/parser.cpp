@@ -212,7 +212,8 @@ class Parser {
       parse_what(query, word != "what");
     } else if (word == "list" || word == "show") {
       advance();
-      accept("me");
+      // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
+      while (peek_word_in(kFillers)) advance();
       if (peek_word("history")) {
         parse_history(query);
       } else if (peek_word("changes")) {

@@ -302,15 +302,23 @@ std::string normalise_word(std::string_view word) {
 }
 
 const std::vector<std::string>& scorer_names() {
-  static const std::vector<std::string> names = {"lexical", "semantic"};
+  static const std::vector<std::string> names = {"auto", "semantic", "lexical"};
   return names;
 }
 
-std::unique_ptr<PhraseScorer> make_scorer(std::string_view name) {
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback) {
   if (name == "lexical") return std::make_unique<LexicalScorer>();
   if (name == "semantic") return std::make_unique<SemanticScorer>(SimilarityModels::load_default());
+  if (name == "auto") {
+    try {
+      return std::make_unique<SemanticScorer>(SimilarityModels::load_default());
+    } catch (const std::runtime_error& error) {
+      if (fallback != nullptr) *fallback = error.what();
+      return std::make_unique<LexicalScorer>();
+    }
+  }
   throw std::invalid_argument("unknown scorer '" + std::string(name) +
-                              "' (known: lexical, semantic)");
+                              "' (known: auto, semantic, lexical)");
 }
 
 std::unique_ptr<PreparedPhrase> LexicalScorer::prepare(const Phrase& phrase) const {

@@ -109,11 +109,13 @@ class LexicalScorer : public PhraseScorer {
   double count_threshold() const override { return 0.9; }
 };
 
-//! Names make_scorer() accepts, the default first.
+//! Names make_scorer() accepts: "auto" (the default of the commands), "semantic", "lexical".
 const std::vector<std::string>& scorer_names();
-//! The scorer called `name` (one of scorer_names()); throws std::invalid_argument otherwise,
-//! std::runtime_error naming the missing file when "semantic" finds no installed model.
-std::unique_ptr<PhraseScorer> make_scorer(std::string_view name);
+//! The scorer called `name`. "auto" is the semantic scorer when the offline models load, else
+//! the lexical one, with the reason in `fallback` (when not null). Throws std::invalid_argument
+//! for an unknown name, std::runtime_error naming the missing file when "semantic" finds no
+//! installed model.
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback = nullptr);
 
 //! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood").
 std::string normalise_word(std::string_view word);

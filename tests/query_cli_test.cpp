@@ -37,11 +37,12 @@ class QueryCli : public ::testing::Test {
     return run_command(quoted(kBinary) + " " + args);
   }
   testing::CommandResult query(const std::string& text, const std::string& options = "") {
-    return lost3dsg("query " + quoted(db()) + " " + quoted(text) + " " + options);
+    return lost3dsg("query " + quoted(db()) + " " + quoted(text) + " --scorer lexical " + options);
   }
   testing::CommandResult shell(const std::string& input, const std::string& options = "") {
     testing::write_file(dir_ / "input.txt", input);
-    return run_command(quoted(kBinary) + " shell " + quoted(db()) + " " + options + " < " +
+    return run_command(quoted(kBinary) + " shell " + quoted(db()) + " --scorer lexical " + options +
+                       " < " +
                        quoted((dir_ / "input.txt").string()));
   }
   TempDir dir_;
@@ -65,6 +66,14 @@ TEST_F(QueryCli, AnswersAsATableForPeople) {
   EXPECT_THAT(result.out, HasSubstr("revision 11 (seq 10, 2025-12-13T18:21:40Z)"));
   EXPECT_THAT(result.out, HasSubstr("id  label"));
   EXPECT_THAT(result.out, HasSubstr("place read as: #3 kitchen table"));
+}
+
+TEST_F(QueryCli, TheDefaultScorerSaysWhichItUsed) {
+  const auto result = lost3dsg("query " + quoted(db()) + " 'where is the red hammer' --json");
+  ASSERT_EQ(result.status, 0) << result.err;
+  const std::string scorer = nlohmann::json::parse(result.out)["scorer"];
+  EXPECT_TRUE(scorer == "semantic" || (scorer == "lexical" && result.err.find("lost3dsg: note:") == 0))
+      << scorer << ": " << result.err;
 }
 
 TEST_F(QueryCli, NothingFoundIsStillSuccess) {
@@ -116,7 +125,7 @@ TEST_F(QueryCli, RevisionOptionsApplyUnlessTheTextSaysWhen) {
 }
 
 TEST_F(QueryCli, HistoryIsAShortcut) {
-  const auto result = lost3dsg("history " + quoted(db()) + " 'the bottle' --json");
+  const auto result = lost3dsg("history " + quoted(db()) + " 'the bottle' --json --scorer lexical");
   ASSERT_EQ(result.status, 0) << result.err;
   const nlohmann::json answer = nlohmann::json::parse(result.out);
   EXPECT_EQ(answer["form"], "history");
@@ -190,7 +199,8 @@ TEST_F(QueryCli, ShellOnATerminalPromptsAndKeepsHistory) {
   if (child == 0) {
     setenv("HOME", dir_.path().c_str(), 1);
     setenv("TERM", "dumb", 1);
-    execl(kBinary.c_str(), kBinary.c_str(), "shell", db().c_str(), static_cast<char*>(nullptr));
+    execl(kBinary.c_str(), kBinary.c_str(), "shell", db().c_str(), "--scorer", "lexical",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   const std::string banner = read_until(terminal, "lost3dsg> ");
