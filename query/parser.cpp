@@ -20,7 +20,7 @@ bool one_of(std::string_view word, Words words) {
 // Words the grammar gives a meaning to (docs/query-language.md, "Vocabulary").
 const Words kFillers = {"the", "a",   "an",   "some", "any",   "all",   "every", "each",
                             "my",  "our", "your", "his",  "her",   "their", "its",   "this",
-                            "that", "these", "those", "please", "of", "me"};
+                            "that", "these", "those", "please", "of", "me", "to"};
 const Words kWith = {"with", "having", "has", "have", "showing"};
 const Words kBe = {"is", "are", "was", "were"};
 const Words kRevisionWords = {"revision", "rev"};

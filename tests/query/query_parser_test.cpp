@@ -224,6 +224,7 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   EXPECT_EQ(parse("show me the history of the mug").form, Form::kHistory);
   EXPECT_EQ(parse("list all changes since revision 2").form, Form::kChanges);
   EXPECT_THROW(parse("list please changes u00"), QueryError);  // found by the fuzzer
+  EXPECT_THROW(parse("where's near to to"), QueryError);       // found by the fuzzer
 
   query = parse("changes since revision 10");
   EXPECT_EQ(query.form, Form::kChanges);
