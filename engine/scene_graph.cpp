@@ -108,6 +108,31 @@ std::optional<Node> find_node(Store& store, std::int64_t id) {
   return read_node(stmt);
 }
 
+std::vector<StoredObservation> load_pending_observations(Store& store, std::int64_t after_rev) {
+  auto stmt = store.db().prepare(
+      "SELECT o.id, o.rev, r.seq, o.label, o.color, o.material, o.description, o.min_x, o.min_y, "
+      "o.min_z, o.max_x, o.max_y, o.max_z, o.confidence, o.layer, o.truth FROM observations o "
+      "JOIN revisions r ON r.rev = o.rev "
+      "WHERE o.decision = 'pending' AND o.node_id IS NULL AND o.rev > ?1 ORDER BY o.id");
+  stmt.bind(1, after_rev);
+  std::vector<StoredObservation> pending;
+  while (stmt.step()) {
+    StoredObservation o{stmt.column_int(0), stmt.column_int(1), stmt.column_int(2), {}};
+    Detection& d = o.detection;
+    d.label = stmt.column_text(3);
+    d.color = stmt.column_optional_text(4);
+    d.material = stmt.column_optional_text(5);
+    d.description = stmt.column_optional_text(6);
+    d.box.min = {stmt.column_double(7), stmt.column_double(8), stmt.column_double(9)};
+    d.box.max = {stmt.column_double(10), stmt.column_double(11), stmt.column_double(12)};
+    d.confidence = stmt.column_optional_double(13);
+    if (auto layer = stmt.column_optional_text(14)) d.layer = parse_layer(*layer);
+    d.truth = stmt.column_optional_text(15);
+    pending.push_back(std::move(o));
+  }
+  return pending;
+}
+
 RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
     : store_(store), transaction_(store.db()) {
   auto stmt = store_.db().prepare(
@@ -144,9 +169,12 @@ std::int64_t RevisionWriter::add_observation(int det_index, const Detection& det
   return store_.db().last_insert_rowid();
 }
 
-void RevisionWriter::set_observation_node(std::int64_t observation_id, std::int64_t node_id) {
-  auto stmt = store_.db().prepare("UPDATE observations SET node_id = ?1 WHERE id = ?2");
-  stmt.bind(1, node_id).bind(2, observation_id).run();
+void RevisionWriter::resolve_observation(std::int64_t observation_id,
+                                         std::optional<std::int64_t> node_id,
+                                         const std::string& decision) {
+  auto stmt =
+      store_.db().prepare("UPDATE observations SET node_id = ?1, decision = ?2 WHERE id = ?3");
+  stmt.bind(1, node_id).bind(2, decision).bind(3, observation_id).run();
 }
 
 void RevisionWriter::spawn(Node& node, const EventRecord& event) {

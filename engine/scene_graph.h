@@ -66,6 +66,17 @@ std::vector<Node> load_live_nodes(Store& store);
 //! Loads one node's current state; nullopt if there is no such node.
 std::optional<Node> find_node(Store& store, std::int64_t id);
 
+//! A detection recorded in `observations`, with the revision and frame seq that brought it.
+struct StoredObservation {
+  std::int64_t id = 0;
+  std::int64_t rev = 0;
+  std::int64_t seq = 0;
+  Detection detection;
+};
+//! Observations with decision "pending" and no node, recorded after revision `after_rev`,
+//! ordered by id: the detections waiting for a second sighting before they become a node.
+std::vector<StoredObservation> load_pending_observations(Store& store, std::int64_t after_rev);
+
 class RevisionWriter {
  public:
   //! Begins the transaction and allocates the next revision.
@@ -79,8 +90,10 @@ class RevisionWriter {
   std::int64_t add_observation(int det_index, const Detection& detection,
                                std::optional<std::int64_t> node_id, const std::string& decision,
                                const MatchScore& score);
-  //! Points an observation at its node once the node exists (spawn).
-  void set_observation_node(std::int64_t observation_id, std::int64_t node_id);
+  //! Records what became of an observation after the fact: the node it went to (a spawn, a
+  //! confirmed pending detection) or none, and its final decision.
+  void resolve_observation(std::int64_t observation_id, std::optional<std::int64_t> node_id,
+                           const std::string& decision);
   //! Creates `node` (node.id is assigned) with a spawn-like event.
   void spawn(Node& node, const EventRecord& event);
   //! Replaces the node's state; a new version starts at this revision.

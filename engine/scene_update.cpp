@@ -130,12 +130,27 @@ struct Tracked {
   }
 };
 
-// A detection with its attributes encoded once per frame.
+// A detection with its attributes encoded once. attributes.description views `description`:
+// after a copy, bind() points it at the copy's own vector.
 struct Encoded {
-  const Detection* detection;
+  Detection detection;
   Layer layer;
   std::vector<float> description;
   LsfAttributes attributes;
+
+  const LsfAttributes& bind() {
+    attributes.description = description;
+    return attributes;
+  }
+};
+
+// A low-confidence detection that matched nothing: it becomes a node only when a second
+// detection confirms it (a false detection is rarely repeated at the same place).
+struct Pending {
+  Encoded encoded;
+  std::int64_t observation;  // its row in `observations`, decision "pending"
+  std::int64_t rev;
+  std::int64_t seq;
 };
 
 // What the association decided for one detection.
@@ -146,6 +161,7 @@ struct Decision {
   double distance = 0;             // between centres
   std::optional<std::int64_t> best_other;  // spawn: the best node that did not match
   bool ambiguous_move = false;     // spawn beside a look-alike far away: mark `node` uncertain
+  bool far = false;                // matched beyond the node's near gate (a move)
 };
 
 }  // namespace
@@ -159,6 +175,7 @@ struct SceneUpdater::State {
   LsfOptions options;
   std::unique_ptr<CachedEncoder> encoder;  // null without a sentence model
   std::vector<Tracked> nodes;              // live nodes, and removed ones that may come back
+  std::vector<Pending> pending;            // detections waiting for confirmation
 
   State(Store& s, UpdateConfig c, SimilarityModels m)
       : store(s), config(std::move(c)), models(std::move(m)), options(lsf_options(config)) {
@@ -172,9 +189,12 @@ struct SceneUpdater::State {
   ApplyResult apply_map(const MapUpdate& map);
   ApplyResult apply_mode(const ModeChange& change);
 
-  std::vector<Encoded> encode(const Frame& frame);
+  std::vector<Encoded> encode(std::vector<Detection> detections);
+  bool needs_confirmation(const Detection& detection) const;
+  std::optional<std::size_t> confirming(const Encoded& detection);
+  void expire_pending(RevisionWriter& writer, const Frame& frame, std::int64_t rev);
   Layer layer_of(const Detection& detection) const;
-  std::vector<Decision> associate_ours(std::vector<Encoded>& detections);
+  std::vector<Decision> associate_ours(std::vector<Encoded>& detections, Mode mode);
   std::vector<Decision> associate_paper(std::vector<Encoded>& detections, Mode mode);
   void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq,
                std::int64_t rev);
@@ -225,6 +245,15 @@ void SceneUpdater::State::load() {
     }
   }
   for (Tracked& tracked : nodes) tracked.encode(models.lexicon());
+
+  std::vector<StoredObservation> stored = load_pending_observations(store, head - config.confirm_within);
+  std::vector<Detection> detections;
+  for (const StoredObservation& o : stored) detections.push_back(o.detection);
+  std::vector<Encoded> encoded = encode(std::move(detections));
+  for (std::size_t i = 0; i < stored.size(); ++i) {
+    pending.push_back({std::move(encoded[i]), stored[i].id, stored[i].rev, stored[i].seq});
+    pending.back().encoded.bind();
+  }
 }
 
 Layer SceneUpdater::State::layer_of(const Detection& detection) const {
@@ -235,30 +264,72 @@ Layer SceneUpdater::State::layer_of(const Detection& detection) const {
              : Layer::kObject;
 }
 
-std::vector<Encoded> SceneUpdater::State::encode(const Frame& frame) {
+std::vector<Encoded> SceneUpdater::State::encode(std::vector<Detection> detections) {
   std::vector<Encoded> encoded;
   std::vector<std::string> texts;
-  for (const Detection& d : frame.detections) {
-    encoded.push_back({&d, layer_of(d), {}, {}});
-    encoded.back().attributes =
-        encode_attributes(d.label, d.color.value_or(""), d.material.value_or(""), {},
-                          models.lexicon());
+  for (Detection& d : detections) {
     if (d.description && encoder) texts.push_back(*d.description);
+    LsfAttributes attributes = encode_attributes(d.label, d.color.value_or(""),
+                                                 d.material.value_or(""), {}, models.lexicon());
+    const Layer layer = layer_of(d);
+    encoded.push_back({std::move(d), layer, {}, attributes});
   }
   if (!texts.empty()) {
     std::vector<std::vector<float>> vectors = encoder->embed(texts);
     std::size_t next = 0;
     for (Encoded& e : encoded) {
-      if (e.detection->description) e.description = std::move(vectors[next++]);
+      if (e.detection.description) e.description = std::move(vectors[next++]);
     }
   }
-  for (Encoded& e : encoded) e.attributes.description = e.description;
+  for (Encoded& e : encoded) e.bind();
   return encoded;
+}
+
+bool SceneUpdater::State::needs_confirmation(const Detection& detection) const {
+  return detection.confidence && *detection.confidence < config.confirm_below_confidence;
+}
+
+// The pending detection that `e` confirms: same layer, at its place, LSF >= tau_near.
+std::optional<std::size_t> SceneUpdater::State::confirming(const Encoded& e) {
+  std::optional<std::size_t> best;
+  double best_total = 0;
+  for (std::size_t p = 0; p < pending.size(); ++p) {
+    Encoded& candidate = pending[p].encoded;
+    if (candidate.layer != e.layer) continue;
+    const double distance = (candidate.detection.box.center() - e.detection.box.center()).norm();
+    const double gate =
+        config.near_gate + config.near_gate_per_size * std::max(box_diagonal(candidate.detection.box),
+                                                                box_diagonal(e.detection.box));
+    if (distance > gate) continue;
+    LsfComponents c = lsf(e.attributes, candidate.bind(), options);
+    if (c.total && *c.total >= config.tau_near && (!best || *c.total > best_total)) {
+      best = p;
+      best_total = *c.total;
+    }
+  }
+  return best;
+}
+
+// A pending detection lapses when its place is in view again without it (tracking or not: it is
+// not a node yet), or after confirm_within revisions.
+void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& frame,
+                                         std::int64_t rev) {
+  const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
+  std::erase_if(pending, [&](const Pending& p) {
+    if (p.rev == rev) return false;
+    const bool lapsed = rev - p.rev > config.confirm_within ||
+                        (frame.camera && visibility_of(p.encoded.detection.box, *frame.camera, depth,
+                                                       config.occlusion_margin) ==
+                                             Visibility::kInView);
+    if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
+    return lapsed;
+  });
 }
 
 // Ours: candidates at the node's place (spatially gated) or, for a clear semantic match, far
 // from it (a move); one-to-one by maximal total utility; near matches always beat far ones.
-std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& detections) {
+std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& detections,
+                                                          Mode mode) {
   struct Candidate {
     std::size_t node;
     LsfComponents components;
@@ -284,10 +355,10 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       Tracked& t = nodes[n];
       if (t.node.layer != e.layer) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
-      const double distance = (t.node.box.center() - e.detection->box.center()).norm();
+      const double distance = (t.node.box.center() - e.detection.box.center()).norm();
       const double gate = config.near_gate +
                           config.near_gate_per_size *
-                              std::max(box_diagonal(t.node.box), box_diagonal(e.detection->box));
+                              std::max(box_diagonal(t.node.box), box_diagonal(e.detection.box));
       const bool near = distance <= gate;
       if (!c.total) {
         // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
@@ -301,8 +372,11 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
         decisions[d].components = c;
         decisions[d].distance = distance;
       }
-      // Removed nodes and the map's fixed surfaces match only at their place.
-      const bool may_move = live(t) && !t.node.name;
+      // The map's fixed surfaces match only at their place. A removed node may come back far
+      // from it: the object was moved while unobserved and its old place was seen empty.
+      // Exploration assumes a static world (the paper's premise): nothing moves while mapping.
+      const bool may_move = !t.node.name && (live(t) || config.recover_removed) &&
+                            (mode == Mode::kTracking || config.moves_in_exploration);
       const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
       const bool admissible = near ? *c.total >= tau : may_move && *c.total >= config.tau_move;
       if (admissible) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), near});
@@ -325,7 +399,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   for (std::size_t d = 0; d < detections.size(); ++d) {
     Decision& decision = decisions[d];
     if (!assigned[d]) {
-      const auto& confidence = detections[d].detection->confidence;
+      const auto& confidence = detections[d].detection.confidence;
       decision.kind = confidence && *confidence < config.spawn_min_confidence ? Decision::Kind::kDrop
                                                                               : Decision::Kind::kSpawn;
       continue;
@@ -337,6 +411,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     decision.components = chosen.components;
     decision.distance = chosen.distance;
     decision.best_other.reset();
+    decision.far = !chosen.near;
     const bool was_lost = nodes[n].node.state != NodeState::kPersistent;
     if (chosen.near) {
       decision.kind = was_lost ? Decision::Kind::kRecover : Decision::Kind::kUpdate;
@@ -346,13 +421,14 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     // look-alike around, the detection is a new node and the matched node's place is doubtful.
     const double bar = std::max(config.tau_move, *chosen.components.total - config.move_ambiguity_margin);
     for (const Candidate& other : candidates[d]) {
-      if (other.node != n && !taken[other.node] && live(nodes[other.node]) &&
-          other.components.total.value_or(0.0) >= bar) {
+      if (other.node != n && !taken[other.node] && other.components.total.value_or(0.0) >= bar) {
         decision.ambiguous_move = true;
         decision.best_other = nodes[other.node].node.id;
       }
     }
-    decision.kind = decision.ambiguous_move ? Decision::Kind::kSpawn : Decision::Kind::kMove;
+    decision.kind = decision.ambiguous_move ? Decision::Kind::kSpawn
+                    : live(nodes[n])        ? Decision::Kind::kMove
+                                            : Decision::Kind::kRecover;
   }
   return decisions;
 }
@@ -375,7 +451,7 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
       if (!c.total || *c.total <= config.tau) continue;
       if (mode == Mode::kExploration) {
-        if (iou(t.node.box, e.detection->box) < config.paper_exploration_iou) continue;
+        if (iou(t.node.box, e.detection.box) < config.paper_exploration_iou) continue;
         decision = {Decision::Kind::kUpdate, n, c, 0, std::nullopt, false};
         break;  // the first, not the best
       }
@@ -386,8 +462,8 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
     }
     if (decision.kind == Decision::Kind::kUpdate) {
       const Box& old_box = nodes[decision.node].node.box;
-      decision.distance = (old_box.center() - e.detection->box.center()).norm();
-      if (mode == Mode::kTracking && iou(old_box, e.detection->box) < config.paper_tracking_iou) {
+      decision.distance = (old_box.center() - e.detection.box.center()).norm();
+      if (mode == Mode::kTracking && iou(old_box, e.detection.box) < config.paper_tracking_iou) {
         decision.kind = Decision::Kind::kReplace;
       }
     }
@@ -397,7 +473,7 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
 
 void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64_t seq,
                                   std::int64_t rev) {
-  const Detection& d = *e.detection;
+  const Detection& d = e.detection;
   Node& node = tracked.node;
   if (!node.name) node.box = d.box;  // the map's boxes are authoritative
   if (!node.first_seen_seq) node.first_seen_seq = seq;
@@ -443,7 +519,7 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
 }
 
 void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
-  const Detection& d = *e.detection;
+  const Detection& d = e.detection;
   writer.vote(tracked.node.id, "label", d.label);
   if (d.color) writer.vote(tracked.node.id, "color", *d.color);
   if (d.material) writer.vote(tracked.node.id, "material", *d.material);
@@ -548,13 +624,14 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                     static_cast<std::int64_t>(frame.detections.size())};
   // In-memory state changes only after the commit: a failed frame leaves it as it was.
   std::vector<Tracked> before = nodes;
+  std::vector<Pending> pending_before = pending;
   try {
     RevisionWriter writer(store, info);
     const std::int64_t rev = writer.revision();
-    std::vector<Encoded> detections = encode(frame);
+    std::vector<Encoded> detections = encode(frame.detections);
     std::vector<Decision> decisions = config.association == "paper"
                                           ? associate_paper(detections, state.mode)
-                                          : associate_ours(detections);
+                                          : associate_ours(detections, state.mode);
     std::vector<bool> seen(nodes.size(), false);
     for (std::size_t d = 0; d < detections.size(); ++d) {
       const Encoded& e = detections[d];
@@ -562,15 +639,31 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
       const int index = static_cast<int>(d);
       json details = components_json(decision.components);
       details["distance"] = decision.distance;
-      details["detection"] = box_json(e.detection->box);
+      details["detection"] = box_json(e.detection.box);
       const MatchScore score = match_score(decision.components);
       switch (decision.kind) {
         case Decision::Kind::kDrop: {
-          writer.add_observation(index, *e.detection, std::nullopt, "dropped", score);
+          writer.add_observation(index, e.detection, std::nullopt, "dropped", score);
           break;
         }
         case Decision::Kind::kReplace:
         case Decision::Kind::kSpawn: {
+          // A spawn first takes the pending detection it confirms; a doubtful one with nothing
+          // to confirm waits for its own confirmation.
+          std::optional<Pending> confirmed;
+          if (decision.kind == Decision::Kind::kSpawn) {
+            if (std::optional<std::size_t> p = confirming(e)) {
+              confirmed = std::move(pending[*p]);
+              pending.erase(pending.begin() + static_cast<std::ptrdiff_t>(*p));
+              confirmed->encoded.bind();
+            } else if (needs_confirmation(e.detection)) {
+              const std::int64_t observation =
+                  writer.add_observation(index, e.detection, std::nullopt, "pending", score);
+              pending.push_back({e, observation, rev, frame.seq});
+              pending.back().encoded.bind();
+              break;
+            }
+          }
           std::string reason;
           if (decision.kind == Decision::Kind::kReplace) {
             // The paper's move: the matched node leaves (uncertain if it went far) and a new one
@@ -579,7 +672,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             const bool far = decision.distance > config.paper_uncertain_distance;
             const std::string why = "paper: matched by " + describe(decision.components) +
                                     " but the boxes overlap by IoU " +
-                                    fixed(iou(old.node.box, e.detection->box)) + " < " +
+                                    fixed(iou(old.node.box, e.detection.box)) + " < " +
                                     fixed(config.paper_tracking_iou) + ", " +
                                     fixed(decision.distance) + " m away";
             seen[decision.node] = true;
@@ -610,14 +703,25 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           } else {
             reason = "no node of layer " + std::string(to_string(e.layer)) + " to compare with";
           }
+          if (confirmed) {
+            const Detection& first = confirmed->encoded.detection;
+            reason = "confirms the detection of seq " + std::to_string(confirmed->seq) +
+                     (first.confidence ? " (confidence " + fixed(*first.confidence) + ")" : "") +
+                     "; " + reason;
+          }
           std::int64_t observation =
-              writer.add_observation(index, *e.detection, std::nullopt, "spawn", score);
+              writer.add_observation(index, e.detection, std::nullopt, "spawn", score);
           Tracked tracked;
           tracked.node.layer = e.layer;
+          if (confirmed) observe(tracked, confirmed->encoded, confirmed->seq, confirmed->rev);
           observe(tracked, e, frame.seq, rev);
           reparent(tracked);
           writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details});
-          writer.set_observation_node(observation, tracked.node.id);
+          writer.resolve_observation(observation, tracked.node.id, "spawn");
+          if (confirmed) {
+            writer.resolve_observation(confirmed->observation, tracked.node.id, "spawn");
+            write_votes(writer, tracked, confirmed->encoded);
+          }
           write_votes(writer, tracked, e);
           nodes.push_back(std::move(tracked));
           seen.push_back(true);
@@ -634,7 +738,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                                 : decision.kind == Decision::Kind::kMove ? "move"
                                                                          : "recover";
           std::int64_t observation =
-              writer.add_observation(index, *e.detection, tracked.node.id, decided, score);
+              writer.add_observation(index, e.detection, tracked.node.id, decided, score);
           observe(tracked, e, frame.seq, rev);
           tracked.node.state = NodeState::kPersistent;
           reparent(tracked);
@@ -650,8 +754,10 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           } else {
             event.kind = EventKind::kRecover;
             event.reason = std::string("seen again (it was ") + to_string(old_state) + "), " +
-                           fixed(decision.distance) + " m from its box: " +
+                           fixed(decision.distance) + " m from its box" +
+                           (decision.far ? ", moved while unobserved: " : ": ") +
                            describe(decision.components);
+            if (decision.far) event.details["from"] = box_json(old_box);
           }
           writer.update(tracked.node, event);
           writer.set_misses(tracked.node.id, 0);
@@ -660,6 +766,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
         }
       }
     }
+    expire_pending(writer, frame, rev);
     if (state.mode == Mode::kTracking && frame.camera) {
       if (config.visibility == "paper_volume") {
         prune_paper(writer, frame, seen);
@@ -672,6 +779,8 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
     return {ApplyResult::Outcome::kApplied, rev};
   } catch (...) {
     nodes = std::move(before);
+    pending = std::move(pending_before);
+    for (Pending& p : pending) p.encoded.bind();
     throw;
   }
 }

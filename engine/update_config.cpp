@@ -10,9 +10,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    colour_metric, embedding_url, embedding_model,
                                    embedding_api_key_env, association, tau, paper_exploration_iou,
                                    paper_tracking_iou, paper_uncertain_distance, tau_near, tau_move,
-                                   tau_recover,
+                                   tau_recover, moves_in_exploration,
                                    move_ambiguity_margin, near_gate, near_gate_per_size,
-                                   spatial_weight, spawn_min_confidence, aggregate_attributes,
+                                   spatial_weight, spawn_min_confidence, confirm_below_confidence,
+                                   confirm_within, aggregate_attributes,
                                    visibility, paper_volume_near, paper_volume_far, occlusion,
                                    occlusion_margin, remove_after_misses,
                                    uncertain_remove_after_misses, recover_removed,
@@ -29,6 +30,7 @@ UpdateConfig UpdateConfig::builtin(const std::string& profile) {
     config.visibility = "paper_volume";
     config.occlusion = false;
     config.recover_removed = false;
+    config.confirm_below_confidence = 0;
     return config;
   }
   throw std::invalid_argument("unknown profile \"" + profile + "\" (known: default, paper)");
@@ -99,6 +101,9 @@ void UpdateConfig::validate() const {
                                       "\"embedding_url\" (the offline model takes no name)"
                                     : "config key \"embedding_model\" must name the server's "
                                       "model when \"embedding_url\" is set");
+  }
+  if (confirm_within < 1) {
+    throw std::invalid_argument("config key \"confirm_within\" must be at least 1 revision");
   }
   if (remove_after_misses < 1 || uncertain_remove_after_misses < 1) {
     throw std::invalid_argument("config keys \"remove_after_misses\" and "

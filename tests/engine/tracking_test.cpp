@@ -67,8 +67,16 @@ Detection object(const std::string& label, const std::string& colour, const std:
 class Scenario {
  public:
   explicit Scenario(const std::string& profile)
-      : store_(Store::open(dir_ / "scene.db", OpenMode::kCreate)),
-        updater_(store_, UpdateConfig::builtin(profile), Models::get().similarity()) {}
+      : profile_(profile), store_(Store::open(dir_ / "scene.db", OpenMode::kCreate)) {
+    restart();
+  }
+
+  //! A new updater on the same database, as after a restart of the process.
+  void restart() {
+    updater_.reset();
+    updater_ = std::make_unique<SceneUpdater>(store_, UpdateConfig::builtin(profile_),
+                                              Models::get().similarity());
+  }
 
   void frame(Mode mode, std::optional<Camera> camera, std::vector<Detection> detections,
              std::optional<DepthGrid> depth = std::nullopt) {
@@ -79,7 +87,7 @@ class Scenario {
     f.camera = camera;
     f.depth = depth;
     f.detections = std::move(detections);
-    updater_.apply(f);
+    updater_->apply(f);
   }
 
   //! Live node ids labelled `label` (persistent or uncertain).
@@ -93,9 +101,10 @@ class Scenario {
   Store& store() { return store_; }
 
  private:
+  std::string profile_;
   testing::TempDir dir_;
   Store store_;
-  SceneUpdater updater_;
+  std::unique_ptr<SceneUpdater> updater_;
   std::int64_t seq_ = 0;
 };
 
@@ -164,6 +173,68 @@ TEST_F(TrackingTest, AnObjectMovedWhileUnobservedKeepsItsId) {
   auto [paper_id, paper_live] = run("paper");
   EXPECT_THAT(paper_live, ::testing::Contains(::testing::Ne(paper_id)))
       << "the paper deletes the node and spawns a new one";
+}
+
+TEST_F(TrackingTest, AnObjectMovedAfterItsPlaceWasSeenEmptyKeepsItsId) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::int64_t id = s.live("mug").at(0);
+    for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    const std::size_t while_away = s.live("mug").size();
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    return std::tuple(id, while_away, s.live("mug"));
+  };
+  auto [ours_id, ours_away, ours_found] = run("default");
+  EXPECT_EQ(ours_away, 0u) << "its place seen empty: removed";
+  EXPECT_EQ(ours_found, std::vector<std::int64_t>{ours_id}) << "found elsewhere: the same node";
+  auto [paper_id, paper_away, paper_found] = run("paper");
+  ASSERT_EQ(paper_found.size(), 1u);
+  EXPECT_NE(paper_found[0], paper_id) << "the paper never recovers a node";
+}
+
+TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  s.frame(Mode::kExploration, camera_looking(-1), {mug(kThere)});
+  EXPECT_EQ(s.live("mug").size(), 2u) << "exploration maps a static world: nothing moves";
+}
+
+Detection with_confidence(Detection detection, double confidence) {
+  detection.confidence = confidence;
+  return detection;
+}
+
+TEST_F(TrackingTest, ADoubtfulDetectionSeenOnceNeverBecomesANode) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.5)});
+    const std::size_t after_one = s.live("mug").size();
+    s.frame(Mode::kTracking, camera_looking(1), {});
+    s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.5)});
+    return std::pair(after_one, s.live("mug").size());
+  };
+  auto [ours_once, ours_later] = run("default");
+  EXPECT_EQ(ours_once, 0u) << "a confidence of 0.5 waits for a second sighting";
+  EXPECT_EQ(ours_later, 0u) << "its place was seen empty in between: that first one lapsed";
+  auto [paper_once, paper_later] = run("paper");
+  EXPECT_EQ(paper_once, 1u) << "the paper spawns every detection";
+}
+
+TEST_F(TrackingTest, ASecondSightingConfirmsADoubtfulDetectionEvenAfterARestart) {
+  Scenario s("default");
+  s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.5)});
+  s.frame(Mode::kTracking, camera_looking(-1), {});  // looking away: no evidence either way
+  s.restart();
+  s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.6)});
+  const std::vector<std::int64_t> ids = s.live("mug");
+  ASSERT_EQ(ids.size(), 1u);
+  EXPECT_EQ(find_node(s.store(), ids[0])->observations, 2) << "both sightings make the node";
+  EXPECT_EQ(find_node(s.store(), ids[0])->first_seen_seq, 1);
+  auto decisions = s.store().db().prepare("SELECT decision FROM observations ORDER BY id");
+  std::vector<std::string> seen;
+  while (decisions.step()) seen.push_back(decisions.column_text(0));
+  EXPECT_EQ(seen, (std::vector<std::string>{"spawn", "spawn"}));
 }
 
 TEST_F(TrackingTest, AnObjectRemovedAndPutBackIsRecovered) {

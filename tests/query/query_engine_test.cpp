@@ -101,7 +101,7 @@ class ScriptedScene : public ::testing::Test {
         const std::int64_t observation =
             writer.add_observation(index++, detection_of(*node), std::nullopt, "spawn", {});
         writer.spawn(*node, event(lost3dsg::EventKind::kSpawn, "no live node like it", observation));
-        writer.set_observation_node(observation, node->id);
+        writer.resolve_observation(observation, node->id, "spawn");
       }
       writer.commit();
     }
