@@ -221,6 +221,11 @@ void RevisionWriter::set_misses(std::int64_t node_id, int misses) {
   stmt.bind(1, misses).bind(2, node_id).run();
 }
 
+void RevisionWriter::set_moved_to(std::int64_t node_id, std::optional<std::int64_t> moved_to) {
+  auto stmt = store_.db().prepare("UPDATE nodes SET moved_to = ?1 WHERE id = ?2");
+  stmt.bind(1, moved_to).bind(2, node_id).run();
+}
+
 void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,
                                    std::int64_t count, std::span<const float> unit_vector) {
   auto stmt = store_.db().prepare(

@@ -114,6 +114,8 @@ constexpr const char* kVotedAttributes[] = {"label", "color", "material"};
 struct Tracked {
   Node node;
   int misses = 0;                  // consecutive frames in view and not detected
+  // Live: a node seen far away that may be this one, moved. Removed: the node it was merged into.
+  std::optional<std::int64_t> moved_to;
   std::vector<float> description;  // unit mean of the descriptions' embeddings; empty: none
   std::int64_t description_count = 0;
   std::map<std::string, Vote> votes[3];  // per kVotedAttributes: value -> votes
@@ -162,6 +164,7 @@ struct Decision {
   std::optional<std::int64_t> best_other;  // spawn: the best node that did not match
   bool ambiguous_move = false;     // spawn beside a look-alike far away: mark `node` uncertain
   bool far = false;                // matched beyond the node's near gate (a move)
+  std::optional<std::size_t> link;  // spawn: the far node it may be, moved (its moved_to)
 };
 
 }  // namespace
@@ -201,6 +204,9 @@ struct SceneUpdater::State {
   void write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
   std::vector<Node> live_nodes() const;
   void reparent(Tracked& tracked);
+  void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
+  void merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
+                   const std::string& why);
   void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
               const json& details);
   void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
@@ -212,13 +218,14 @@ struct SceneUpdater::State {
 void SceneUpdater::State::load() {
   const std::int64_t head = store.head_revision();
   auto stmt = store.db().prepare(
-      "SELECT id, misses FROM nodes WHERE state != 'removed' OR (?1 AND updated_rev >= ?2) "
-      "ORDER BY id");
+      "SELECT id, misses, moved_to FROM nodes "
+      "WHERE state != 'removed' OR (?1 AND updated_rev >= ?2) ORDER BY id");
   stmt.bind(1, config.recover_removed ? 1 : 0).bind(2, head - 1000);
   while (stmt.step()) {
     Tracked tracked;
     tracked.node = *find_node(store, stmt.column_int(0));
     tracked.misses = static_cast<int>(stmt.column_int(1));
+    tracked.moved_to = stmt.column_optional_int(2);
     nodes.push_back(std::move(tracked));
   }
   std::map<std::int64_t, std::size_t> index;
@@ -339,6 +346,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   };
   std::vector<std::vector<Candidate>> candidates(detections.size());
   std::vector<Decision> decisions(detections.size());
+  // Per detection, the far live node most like it (LSF >= tau_move) even when it cannot claim a
+  // move: if the detection spawns, that node may be it, moved.
+  std::vector<std::optional<Candidate>> maybe_moved(detections.size());
   std::map<std::size_t, std::size_t> column_of;  // node index -> column
   std::vector<std::size_t> columns;
   for (std::size_t d = 0; d < detections.size(); ++d) {
@@ -353,7 +363,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     };
     for (std::size_t n = 0; n < nodes.size(); ++n) {
       Tracked& t = nodes[n];
-      if (t.node.layer != e.layer) continue;
+      if (t.node.layer != e.layer || (!live(t) && t.moved_to)) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
       const double distance = (t.node.box.center() - e.detection.box.center()).norm();
       const double gate = config.near_gate +
@@ -378,8 +388,18 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       const bool may_move = !t.node.name && (live(t) || config.recover_removed) &&
                             (mode == Mode::kTracking || config.moves_in_exploration);
       const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
-      const bool admissible = near ? *c.total >= tau : may_move && *c.total >= config.tau_move;
-      if (admissible) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), near});
+      // A far match claims a move: the description, which tells look-alikes apart, must agree.
+      const std::optional<double> described = c[LsfPart::description].similarity;
+      const bool admissible =
+          near ? *c.total >= tau
+               : may_move && *c.total >= config.tau_move && described &&
+                     *described >= config.tau_move_description;
+      const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
+      if (admissible) add(candidate);
+      if (!near && may_move && live(t) && *c.total >= config.tau_move &&
+          (!maybe_moved[d] || *c.total > *maybe_moved[d]->components.total)) {
+        maybe_moved[d] = candidate;
+      }
     }
   }
   std::vector<std::vector<std::optional<double>>> utility(
@@ -402,6 +422,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       const auto& confidence = detections[d].detection.confidence;
       decision.kind = confidence && *confidence < config.spawn_min_confidence ? Decision::Kind::kDrop
                                                                               : Decision::Kind::kSpawn;
+      if (maybe_moved[d] && !taken[maybe_moved[d]->node]) decision.link = maybe_moved[d]->node;
       continue;
     }
     const std::size_t n = columns[*assigned[d]];
@@ -429,6 +450,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     decision.kind = decision.ambiguous_move ? Decision::Kind::kSpawn
                     : live(nodes[n])        ? Decision::Kind::kMove
                                             : Decision::Kind::kRecover;
+    if (decision.ambiguous_move && live(nodes[n])) decision.link = n;
   }
   return decisions;
 }
@@ -452,12 +474,18 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
       if (!c.total || *c.total <= config.tau) continue;
       if (mode == Mode::kExploration) {
         if (iou(t.node.box, e.detection.box) < config.paper_exploration_iou) continue;
-        decision = {Decision::Kind::kUpdate, n, c, 0, std::nullopt, false};
+        decision = Decision{};
+        decision.kind = Decision::Kind::kUpdate;
+        decision.node = n;
+        decision.components = c;
         break;  // the first, not the best
       }
       if (!best || *c.total > *best) {
         best = c.total;
-        decision = {Decision::Kind::kUpdate, n, c, 0, std::nullopt, false};
+        decision = Decision{};
+        decision.kind = Decision::Kind::kUpdate;
+        decision.node = n;
+        decision.components = c;
       }
     }
     if (decision.kind == Decision::Kind::kUpdate) {
@@ -541,12 +569,58 @@ void SceneUpdater::State::reparent(Tracked& tracked) {
   tracked.node.parent_id = parent_for(tracked.node, live_nodes(), config);
 }
 
+void SceneUpdater::State::link_move(RevisionWriter& writer, Tracked& tracked,
+                                    std::optional<std::int64_t> moved_to) {
+  if (tracked.moved_to == moved_to) return;
+  tracked.moved_to = moved_to;
+  writer.set_moved_to(tracked.node.id, moved_to);
+}
+
+// `index`'s place was seen empty and `found` is the node it may have become: one object that
+// moved. The old node takes the found node's place and keeps its id; the found node goes.
+void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
+                                      std::size_t found, const std::string& why) {
+  Tracked& old = nodes[index];
+  const Tracked& twin = nodes[found];
+  const Box from = old.node.box;
+  old.node.box = twin.node.box;
+  old.node.state = NodeState::kPersistent;
+  old.node.last_seen_seq = twin.node.last_seen_seq;
+  old.node.observations += twin.node.observations;
+  if (!twin.description.empty() && old.description.size() == twin.description.size()) {
+    const auto n = static_cast<float>(old.description_count), m = static_cast<float>(twin.description_count);
+    for (std::size_t i = 0; i < old.description.size(); ++i) {
+      old.description[i] = (old.description[i] * n + twin.description[i] * m) / (n + m);
+    }
+    l2_normalise(old.description);
+    old.description_count += twin.description_count;
+    if (encoder) {
+      writer.set_embedding(old.node.id, encoder->model_id(), old.description_count, old.description);
+    }
+  }
+  old.misses = 0;
+  writer.set_misses(old.node.id, 0);
+  link_move(writer, old, std::nullopt);
+  reparent(old);
+  const std::string twin_id = "#" + std::to_string(twin.node.id);
+  writer.update(old.node, {EventKind::kMove,
+                           why + ", and " + twin_id + ", seen " +
+                               fixed((twin.node.box.center() - from.center()).norm()) +
+                               " m away, may be it: the same object, moved",
+                           std::nullopt,
+                           {{"from", box_json(from)}, {"merged", twin.node.id}}});
+  remove(writer, found, "the same object as #" + std::to_string(old.node.id) + ", which moved here",
+         {{"merged_into", old.node.id}});
+  link_move(writer, nodes[found], old.node.id);  // merged: it never comes back on its own
+}
+
 void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
                                  const std::string& reason, const json& details) {
   Tracked& tracked = nodes[index];
   tracked.node.state = NodeState::kRemoved;
   tracked.misses = 0;
   writer.set_misses(tracked.node.id, 0);
+  link_move(writer, tracked, std::nullopt);
   writer.remove(tracked.node.id, {EventKind::kRemove, reason, std::nullopt, details});
   // Whatever rested on it belongs elsewhere now.
   for (Tracked& child : nodes) {
@@ -575,11 +649,17 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
       writer.set_misses(t.node.id, t.misses);
       continue;
     }
-    remove(writer, n,
-           "in view and not detected in " + std::to_string(t.misses) +
-               " consecutive frames, the last at seq " + std::to_string(frame.seq) +
-               (uncertain ? " (it was uncertain)" : ""),
-           {{"misses", t.misses}});
+    const std::string why = "in view and not detected in " + std::to_string(t.misses) +
+                            " consecutive frames, the last at seq " + std::to_string(frame.seq) +
+                            (uncertain ? " (it was uncertain)" : "");
+    auto twin = std::find_if(nodes.begin(), nodes.end(), [&](const Tracked& other) {
+      return t.moved_to && other.node.id == *t.moved_to && live(other);
+    });
+    if (twin != nodes.end()) {
+      merge_moved(writer, n, static_cast<std::size_t>(twin - nodes.begin()), why);
+    } else {
+      remove(writer, n, why, {{"misses", t.misses}});
+    }
   }
 }
 
@@ -709,6 +789,10 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                      (first.confidence ? " (confidence " + fixed(*first.confidence) + ")" : "") +
                      "; " + reason;
           }
+          if (decision.link) {
+            reason += "; #" + std::to_string(nodes[*decision.link].node.id) +
+                      " may be it, moved: its place will tell";
+          }
           std::int64_t observation =
               writer.add_observation(index, e.detection, std::nullopt, "spawn", score);
           Tracked tracked;
@@ -723,6 +807,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             write_votes(writer, tracked, confirmed->encoded);
           }
           write_votes(writer, tracked, e);
+          if (decision.link) link_move(writer, nodes[*decision.link], tracked.node.id);
           nodes.push_back(std::move(tracked));
           seen.push_back(true);
           break;
@@ -761,6 +846,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           }
           writer.update(tracked.node, event);
           writer.set_misses(tracked.node.id, 0);
+          link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           write_votes(writer, tracked, e);
           break;
         }

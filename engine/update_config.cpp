@@ -10,7 +10,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    colour_metric, embedding_url, embedding_model,
                                    embedding_api_key_env, association, tau, paper_exploration_iou,
                                    paper_tracking_iou, paper_uncertain_distance, tau_near, tau_move,
-                                   tau_recover, moves_in_exploration,
+                                   tau_recover, tau_move_description, moves_in_exploration,
                                    move_ambiguity_margin, near_gate, near_gate_per_size,
                                    spatial_weight, spawn_min_confidence, confirm_below_confidence,
                                    confirm_within, aggregate_attributes,

@@ -46,10 +46,11 @@ struct UpdateConfig {
   double tau_near = 0.55;             //!< ours: LSF for a match at the node's place
   double tau_move = 0.80;             //!< ours: LSF for a match far from the node's place (a move)
   double tau_recover = 0.70;          //!< ours: LSF for an uncertain or removed node to come back
+  double tau_move_description = 0.70;  //!< ours: ... and description similarity for a move
   bool moves_in_exploration = false;  //!< ours: far matches count in exploration mode too
   double move_ambiguity_margin = 0.05;  //!< ours: a move needs this lead over the second candidate
-  double near_gate = 0.5;             //!< ours: "at the node's place": centres within this, metres
-  double near_gate_per_size = 0.5;    //!< ... plus this times the larger box diagonal
+  double near_gate = 0.3;             //!< ours: "at the node's place": centres within this, metres
+  double near_gate_per_size = 0.3;    //!< ... plus this times the larger box diagonal
   double spatial_weight = 0.25;       //!< ours: assignment utility = LSF + this x closeness
   double spawn_min_confidence = 0.3;  //!< ours: less confident unmatched detections spawn nothing
   //! ours: an unmatched detection less confident than this becomes a node only when a second

@@ -193,6 +193,24 @@ TEST_F(TrackingTest, AnObjectMovedAfterItsPlaceWasSeenEmptyKeepsItsId) {
   EXPECT_NE(paper_found[0], paper_id) << "the paper never recovers a node";
 }
 
+TEST_F(TrackingTest, ADoubtfulMoveIsResolvedWhenTheOldPlaceIsSeenEmpty) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  const std::int64_t id = s.live("mug").at(0);
+  // Seen far away with a failed attribute call: the label alone cannot claim a move.
+  s.frame(Mode::kTracking, camera_looking(-1), {object("mug", "unknown", "unknown", "unknown", kThere)});
+  EXPECT_EQ(s.live("mug").size(), 2u) << "until the old place is seen, two candidates";
+  for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+  ASSERT_EQ(s.live("mug"), std::vector<std::int64_t>{id}) << "one object that moved: its id";
+  EXPECT_LT((find_node(s.store(), id)->box.center() - kThere).norm(), 1e-6);
+  auto last = s.store().db().prepare(
+      "SELECT kind, reason FROM events WHERE node_id = ?1 ORDER BY id DESC LIMIT 1");
+  last.bind(1, id);
+  ASSERT_TRUE(last.step());
+  EXPECT_EQ(last.column_text(0), "move");
+  EXPECT_THAT(last.column_text(1), ::testing::HasSubstr("the same object, moved"));
+}
+
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
   Scenario s("default");
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
