@@ -11,8 +11,10 @@ std::vector<std::optional<std::size_t>> assign_one_to_one(
   const std::size_t columns = rows == 0 ? 0 : utility[0].size();
   std::vector<std::optional<std::size_t>> result(rows);
   if (rows == 0 || columns == 0) return result;
-  // Minimise cost on a square matrix: allowed cells cost (max - utility); forbidden cells and
-  // padding cost max, as a pair of utility 0 would: choosing one means leaving the row unpaired.
+  // Minimise cost with every row assigned, on at least as many columns as rows: allowed cells
+  // cost (max - utility); forbidden cells and padding columns cost max, as a pair of utility 0
+  // would: choosing one means leaving the row unpaired. Rows are few (a frame's detections),
+  // columns many (candidate nodes): O(rows^2 x columns), not O(columns^3).
   const std::size_t n = std::max(rows, columns);
   double max_utility = 0;
   for (const auto& row : utility) {
@@ -27,9 +29,9 @@ std::vector<std::optional<std::size_t>> assign_one_to_one(
   };
   // The classic O(n^3) potentials formulation; indices are 1-based, 0 is the virtual column.
   const double infinity = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0), v(n + 1, 0);
+  std::vector<double> u(rows + 1, 0), v(n + 1, 0);
   std::vector<std::size_t> row_of(n + 1, 0), way(n + 1, 0);
-  for (std::size_t r = 1; r <= n; ++r) {
+  for (std::size_t r = 1; r <= rows; ++r) {
     row_of[0] = r;
     std::size_t column = 0;
     std::vector<double> slack(n + 1, infinity);
@@ -68,8 +70,9 @@ std::vector<std::optional<std::size_t>> assign_one_to_one(
     } while (column != 0);
   }
   for (std::size_t c = 1; c <= n; ++c) {
+    if (row_of[c] == 0) continue;  // a column no row took
     const std::size_t r = row_of[c] - 1;
-    if (r < rows && c - 1 < columns && utility[r][c - 1]) result[r] = c - 1;
+    if (c - 1 < columns && utility[r][c - 1]) result[r] = c - 1;
   }
   return result;
 }

@@ -9,6 +9,7 @@
 #include "engine/assignment.h"
 #include "engine/embedding_cache.h"
 #include "engine/hierarchy.h"
+#include "engine/node_index.h"
 #include "engine/scene_graph.h"
 #include "engine/visibility.h"
 
@@ -179,6 +180,8 @@ struct SceneUpdater::State {
   std::unique_ptr<CachedEncoder> encoder;  // null without a sentence model
   std::vector<Tracked> nodes;              // live nodes, and removed ones that may come back
   std::vector<Pending> pending;            // detections waiting for confirmation
+  NodeIndex index[3];                      // `nodes` by place and label, per Layer
+  std::map<std::string, TermAttribute> label_terms;  // the index's labels, encoded
 
   State(Store& s, UpdateConfig c, SimilarityModels m)
       : store(s), config(std::move(c)), models(std::move(m)), options(lsf_options(config)) {
@@ -188,6 +191,12 @@ struct SceneUpdater::State {
   }
 
   void load();
+  //! After a failed revision: the database rolled back, so the state is read again from it.
+  void reload();
+  //! Files nodes[n] in the index under its current box and label.
+  void file(std::size_t n);
+  //! Indices of the nodes of `e`'s layer that may be candidates: near its box, or labelled alike.
+  std::vector<std::size_t> candidates_for(const Encoded& e, bool far_too);
   ApplyResult apply_frame(const Frame& frame);
   ApplyResult apply_map(const MapUpdate& map);
   ApplyResult apply_mode(const ModeChange& change);
@@ -202,7 +211,7 @@ struct SceneUpdater::State {
   void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq,
                std::int64_t rev);
   void write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
-  std::vector<Node> live_nodes() const;
+  std::vector<Node> live_parents() const;
   void reparent(Tracked& tracked);
   void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
   void merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
@@ -214,6 +223,42 @@ struct SceneUpdater::State {
 
   bool live(const Tracked& t) const { return t.node.state != NodeState::kRemoved; }
 };
+
+void SceneUpdater::State::reload() {
+  nodes.clear();
+  pending.clear();
+  for (NodeIndex& i : index) i.clear();
+  load();
+}
+
+void SceneUpdater::State::file(std::size_t n) {
+  const Node& node = nodes[n].node;
+  index[static_cast<int>(node.layer)].place(n, node.box, lower(node.label));
+}
+
+std::vector<std::size_t> SceneUpdater::State::candidates_for(const Encoded& e, bool far_too) {
+  const NodeIndex& same_layer = index[static_cast<int>(e.layer)];
+  const double reach =
+      config.near_gate + config.near_gate_per_size * std::max(same_layer.max_diagonal(),
+                                                              box_diagonal(e.detection.box));
+  std::vector<std::size_t> pool = same_layer.near(e.detection.box.center(), reach);
+  if (far_too) {
+    // A move keeps what the object is: far candidates are the nodes of a similar label.
+    for (const auto& [label, members] : same_layer.by_label()) {
+      auto term = label_terms.find(label);
+      if (term == label_terms.end()) {
+        term = label_terms.emplace(label, encode_term(label, models.lexicon())).first;
+      }
+      const auto similarity = compare_terms(e.attributes.label, term->second, options).similarity;
+      if (similarity && *similarity >= config.move_min_label_similarity) {
+        pool.insert(pool.end(), members.begin(), members.end());
+      }
+    }
+  }
+  std::sort(pool.begin(), pool.end());
+  pool.erase(std::unique(pool.begin(), pool.end()), pool.end());
+  return pool;
+}
 
 void SceneUpdater::State::load() {
   const std::int64_t head = store.head_revision();
@@ -228,12 +273,12 @@ void SceneUpdater::State::load() {
     tracked.moved_to = stmt.column_optional_int(2);
     nodes.push_back(std::move(tracked));
   }
-  std::map<std::int64_t, std::size_t> index;
-  for (std::size_t i = 0; i < nodes.size(); ++i) index[nodes[i].node.id] = i;
+  std::map<std::int64_t, std::size_t> position;  // node id -> index into nodes
+  for (std::size_t i = 0; i < nodes.size(); ++i) position[nodes[i].node.id] = i;
   auto embeddings = store.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
   while (embeddings.step()) {
-    auto it = index.find(embeddings.column_int(0));
-    if (it == index.end()) continue;
+    auto it = position.find(embeddings.column_int(0));
+    if (it == position.end()) continue;
     // Vectors of another model than the current one are never compared: the node starts over.
     if (!encoder || embeddings.column_text(1) != encoder->model_id()) continue;
     nodes[it->second].description_count = embeddings.column_int(2);
@@ -242,8 +287,8 @@ void SceneUpdater::State::load() {
   auto votes = store.db().prepare(
       "SELECT node_id, attribute, value, votes, last_rev FROM node_attribute_votes");
   while (votes.step()) {
-    auto it = index.find(votes.column_int(0));
-    if (it == index.end()) continue;
+    auto it = position.find(votes.column_int(0));
+    if (it == position.end()) continue;
     const std::string attribute = votes.column_text(1);
     for (int a = 0; a < 3; ++a) {
       if (attribute == kVotedAttributes[a]) {
@@ -251,7 +296,10 @@ void SceneUpdater::State::load() {
       }
     }
   }
-  for (Tracked& tracked : nodes) tracked.encode(models.lexicon());
+  for (std::size_t n = 0; n < nodes.size(); ++n) {
+    nodes[n].encode(models.lexicon());
+    file(n);
+  }
 
   std::vector<StoredObservation> stored = load_pending_observations(store, head - config.confirm_within);
   std::vector<Detection> detections;
@@ -361,9 +409,10 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       }
       candidates[d].push_back(candidate);
     };
-    for (std::size_t n = 0; n < nodes.size(); ++n) {
+    const bool far_too = mode == Mode::kTracking || config.moves_in_exploration;
+    for (std::size_t n : candidates_for(e, far_too)) {
       Tracked& t = nodes[n];
-      if (t.node.layer != e.layer || (!live(t) && t.moved_to)) continue;
+      if (!live(t) && t.moved_to) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
       const double distance = (t.node.box.center() - e.detection.box.center()).norm();
       const double gate = config.near_gate +
@@ -385,8 +434,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       // The map's fixed surfaces match only at their place. A removed node may come back far
       // from it: the object was moved while unobserved and its old place was seen empty.
       // Exploration assumes a static world (the paper's premise): nothing moves while mapping.
-      const bool may_move = !t.node.name && (live(t) || config.recover_removed) &&
-                            (mode == Mode::kTracking || config.moves_in_exploration);
+      const bool may_move = !t.node.name && (live(t) || config.recover_removed) && far_too;
       const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
       // A far match claims a move: the description, which tells look-alikes apart, must agree.
       const std::optional<double> described = c[LsfPart::description].similarity;
@@ -557,16 +605,17 @@ void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, 
   }
 }
 
-std::vector<Node> SceneUpdater::State::live_nodes() const {
+// The nodes a parent can be (parent_for looks at rooms and surfaces only).
+std::vector<Node> SceneUpdater::State::live_parents() const {
   std::vector<Node> result;
   for (const Tracked& t : nodes) {
-    if (live(t)) result.push_back(t.node);
+    if (live(t) && t.node.layer != Layer::kObject) result.push_back(t.node);
   }
   return result;
 }
 
 void SceneUpdater::State::reparent(Tracked& tracked) {
-  tracked.node.parent_id = parent_for(tracked.node, live_nodes(), config);
+  tracked.node.parent_id = parent_for(tracked.node, live_parents(), config);
 }
 
 void SceneUpdater::State::link_move(RevisionWriter& writer, Tracked& tracked,
@@ -602,6 +651,7 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   writer.set_misses(old.node.id, 0);
   link_move(writer, old, std::nullopt);
   reparent(old);
+  file(index);
   const std::string twin_id = "#" + std::to_string(twin.node.id);
   writer.update(old.node, {EventKind::kMove,
                            why + ", and " + twin_id + ", seen " +
@@ -635,7 +685,16 @@ void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
 void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
                                      const std::vector<bool>& seen) {
   const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
-  for (std::size_t n = 0; n < nodes.size(); ++n) {
+  // Only nodes within the camera's range can be in view.
+  const Eigen::Vector3d camera_at = frame.camera->world_T_camera.translation();
+  std::vector<std::size_t> in_range;
+  for (Layer layer : {Layer::kSupport, Layer::kObject}) {
+    const NodeIndex& by_place = index[static_cast<int>(layer)];
+    std::vector<std::size_t> found = by_place.near(camera_at, frame.camera->far + by_place.max_diagonal());
+    in_range.insert(in_range.end(), found.begin(), found.end());
+  }
+  std::sort(in_range.begin(), in_range.end());
+  for (std::size_t n : in_range) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name) continue;
     if (visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin) !=
@@ -702,9 +761,6 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
   RevisionInfo info{"frame", frame.source, frame.seq, frame.stamp, state.mode,
                     frame.camera ? std::optional(camera_json(*frame.camera)) : std::nullopt,
                     static_cast<std::int64_t>(frame.detections.size())};
-  // In-memory state changes only after the commit: a failed frame leaves it as it was.
-  std::vector<Tracked> before = nodes;
-  std::vector<Pending> pending_before = pending;
   try {
     RevisionWriter writer(store, info);
     const std::int64_t rev = writer.revision();
@@ -781,7 +837,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             reason = "no node matched; the best, #" + std::to_string(*decision.best_other) + " " +
                      fixed(decision.distance) + " m away, has " + describe(decision.components);
           } else {
-            reason = "no node of layer " + std::string(to_string(e.layer)) + " to compare with";
+            reason = "no node of layer " + std::string(to_string(e.layer)) + " at its place or like it";
           }
           if (confirmed) {
             const Detection& first = confirmed->encoded.detection;
@@ -809,6 +865,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           write_votes(writer, tracked, e);
           if (decision.link) link_move(writer, nodes[*decision.link], tracked.node.id);
           nodes.push_back(std::move(tracked));
+          file(nodes.size() - 1);
           seen.push_back(true);
           break;
         }
@@ -847,6 +904,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           writer.update(tracked.node, event);
           writer.set_misses(tracked.node.id, 0);
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
+          file(decision.node);
           write_votes(writer, tracked, e);
           break;
         }
@@ -864,9 +922,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
     writer.commit();
     return {ApplyResult::Outcome::kApplied, rev};
   } catch (...) {
-    nodes = std::move(before);
-    pending = std::move(pending_before);
-    for (Pending& p : pending) p.encoded.bind();
+    reload();  // a failed frame leaves the in-memory state as the database has it
     throw;
   }
 }
@@ -901,7 +957,6 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
   }
   if (changes.empty()) return {ApplyResult::Outcome::kUnchanged, 0};
 
-  std::vector<Tracked> before = nodes;
   try {
     RevisionInfo info;
     info.kind = "map";
@@ -916,18 +971,21 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
         tracked.node = change.node;
         tracked.encode(models.lexicon());
         nodes.push_back(std::move(tracked));
+        file(nodes.size() - 1);
       } else {
         writer.update(change.node, {EventKind::kMap, what + " replaced by the map", std::nullopt,
                                     box_json(change.node.box)});
         Tracked* existing = find_named(change.node.layer, *change.node.name);
         existing->node = change.node;
         existing->encode(models.lexicon());
+        file(static_cast<std::size_t>(existing - nodes.data()));
       }
     }
     // New rooms or surfaces can change where every node belongs.
+    const std::vector<Node> parents = live_parents();
     for (Tracked& t : nodes) {
       if (!live(t)) continue;
-      std::optional<std::int64_t> parent = parent_for(t.node, live_nodes(), config);
+      std::optional<std::int64_t> parent = parent_for(t.node, parents, config);
       if (parent == t.node.parent_id) continue;
       t.node.parent_id = parent;
       writer.update(t.node, {EventKind::kReparent, "the map changed where it belongs", std::nullopt,
@@ -936,7 +994,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
     writer.commit();
     return {ApplyResult::Outcome::kApplied, writer.revision()};
   } catch (...) {
-    nodes = std::move(before);
+    reload();
     throw;
   }
 }

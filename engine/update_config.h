@@ -47,6 +47,9 @@ struct UpdateConfig {
   double tau_move = 0.80;             //!< ours: LSF for a match far from the node's place (a move)
   double tau_recover = 0.70;          //!< ours: LSF for an uncertain or removed node to come back
   double tau_move_description = 0.70;  //!< ours: ... and description similarity for a move
+  //! ours: far candidates (moves) need at least this label similarity: what an object is does
+  //! not change when it moves, and the label index keeps the search off every other node.
+  double move_min_label_similarity = 0.15;
   bool moves_in_exploration = false;  //!< ours: far matches count in exploration mode too
   double move_ambiguity_margin = 0.05;  //!< ours: a move needs this lead over the second candidate
   double near_gate = 0.3;             //!< ours: "at the node's place": centres within this, metres
