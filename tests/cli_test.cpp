@@ -21,17 +21,13 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::quoted;
 using testing::run_command;
+using testing::run_lost3dsg;
 using testing::TempDir;
 
-const std::string kBinary = LOST3DSG_BINARY;
 const std::string kExample = std::string(LOST3DSG_SOURCE_DIR) + "/examples/paper_scene.jsonl";
 
-testing::CommandResult lost3dsg(const std::string& args) {
-  return run_command(quoted(kBinary) + " " + args);
-}
-
 nlohmann::json export_json(const std::filesystem::path& db, const std::string& extra = "") {
-  auto result = lost3dsg("export " + quoted(db) + " --format json --provenance " + extra);
+  auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance " + extra);
   EXPECT_EQ(result.status, 0) << result.err;
   return nlohmann::json::parse(result.out);
 }
@@ -45,7 +41,7 @@ std::vector<std::string> lines_of(const std::string& path) {
 
 TEST(Cli, ExampleIngestsAndExports) {
   TempDir dir;
-  auto ingest = lost3dsg("ingest " + quoted(dir / "scene.db") + " " + quoted(kExample));
+  auto ingest = run_lost3dsg("ingest " + quoted(dir / "scene.db") + " " + quoted(kExample));
   ASSERT_EQ(ingest.status, 0) << ingest.err;
   EXPECT_THAT(ingest.err, HasSubstr("0 rejected"));
   EXPECT_THAT(ingest.err, Not(HasSubstr("\r"))) << "no progress line when stderr is not a terminal";
@@ -59,7 +55,7 @@ TEST(Cli, ExampleIngestsAndExports) {
 TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
   TempDir dir;
   const auto full = dir / "full.db";
-  ASSERT_EQ(lost3dsg("ingest -q " + quoted(full) + " " + quoted(kExample)).status, 0);
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(full) + " " + quoted(kExample)).status, 0);
   const std::vector<std::string> lines = lines_of(kExample);
   for (std::size_t n = 1; n <= lines.size(); ++n) {
     nlohmann::json line = nlohmann::json::parse(lines[n - 1]);
@@ -69,7 +65,9 @@ TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
     for (std::size_t i = 0; i < n; ++i) prefix += lines[i] + "\n";
     const auto partial = dir / ("prefix" + std::to_string(n) + ".db");
     testing::write_file(dir / "prefix.jsonl", prefix);
-    ASSERT_EQ(lost3dsg("ingest -q " + quoted(partial) + " " + quoted(dir / "prefix.jsonl")).status, 0);
+    ASSERT_EQ(
+        run_lost3dsg("ingest -q " + quoted(partial) + " " + quoted(dir / "prefix.jsonl")).status,
+        0);
     const std::string seq = std::to_string(line["seq"].get<int>());
     EXPECT_EQ(export_json(full, "--at-seq " + seq), export_json(partial)) << "seq " << seq;
     const std::string rev = std::to_string(export_json(partial)["revision"].get<int>());
@@ -80,9 +78,9 @@ TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
 TEST(Cli, ReplayingAFileChangesNothing) {
   TempDir dir;
   const auto db = dir / "scene.db";
-  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
   const nlohmann::json first = export_json(db);
-  auto again = lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample));
+  auto again = run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample));
   EXPECT_EQ(again.status, 0) << again.err;
   EXPECT_THAT(again.err, HasSubstr("0 applied (no new revision), 6 duplicates skipped"));
   EXPECT_EQ(export_json(db), first);
@@ -101,7 +99,7 @@ TEST(Cli, RejectedLinesAreReportedAndTheRestIsApplied) {
                       R"({"type": "frame", "seq": 3, "stamp": 3, "detections": []})"
                       "\n");
   const auto db = dir / "scene.db";
-  auto result = lost3dsg("ingest " + quoted(db) + " " + quoted(input));
+  auto result = run_lost3dsg("ingest " + quoted(db) + " " + quoted(input));
   EXPECT_EQ(result.status, 1);
   EXPECT_THAT(result.err, HasSubstr("line 2: detections[0].max: max is below min on axis y"));
   EXPECT_THAT(result.err, HasSubstr("(value: [0.1,-0.1,0.1])"));
@@ -121,8 +119,8 @@ TEST(Cli, RejectedLinesAreReportedAndTheRestIsApplied) {
 
 TEST(Cli, ReadsStandardInput) {
   TempDir dir;
-  auto result = run_command("cat " + quoted(kExample) + " | " + quoted(kBinary) + " ingest -q " +
-                            quoted(dir / "scene.db") + " -");
+  auto result = run_command("cat " + quoted(kExample) + " | " + quoted(testing::lost3dsg_binary()) +
+                            " ingest -q " + quoted(dir / "scene.db") + " -");
   EXPECT_EQ(result.status, 0) << result.err;
   EXPECT_EQ(export_json(dir / "scene.db")["seq"], 6);
 }
@@ -131,27 +129,27 @@ TEST(Cli, RefusesAFileThatIsNotOurDatabaseWithoutTouchingIt) {
   TempDir dir;
   const auto notes = dir / "notes.txt";
   testing::write_file(notes, "shopping list: milk, eggs\n");
-  auto result = lost3dsg("ingest " + quoted(notes) + " " + quoted(kExample));
+  auto result = run_lost3dsg("ingest " + quoted(notes) + " " + quoted(kExample));
   EXPECT_EQ(result.status, 1);
   EXPECT_THAT(result.err, HasSubstr("not a lost3dsg database"));
   EXPECT_EQ(testing::read_file(notes), "shopping list: milk, eggs\n");
-  EXPECT_EQ(lost3dsg("export " + quoted(notes) + " --format json").status, 1);
+  EXPECT_EQ(run_lost3dsg("export " + quoted(notes) + " --format json").status, 1);
 }
 
 TEST(Cli, ExitStatusesFollowTheSpec) {
   TempDir dir;
   const auto db = dir / "scene.db";
-  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
-  EXPECT_EQ(lost3dsg("--help").status, 0);
-  EXPECT_EQ(lost3dsg("export --help").status, 0);
-  EXPECT_EQ(lost3dsg("ingest --help").status, 0);
-  EXPECT_EQ(lost3dsg("").status, 2) << "a subcommand is required";
-  EXPECT_EQ(lost3dsg("export " + quoted(db) + " --format xml").status, 2);
-  EXPECT_EQ(lost3dsg("export " + quoted(db) + " --at-seq 1 --at-revision 1").status, 2);
-  auto missing = lost3dsg("export " + quoted(db) + " --at-revision 999");
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
+  EXPECT_EQ(run_lost3dsg("--help").status, 0);
+  EXPECT_EQ(run_lost3dsg("export --help").status, 0);
+  EXPECT_EQ(run_lost3dsg("ingest --help").status, 0);
+  EXPECT_EQ(run_lost3dsg("").status, 2) << "a subcommand is required";
+  EXPECT_EQ(run_lost3dsg("export " + quoted(db) + " --format xml").status, 2);
+  EXPECT_EQ(run_lost3dsg("export " + quoted(db) + " --at-seq 1 --at-revision 1").status, 2);
+  auto missing = run_lost3dsg("export " + quoted(db) + " --at-revision 999");
   EXPECT_EQ(missing.status, 1);
   EXPECT_THAT(missing.err, HasSubstr("revision 999 does not exist"));
-  auto early = lost3dsg("export " + quoted(db) + " --at-seq 0");
+  auto early = run_lost3dsg("export " + quoted(db) + " --at-seq 0");
   EXPECT_EQ(early.status, 1);
   EXPECT_THAT(early.err, HasSubstr("no frame with seq <= 0"));
 }
@@ -177,11 +175,12 @@ TEST(Cli, KillDuringIngestLeavesTheLastCommittedRevision) {
   const auto input = dir / "long.jsonl";
   write_long_stream(input, 3000, 12);
   const auto db = dir / "scene.db";
+  const std::string& binary = testing::lost3dsg_binary();
   pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
     freopen("/dev/null", "w", stderr);
-    execl(kBinary.c_str(), kBinary.c_str(), "ingest", "-q", db.c_str(), input.c_str(), nullptr);
+    execl(binary.c_str(), binary.c_str(), "ingest", "-q", db.c_str(), input.c_str(), nullptr);
     _exit(127);
   }
   // Kill it once some revisions are committed, mid-stream.
@@ -214,9 +213,9 @@ TEST(Cli, KillDuringIngestLeavesTheLastCommittedRevision) {
     EXPECT_EQ(beyond.column_int(0), 0);
   }
   // Resuming the same file applies exactly what is missing.
-  ASSERT_EQ(lost3dsg("ingest -q " + quoted(db) + " " + quoted(input)).status, 0);
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(input)).status, 0);
   const auto clean = dir / "clean.db";
-  ASSERT_EQ(lost3dsg("ingest -q " + quoted(clean) + " " + quoted(input)).status, 0);
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(clean) + " " + quoted(input)).status, 0);
   EXPECT_EQ(export_json(db), export_json(clean));
 }
 

@@ -20,30 +20,26 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::quoted;
-using testing::run_command;
+using testing::run_lost3dsg;
 using testing::TempDir;
 
-const std::string kBinary = LOST3DSG_BINARY;
 const std::string kStream = std::string(LOST3DSG_SOURCE_DIR) + "/tests/golden/query/stream.jsonl";
 
 class QueryCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto ingest = lost3dsg("ingest " + quoted(db()) + " " + quoted(kStream));
+    const auto ingest = run_lost3dsg("ingest " + quoted(db()) + " " + quoted(kStream));
     ASSERT_EQ(ingest.status, 0) << ingest.err;
   }
   std::string db() const { return (dir_ / "scene.db").string(); }
-  testing::CommandResult lost3dsg(const std::string& args) {
-    return run_command(quoted(kBinary) + " " + args);
-  }
   testing::CommandResult query(const std::string& text, const std::string& options = "") {
-    return lost3dsg("query " + quoted(db()) + " " + quoted(text) + " --scorer lexical " + options);
+    return run_lost3dsg("query " + quoted(db()) + " " + quoted(text) + " --scorer lexical " +
+                        options);
   }
   testing::CommandResult shell(const std::string& input, const std::string& options = "") {
     testing::write_file(dir_ / "input.txt", input);
-    return run_command(quoted(kBinary) + " shell " + quoted(db()) + " --scorer lexical " + options +
-                       " < " +
-                       quoted((dir_ / "input.txt").string()));
+    return run_lost3dsg("shell " + quoted(db()) + " --scorer lexical " + options + " < " +
+                        quoted((dir_ / "input.txt").string()));
   }
   TempDir dir_;
 };
@@ -69,7 +65,7 @@ TEST_F(QueryCli, AnswersAsATableForPeople) {
 }
 
 TEST_F(QueryCli, TheDefaultScorerSaysWhichItUsed) {
-  const auto result = lost3dsg("query " + quoted(db()) + " 'where is the red hammer' --json");
+  const auto result = run_lost3dsg("query " + quoted(db()) + " 'where is the red hammer' --json");
   ASSERT_EQ(result.status, 0) << result.err;
   const std::string scorer = nlohmann::json::parse(result.out)["scorer"];
   EXPECT_TRUE(scorer == "semantic" || (scorer == "lexical" && result.err.find("lost3dsg: note:") == 0))
@@ -125,7 +121,8 @@ TEST_F(QueryCli, RevisionOptionsApplyUnlessTheTextSaysWhen) {
 }
 
 TEST_F(QueryCli, HistoryIsAShortcut) {
-  const auto result = lost3dsg("history " + quoted(db()) + " 'the bottle' --json --scorer lexical");
+  const auto result =
+      run_lost3dsg("history " + quoted(db()) + " 'the bottle' --json --scorer lexical");
   ASSERT_EQ(result.status, 0) << result.err;
   const nlohmann::json answer = nlohmann::json::parse(result.out);
   EXPECT_EQ(answer["form"], "history");
@@ -194,12 +191,13 @@ std::string read_until(int fd, const std::string& wanted) {
 
 TEST_F(QueryCli, ShellOnATerminalPromptsAndKeepsHistory) {
   int terminal = -1;
+  const std::string& binary = testing::lost3dsg_binary();
   const pid_t child = forkpty(&terminal, nullptr, nullptr, nullptr);
   ASSERT_GE(child, 0);
   if (child == 0) {
     setenv("HOME", dir_.path().c_str(), 1);
     setenv("TERM", "dumb", 1);
-    execl(kBinary.c_str(), kBinary.c_str(), "shell", db().c_str(), "--scorer", "lexical",
+    execl(binary.c_str(), binary.c_str(), "shell", db().c_str(), "--scorer", "lexical",
           static_cast<char*>(nullptr));
     _exit(127);
   }

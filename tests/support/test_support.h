@@ -1,4 +1,5 @@
-// tests/support/test_support.h: temporary folders and running commands, for tests only.
+// tests/support/test_support.h: temporary folders and running commands (the lost3dsg binary
+// too, in end-to-end tests), for tests only.
 #pragma once
 
 #include <sys/wait.h>
@@ -71,5 +72,18 @@ inline std::string quoted(const std::string& text) {
   for (char c : text) result += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return result + "'";
 }
+
+#ifdef LOST3DSG_BINARY
+//! The lost3dsg binary under test (end-to-end tests, tests/*_test.cpp).
+inline const std::string& lost3dsg_binary() {
+  static const std::string binary = LOST3DSG_BINARY;
+  return binary;
+}
+
+//! Runs `lost3dsg ARGS` with /bin/sh; `args` is shell text (quote paths with quoted()).
+inline CommandResult run_lost3dsg(const std::string& args) {
+  return run_command(quoted(lost3dsg_binary()) + " " + args);
+}
+#endif
 
 }  // namespace lost3dsg::testing
