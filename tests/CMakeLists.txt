@@ -41,3 +41,39 @@ foreach(source IN LISTS sources)
   target_compile_definitions(${name} PRIVATE LOST3DSG_BINARY="$<TARGET_FILE:lost3dsg>")
   add_dependencies(${name} lost3dsg)
 endforeach()
+
+# The query parser under libFuzzer (fuzz/query_parser_fuzz.cpp): built with clang when clang++
+# links -fsanitize=fuzzer (setup.sh installs clang and its runtime), then fuzzed for 30 s from the
+# golden queries; without it the test reports itself skipped. By hand: docs/query-language.md.
+find_program(LOST3DSG_CLANGXX NAMES clang++ clang++-14)
+if(LOST3DSG_CLANGXX AND NOT LOST3DSG_FUZZER_LINKS)  # a failed probe runs again next time
+  set(probe ${CMAKE_CURRENT_BINARY_DIR}/fuzzer_probe)
+  file(WRITE ${probe}.cpp "#include <cstddef>\n#include <cstdint>\nextern \"C\" int "
+                          "LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }\n")
+  execute_process(COMMAND ${LOST3DSG_CLANGXX} -fsanitize=fuzzer,address,undefined ${probe}.cpp
+                          -o ${probe}
+                  RESULT_VARIABLE probe_status OUTPUT_QUIET ERROR_QUIET)
+  if(probe_status EQUAL 0)
+    set(LOST3DSG_FUZZER_LINKS ON CACHE BOOL "clang++ links libFuzzer programs" FORCE)
+  endif()
+endif()
+set(fuzzer "")
+if(LOST3DSG_CLANGXX AND LOST3DSG_FUZZER_LINKS)
+  set(fuzzer ${CMAKE_BINARY_DIR}/fuzz/query_parser_fuzz)
+  set(fuzz_sources ${CMAKE_SOURCE_DIR}/fuzz/query_parser_fuzz.cpp ${CMAKE_SOURCE_DIR}/query/lexer.cpp
+                   ${CMAKE_SOURCE_DIR}/query/ast.cpp ${CMAKE_SOURCE_DIR}/query/parser.cpp)
+  file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/query/*.h)
+  add_custom_command(
+    OUTPUT ${fuzzer}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fuzz
+    COMMAND ${LOST3DSG_CLANGXX} -std=c++20 -g -O1 -fsanitize=fuzzer,address,undefined
+            -fno-sanitize-recover=undefined -I${CMAKE_SOURCE_DIR} ${fuzz_sources} -o ${fuzzer}
+    DEPENDS ${fuzz_sources} ${fuzz_headers}
+    COMMENT "Building the query parser fuzz target with clang (libFuzzer)"
+    VERBATIM)
+  add_custom_target(query_parser_fuzz ALL DEPENDS ${fuzzer})
+endif()
+add_test(NAME fuzz_query_parser
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_query_parser.sh "${fuzzer}"
+                 ${CMAKE_SOURCE_DIR}/fuzz/query_parser.dict ${CMAKE_CURRENT_SOURCE_DIR}/golden/query 30)
+set_tests_properties(fuzz_query_parser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
