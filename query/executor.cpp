@@ -114,6 +114,17 @@ Box read_box(const Statement& row, int first) {
   return box;
 }
 
+//! Reads label, colour, material, description (columns first .. first+3) and the box (the six
+//! columns after them) into a NodeHit or a HistoryStep.
+template <typename Attributes>
+void read_attributes(const Statement& row, int first, Attributes& out) {
+  out.label = row.column_text(first);
+  out.color = row.column_optional_text(first + 1);
+  out.material = row.column_optional_text(first + 2);
+  out.description = row.column_optional_text(first + 3);
+  out.box = read_box(row, first + 4);
+}
+
 double box_distance(const Box& a, const Box& b) {
   const Eigen::Vector3d gap =
       (a.min - b.max).cwiseMax(b.min - a.max).cwiseMax(Eigen::Vector3d::Zero());
@@ -170,6 +181,27 @@ struct Candidate {
   double phrase_score = 1;
   std::optional<std::int64_t> parent_id;
 };
+
+//! The version of node `id` alive right after `revision` (score 1): one primary-key lookup.
+//! nullopt when the node did not exist yet or had been removed.
+std::optional<Candidate> version_at(Store& store, std::int64_t id, std::int64_t revision) {
+  auto stmt = store.db().prepare(
+      "SELECT n.layer, n.name, v.state, v.parent_id, v.label, v.color, v.material, "
+      "v.description, v.min_x, v.min_y, v.min_z, v.max_x, v.max_y, v.max_z, v.rev_to "
+      "FROM node_versions v JOIN nodes n ON n.id = v.node_id "
+      "WHERE v.node_id = ?1 AND v.rev_from <= ?2 ORDER BY v.rev_from DESC LIMIT 1");
+  stmt.bind(1, id).bind(2, revision);
+  if (!stmt.step() || stmt.column_int(14) <= revision) return std::nullopt;
+  Candidate version;
+  NodeHit& hit = version.hit;
+  hit.id = id;
+  hit.layer = stmt.column_text(0);
+  hit.name = stmt.column_optional_text(1);
+  hit.state = stmt.column_text(2);
+  version.parent_id = stmt.column_optional_int(3);
+  read_attributes(stmt, 4, hit);
+  return version;
+}
 
 //! Rooms and surfaces of nodes at one revision (or the latest state), cached per query.
 class Places {
@@ -352,11 +384,9 @@ class Run {
       hit.name = stmt.column_optional_text(kColName);
       hit.state = stmt.column_text(kColState);
       candidate.parent_id = stmt.column_optional_int(kColParent);
-      hit.label = stmt.column_text(kColLabel);
-      hit.color = stmt.column_optional_text(kColColor);
-      hit.material = stmt.column_optional_text(kColMaterial);
-      hit.description = stmt.column_optional_text(kColDescription);
-      hit.box = read_box(stmt, kColMinX);
+      static_assert(kColColor == kColLabel + 1 && kColMaterial == kColLabel + 2 &&
+                    kColDescription == kColLabel + 3 && kColMinX == kColLabel + 4);
+      read_attributes(stmt, kColLabel, hit);
       candidate.phrase_score = score;
       hit.score = score;
       out.push_back(std::move(candidate));
@@ -465,16 +495,6 @@ class Run {
     place_hits(candidates, answer.results);
   }
 
-  //! The node's version alive at the answer's revision: its state and box then.
-  std::optional<std::pair<std::string, Box>> state_at(std::int64_t node_id) {
-    auto stmt = store_.db().prepare(
-        "SELECT state, rev_to, min_x, min_y, min_z, max_x, max_y, max_z FROM node_versions "
-        "WHERE node_id = ?1 AND rev_from <= ?2 ORDER BY rev_from DESC LIMIT 1");
-    stmt.bind(1, node_id).bind(2, plan_.revision);
-    if (!stmt.step() || stmt.column_int(1) <= plan_.revision) return std::nullopt;
-    return std::pair(stmt.column_text(0), read_box(stmt, 2));
-  }
-
   //! The best candidates of a history or why, with their state at the answer's revision.
   std::vector<NodeHit> audit_subjects() {
     std::vector<Candidate> candidates = select_nodes(plan_.subject, nullptr);
@@ -483,9 +503,9 @@ class Run {
     Places places(store_, plan_.revision);
     for (Candidate& candidate : candidates) {
       NodeHit& hit = candidate.hit;
-      if (auto alive = state_at(hit.id)) {
-        hit.state = alive->first;
-        hit.box = alive->second;
+      if (std::optional<Candidate> alive = version_at(store_, hit.id, plan_.revision)) {
+        hit.state = alive->hit.state;
+        hit.box = alive->hit.box;
         places.resolve(hit, candidate.parent_id);
       } else {
         hit.state = "removed";
@@ -526,11 +546,7 @@ class Run {
         if (rev_to <= plan_.revision) step.until_rev = rev_to;
         ended = step.until_rev;
         step.state = stmt.column_text(2);
-        step.label = stmt.column_text(4);
-        step.color = stmt.column_optional_text(5);
-        step.material = stmt.column_optional_text(6);
-        step.description = stmt.column_optional_text(7);
-        step.box = read_box(stmt, 8);
+        read_attributes(stmt, 4, step);
         step.seq = stmt.column_optional_int(14);
         step.stamp = stmt.column_optional_double(15);
         NodeHit where;
@@ -714,6 +730,15 @@ Answer QueryEngine::ask(const Query& query, std::string_view text, const QueryOp
   Run run(store_, scorer_, *state_, plan, options);
   run.answer(answer);
   return answer;
+}
+
+std::optional<NodeHit> QueryEngine::node_at(std::int64_t id, std::int64_t revision) {
+  ReadSnapshot snapshot(store_.db());
+  std::optional<Candidate> version = version_at(store_, id, revision);
+  if (!version) return std::nullopt;
+  Places places(store_, revision);
+  places.resolve(version->hit, version->parent_id);
+  return std::move(version->hit);
 }
 
 std::string QueryEngine::explain(std::string_view text, const QueryOptions& options) {

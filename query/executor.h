@@ -46,6 +46,10 @@ class QueryEngine {
   Answer ask(std::string_view text, const QueryOptions& options = {});
   //! Answers an already parsed query; `text` is reported as the query asked.
   Answer ask(const Query& query, std::string_view text, const QueryOptions& options = {});
+  //! Where node `id` was right after `revision` (any revision, the head too): its state, box,
+  //! attributes, room and surface then, with score 1. nullopt when the node did not exist yet
+  //! or had been removed by then. One primary-key lookup (and one per room or surface).
+  std::optional<NodeHit> node_at(std::int64_t id, std::int64_t revision);
   //! The plan of `text` and how the scorer reads each phrase, without running it.
   std::string explain(std::string_view text, const QueryOptions& options = {});
 

@@ -180,6 +180,31 @@ TEST_F(ScriptedScene, WhereIsAnswersWithThePlaceAndTheRevision) {
   EXPECT_DOUBLE_EQ(answer.results[0].box.min.x(), 1.2);
 }
 
+TEST_F(ScriptedScene, NodeAtGivesOneNodeAsItWasAtARevision) {
+  std::optional<NodeHit> hammer = engine_->node_at(hammer_.id, 2);
+  ASSERT_TRUE(hammer);
+  EXPECT_EQ(hammer->label, "hammer");
+  EXPECT_EQ(hammer->layer, "object");
+  EXPECT_EQ(hammer->state, "persistent");
+  EXPECT_DOUBLE_EQ(hammer->box.min.x(), 1.2);
+  ASSERT_TRUE(hammer->surface);
+  EXPECT_EQ(hammer->surface->display(), "kitchen table");
+  ASSERT_TRUE(hammer->room);
+  EXPECT_EQ(hammer->room->display(), "kitchen");
+
+  hammer = engine_->node_at(hammer_.id, 4);
+  ASSERT_TRUE(hammer);
+  EXPECT_EQ(hammer->state, "uncertain");
+  EXPECT_DOUBLE_EQ(hammer->box.min.x(), 3.0);
+  EXPECT_FALSE(hammer->surface) << "on the floor since revision 3";
+  EXPECT_EQ(engine_->node_at(hammer_.id, 6)->state, "persistent") << "the head";
+
+  EXPECT_TRUE(engine_->node_at(tape_.id, 4)) << "removed at revision 5";
+  EXPECT_FALSE(engine_->node_at(tape_.id, 5));
+  EXPECT_FALSE(engine_->node_at(hammer_.id, 1)) << "spawned at revision 2";
+  EXPECT_FALSE(engine_->node_at(999, 6)) << "no such node";
+}
+
 TEST_F(ScriptedScene, TimeTravelSeesStatesThatNoLongerHold) {
   EXPECT_THAT(ids("list uncertain objects"), ElementsAre());
   EXPECT_THAT(ids("list uncertain objects at revision 4"), ElementsAre(hammer_.id));
