@@ -214,7 +214,9 @@ class Parser {
       advance();
       // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
       while (peek_word_in(kFillers)) advance();
-      if (peek_word("history")) {
+      // "history" starts the history form only as "history of/for": "list history object" is a
+      // list (its canonical text must read back the same, found by the fuzzer).
+      if (peek_word("history") && peek_word_in({"of", "for"}, 1)) {
         parse_history(query);
       } else if (peek_word("changes")) {
         advance();

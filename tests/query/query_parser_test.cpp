@@ -224,6 +224,10 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   EXPECT_EQ(parse("show me the history of the mug").form, Form::kHistory);
   EXPECT_EQ(parse("list all changes since revision 2").form, Form::kChanges);
   EXPECT_THROW(parse("list please changes u00"), QueryError);  // found by the fuzzer
+  // Found by the fuzzer: the canonical text of a list whose phrase holds "history" read back as
+  // a history query.
+  const std::string canonical = to_string(parse("list objects history a under the table"));
+  EXPECT_EQ(to_string(parse(canonical)), canonical);
   EXPECT_THROW(parse("where's near to to"), QueryError);       // found by the fuzzer
 
   query = parse("changes since revision 10");
