@@ -2,7 +2,8 @@
 // 1,000 and 100,000 objects in the store. Issue #4's budget: 1 ms at 1,000, 20 ms at 100,000,
 // excluding embedding: every description of the measured frames is already in the database's
 // embedding cache, so the sentence model never runs inside the timed loop.
-// The store: objects on a 2 m grid (30 kinds, 60 descriptions), spawned through the engine's
+// The store: objects on a 2 m grid (30 kinds x 2 colours x 20 details: 1,200 descriptions,
+// each shared by one object in 1,200), spawned through the engine's
 // own updater in exploration frames; then a tracking frame of 10 detections of a cluster of
 // 10 objects that a camera watches (updates, the pruning check over every node in range, the
 // revision's transaction). Databases are cached in /tmp (LOST3DSG_BENCH_DIR overrides).
@@ -26,14 +27,22 @@ const char* kKinds[] = {"mug",    "book",   "bottle", "laptop", "keyboard", "app
                         "fork",   "knife",  "box",    "pen",    "plant",    "clock",  "shoe",
                         "banana", "teddy bear"};
 const char* kColours[] = {"red", "blue"};
+const char* kDetails[] = {"a chipped edge",      "a barcode sticker",   "a faded logo",
+                          "a small crack",       "a name written on it", "a striped pattern",
+                          "a scratch on one side", "a round base",       "a metal clip",
+                          "a missing cap",       "a paper label",       "a dark stain",
+                          "a rubber grip",       "a floral print",      "a matte finish",
+                          "a bent corner",       "a price tag",         "a glossy top",
+                          "a short cord",        "two holes"};
 
 Detection object_at(int index, const Eigen::Vector3d& centre) {
   Detection d;
-  const int kind = index % 30, variant = (index / 30) % 2;
+  const int kind = index % 30, variant = (index / 30) % 2, detail = (index / 60) % 20;
   d.label = kKinds[kind];
   d.color = kColours[variant];
   d.material = "plastic";
-  d.description = std::string(kColours[variant]) + " plastic " + kKinds[kind] + " on a surface";
+  d.description = std::string(kColours[variant]) + " plastic " + kKinds[kind] + " with " +
+                  kDetails[detail];
   d.box = {centre - Eigen::Vector3d(0.05, 0.05, 0.05), centre + Eigen::Vector3d(0.05, 0.05, 0.05)};
   d.confidence = 0.9;
   d.layer = Layer::kObject;
@@ -54,7 +63,7 @@ Camera watching_camera() {
 std::filesystem::path database_for(int objects, SimilarityModels& models) {
   const char* dir = std::getenv("LOST3DSG_BENCH_DIR");
   const std::filesystem::path path = std::filesystem::path(dir ? dir : "/tmp") /
-                                     ("lost3dsg-scene-update-bench-v1-" + std::to_string(objects) + ".db");
+                                     ("lost3dsg-scene-update-bench-v2-" + std::to_string(objects) + ".db");
   if (std::filesystem::exists(path)) return path;
   const std::filesystem::path building = path.string() + ".building";
   std::filesystem::remove(building);

@@ -233,7 +233,7 @@ void SceneUpdater::State::reload() {
 
 void SceneUpdater::State::file(std::size_t n) {
   const Node& node = nodes[n].node;
-  index[static_cast<int>(node.layer)].place(n, node.box, lower(node.label));
+  index[static_cast<int>(node.layer)].place(n, node.box, lower(node.label), nodes[n].description);
 }
 
 std::vector<std::size_t> SceneUpdater::State::candidates_for(const Encoded& e, bool far_too) {
@@ -243,15 +243,30 @@ std::vector<std::size_t> SceneUpdater::State::candidates_for(const Encoded& e, b
                                                               box_diagonal(e.detection.box));
   std::vector<std::size_t> pool = same_layer.near(e.detection.box.center(), reach);
   if (far_too) {
-    // A move keeps what the object is: far candidates are the nodes of a similar label.
-    for (const auto& [label, members] : same_layer.by_label()) {
+    // Far candidates (a move, or a link to one): when both sides have a description it must
+    // agree (tau_move_description), and the embedding index finds exactly those nodes. Nodes
+    // without a description, or a detection without one, fall back to the label.
+    const bool by_description = !e.description.empty();
+    if (by_description) {
+      std::vector<std::size_t> alike = same_layer.described_like(
+          e.description, static_cast<float>(config.tau_move_description));
+      pool.insert(pool.end(), alike.begin(), alike.end());
+    }
+    auto label_alike = [&](const std::string& label) {
       auto term = label_terms.find(label);
       if (term == label_terms.end()) {
         term = label_terms.emplace(label, encode_term(label, models.lexicon())).first;
       }
       const auto similarity = compare_terms(e.attributes.label, term->second, options).similarity;
-      if (similarity && *similarity >= config.move_min_label_similarity) {
-        pool.insert(pool.end(), members.begin(), members.end());
+      return similarity && *similarity >= config.move_min_label_similarity;
+    };
+    if (by_description) {
+      for (std::size_t n : same_layer.undescribed()) {
+        if (label_alike(lower(nodes[n].node.label))) pool.push_back(n);
+      }
+    } else {
+      for (const auto& [label, members] : same_layer.by_label()) {
+        if (label_alike(label)) pool.insert(pool.end(), members.begin(), members.end());
       }
     }
   }
@@ -445,6 +460,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
       if (admissible) add(candidate);
       if (!near && may_move && live(t) && *c.total >= config.tau_move &&
+          (!described || *described >= config.tau_move_description) &&
           (!maybe_moved[d] || *c.total > *maybe_moved[d]->components.total)) {
         maybe_moved[d] = candidate;
       }
