@@ -218,7 +218,7 @@ class Parser {
       // list (its canonical text must read back the same, found by the fuzzer).
       if (peek_word("history") && peek_word_in({"of", "for"}, 1)) {
         parse_history(query);
-      } else if (peek_word("changes")) {
+      } else if (peek_word("changes") && changes_clause_ahead(1)) {
         advance();
         parse_changes(query);
       } else {
@@ -375,6 +375,17 @@ class Parser {
            find_unit(kTimeUnits, peek(1).text) && peek_word("ago", 2);
   }
   //! Whether a time clause starts here; phrases end before one.
+  //! After "list/show changes": the changes form only if what follows reads as its clause
+  //! ("list changes nail" lists objects; its canonical text must read back the same).
+  bool changes_clause_ahead(std::size_t ahead) {
+    if (peek_word_in({"since", "after", "from", "between"}, ahead)) return true;
+    const std::size_t saved = position_;
+    position_ = std::min(position_ + ahead, tokens_.size() - 1);
+    const bool time = time_clause_ahead();
+    position_ = saved;
+    return time;
+  }
+
   bool time_clause_ahead() const {
     if (peek_word("at") || (peek_word("as") && peek_word("of", 1))) return true;
     if (peek_word_in({"in", "during"}) && peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&

@@ -1,18 +1,20 @@
 #!/usr/bin/env bash
 # tests/fuzz_query_parser.sh: runs the query parser's libFuzzer target (fuzz/query_parser_fuzz.cpp,
-# the build's target query_parser_fuzz) for a fixed time, starting from every query of the golden
-# files. Fails on any crash, hang, sanitizer report, leak or broken round trip (the target aborts
-# on those), keeping the input that caused it; prints how many inputs ran.
-# Usage: fuzz_query_parser.sh FUZZER DICT GOLDEN_DIR SECONDS      (ctest: fuzz_query_parser)
+# the build's target query_parser_fuzz) for a fixed number of inputs with a fixed seed, starting
+# from every query of the golden files: the same build explores the same inputs on every machine,
+# so CI's verdict does not depend on its speed (a time budget made findings depend on luck).
+# Fails on any crash, hang, sanitizer report, leak or broken round trip (the target aborts on
+# those), keeping the input that caused it; prints how many inputs ran.
+# Usage: fuzz_query_parser.sh FUZZER DICT GOLDEN_DIR RUNS      (ctest: fuzz_query_parser)
 # Exit status: 0 no finding; 1 a finding; 77 no fuzzer was built (clang++ or its libFuzzer runtime
 # is missing: ctest reports the test as skipped; ./setup.sh installs both).
 set -uo pipefail
 
 if [ $# -ne 4 ]; then
-  echo "usage: $0 FUZZER DICT GOLDEN_DIR SECONDS" >&2
+  echo "usage: $0 FUZZER DICT GOLDEN_DIR RUNS" >&2
   exit 2
 fi
-fuzzer=$1 dict=$2 golden=$3 seconds=$4
+fuzzer=$1 dict=$2 golden=$3 runs=$4
 
 if [ ! -x "$fuzzer" ]; then
   echo "fuzz_query_parser: skipped: no fuzz target built (needs clang++ and libclang-rt-dev)"
@@ -30,7 +32,7 @@ done < <(grep -hE '^(query|table|error) ' "$golden"/*.test)
 
 # Findings are written next to where ctest runs us (the build's tests folder), not into $work.
 artifacts="$PWD/fuzz_query_parser-"
-"$fuzzer" -dict="$dict" -max_len=512 -max_total_time="$seconds" -seed=1 -timeout=10 \
+"$fuzzer" -dict="$dict" -max_len=512 -runs="$runs" -seed=1 -timeout=10 \
   -print_final_stats=1 -artifact_prefix="$artifacts" "$work/corpus" >"$work/log" 2>&1
 status=$?
 
@@ -41,4 +43,4 @@ if [ "$status" -ne 0 ]; then
     "in ${artifacts}*; replay: $fuzzer ${artifacts}<file>"
   exit 1
 fi
-echo "fuzz_query_parser: no finding in ${seconds} s from $n golden queries"
+echo "fuzz_query_parser: no finding in ${runs} inputs from $n golden queries"

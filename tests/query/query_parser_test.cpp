@@ -223,11 +223,18 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   EXPECT_EQ(parse("show history of the mug").form, Form::kHistory);
   EXPECT_EQ(parse("show me the history of the mug").form, Form::kHistory);
   EXPECT_EQ(parse("list all changes since revision 2").form, Form::kChanges);
-  EXPECT_THROW(parse("list please changes u00"), QueryError);  // found by the fuzzer
+  // Found by the fuzzer (it once crashed): "changes" without its clause is a phrase word.
+  EXPECT_EQ(parse("list please changes u00").form, Form::kList);
+  EXPECT_EQ(to_string(parse(to_string(parse("list please changes u00")))),
+            to_string(parse("list please changes u00")));
   // Found by the fuzzer: the canonical text of a list whose phrase holds "history" read back as
   // a history query.
   const std::string canonical = to_string(parse("list objects history a under the table"));
   EXPECT_EQ(to_string(parse(canonical)), canonical);
+  const std::string changes = to_string(parse("list changes nail in the room"));
+  EXPECT_EQ(to_string(parse(changes)), changes);
+  EXPECT_EQ(parse("list changes since revision 2").form, Form::kChanges);
+  EXPECT_EQ(parse("show changes at revision 2").form, Form::kChanges);
   EXPECT_THROW(parse("where's near to to"), QueryError);       // found by the fuzzer
 
   query = parse("changes since revision 10");
