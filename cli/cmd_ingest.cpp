@@ -34,6 +34,17 @@ void print_revision(Store& store, std::int64_t revision) {
                 static_cast<long long>(stmt.column_int(3)), stmt.column_text(4).c_str(),
                 stmt.column_text(5).c_str());
   }
+  // Detections that made no event: they wait for a second sighting (docs/scene-update.md).
+  auto pending = store.db().prepare(
+      "SELECT r.rev, r.seq, o.label, o.confidence FROM observations o "
+      "JOIN revisions r ON r.rev = o.rev WHERE o.rev = ?1 AND o.decision = 'pending' ORDER BY o.id");
+  pending.bind(1, revision);
+  while (pending.step()) {
+    std::printf("rev %lld seq %lld: %-9s %s (confidence %.2f): waits for a second sighting\n",
+                static_cast<long long>(pending.column_int(0)),
+                static_cast<long long>(pending.column_int(1)), "pending",
+                pending.column_text(2).c_str(), pending.column_double(3));
+  }
 }
 
 int run_ingest(const IngestArgs& args) {

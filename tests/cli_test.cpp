@@ -52,6 +52,21 @@ TEST(Cli, ExampleIngestsAndExports) {
   EXPECT_EQ(scene["rooms"][0]["name"], "lab");
 }
 
+TEST(Cli, VerboseIngestPrintsEveryEventAndEveryDetectionThatWaits) {
+  TempDir dir;
+  const std::string frame =
+      R"({"type": "frame", "seq": 1, "stamp": 1.0, "mode": "tracking", "detections": [)"
+      R"({"label": "mug", "color": "red", "min": [0, 0, 0], "max": [0.1, 0.1, 0.1], "confidence": 0.9},)"
+      R"({"label": "apple", "color": "red", "min": [2, 0, 0], "max": [2.1, 0.1, 0.1], "confidence": 0.4}]})";
+  testing::write_file(dir / "frames.jsonl", frame + "\n");
+  auto ingest = run_lost3dsg("ingest --verbose " + quoted(dir / "scene.db") + " " +
+                             quoted(dir / "frames.jsonl"));
+  ASSERT_EQ(ingest.status, 0) << ingest.err;
+  EXPECT_THAT(ingest.out, HasSubstr("rev 1 seq 1: spawn     #1 mug: "));
+  EXPECT_THAT(ingest.out,
+              HasSubstr("rev 1 seq 1: pending   apple (confidence 0.40): waits for a second sighting"));
+}
+
 TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
   TempDir dir;
   const auto full = dir / "full.db";
