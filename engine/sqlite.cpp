@@ -126,6 +126,12 @@ std::optional<std::string> Statement::column_optional_text(int column) const {
   if (is_null(column)) return std::nullopt;
   return column_text(column);
 }
+std::optional<std::string_view> Statement::column_text_view(int column) const {
+  const unsigned char* text = sqlite3_column_text(stmt_, column);
+  if (text == nullptr) return std::nullopt;  // NULL (or out of memory, which SQLite reports so)
+  return std::string_view(reinterpret_cast<const char*>(text),
+                          static_cast<std::size_t>(sqlite3_column_bytes(stmt_, column)));
+}
 std::optional<std::int64_t> Statement::column_optional_int(int column) const {
   if (is_null(column)) return std::nullopt;
   return column_int(column);
@@ -146,6 +152,14 @@ Transaction::~Transaction() {
 void Transaction::commit() {
   db_.exec("COMMIT");
   open_ = false;
+}
+
+ReadTransaction::ReadTransaction(Database& db)
+    : db_(db), owns_(sqlite3_get_autocommit(db.handle()) != 0) {
+  if (owns_) db_.exec("BEGIN");
+}
+ReadTransaction::~ReadTransaction() {
+  if (owns_) sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr);
 }
 
 }  // namespace lost3dsg

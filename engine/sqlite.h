@@ -88,6 +88,9 @@ class Statement {
   double column_double(int column) const;
   std::string column_text(int column) const;
   std::optional<std::string> column_optional_text(int column) const;
+  //! The text without a copy, nullopt for NULL; valid until the next step(), reset() or column
+  //! call on this column.
+  std::optional<std::string_view> column_text_view(int column) const;
   std::optional<std::int64_t> column_optional_int(int column) const;
   std::optional<double> column_optional_double(int column) const;
   std::vector<std::byte> column_blob(int column) const;
@@ -112,6 +115,21 @@ class Transaction {
  private:
   Database& db_;
   bool open_ = true;
+};
+
+//! A read transaction: every statement until its destruction sees the same committed state,
+//! even while another connection commits (WAL). Inside a transaction already open it does
+//! nothing, the enclosing one holding the snapshot. Ends without writing anything.
+class ReadTransaction {
+ public:
+  explicit ReadTransaction(Database& db);
+  ReadTransaction(const ReadTransaction&) = delete;
+  ReadTransaction& operator=(const ReadTransaction&) = delete;
+  ~ReadTransaction();
+
+ private:
+  Database& db_;
+  bool owns_;
 };
 
 }  // namespace lost3dsg

@@ -72,6 +72,10 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
     migrate(db);
   }
   db.exec("PRAGMA foreign_keys = ON");
+  // Reads of a past revision touch a page per node: memory-mapped, a page costs no system call
+  // and no copy (3 to 4 times faster at 10,000 nodes, bench/query_bench.cpp). SQLite still
+  // writes through the file.
+  db.exec("PRAGMA mmap_size = 1073741824");
   // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
   register_similarity_functions(db.handle(), {});
   return Store(std::move(db), path);
@@ -98,6 +102,33 @@ std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
   stmt.bind(1, stamp);
   if (!stmt.step()) return std::nullopt;
   return stmt.column_int(0);
+}
+
+VersionsAccess Store::versions_access(std::int64_t revision) {
+  // Measured on 10,000 nodes and 1,000,000 versions (bench/query_bench.cpp): per node about
+  // 2.5 ms per 1,000 nodes, through the index about 4 times that per version.
+  auto nodes = db_.prepare("SELECT coalesce(max(id), 0) FROM nodes");
+  nodes.step();
+  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
+  auto probe =
+      db_.prepare("SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
+  probe.bind(1, revision).bind(2, budget);
+  probe.step();
+  return probe.column_int(0) < budget ? VersionsAccess::kAliveIndex : VersionsAccess::kByNode;
+}
+
+std::string Store::versions_alive_at(VersionsAccess access, std::string_view revision_param) {
+  const std::string r(revision_param);
+  if (access == VersionsAccess::kAliveIndex) {
+    return "FROM node_versions v CROSS JOIN nodes n ON n.id = v.node_id WHERE v.rev_to > " + r +
+           " AND v.rev_from <= " + r;
+  }
+  // A node removed at or before R (its state is 'removed' and updated_rev the removal) has no
+  // version alive at R: skipped without a lookup.
+  return "FROM nodes n CROSS JOIN node_versions v ON v.node_id = n.id AND v.rev_from = "
+         "(SELECT max(w.rev_from) FROM node_versions w WHERE w.node_id = n.id AND w.rev_from <= " +
+         r + ") WHERE n.created_rev <= " + r +
+         " AND NOT (n.state = 'removed' AND n.updated_rev <= " + r + ") AND v.rev_to > " + r;
 }
 
 bool Store::has_revision(std::int64_t rev) {

@@ -1,13 +1,16 @@
 // engine/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
-// Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
-// engine/similarity/sqlite_functions.h); revisions are resolved here. Writes happen through the scene
-// update (engine/scene_update.h), one transaction per revision. A Store belongs to one thread.
+// Opening migrates the schema, registers the similarity SQL functions (lsf, cosine, ...,
+// engine/similarity/sqlite_functions.h) and memory-maps up to 1 GiB of the file for reads
+// (PRAGMA mmap_size); revisions, and how to read the scene at one, are resolved here. Writes happen
+// through the scene update (engine/scene_update.h), one transaction per revision. A Store belongs
+// to one thread.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "engine/sqlite.h"
 
@@ -17,6 +20,12 @@ enum class OpenMode {
   kCreate,    //!< read-write; creates the file if missing
   kExisting,  //!< read-write; the file must exist
   kReadOnly,  //!< no query can modify the database (SQLITE_OPEN_READONLY and query_only)
+};
+
+//! How the node versions alive right after a past revision R are read fastest (docs/schema.md).
+enum class VersionsAccess {
+  kAliveIndex,  //!< node_versions_alive (rev_to, rev_from): few versions ended after R
+  kByNode,      //!< per node, its last version started at or before R (primary key)
 };
 
 class Store {
@@ -37,6 +46,15 @@ class Store {
   std::optional<std::int64_t> revision_at_stamp(double stamp);
   //! Whether revision `rev` exists (0, the empty scene, always does).
   bool has_revision(std::int64_t rev);
+
+  //! The faster way to read the versions alive right after `revision`: per node (two primary-key
+  //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
+  //! than a quarter of the nodes ever created (one random lookup each through the index).
+  VersionsAccess versions_access(std::int64_t revision);
+  //! "FROM ... WHERE ..." of a select of the versions alive right after the revision bound as
+  //! `revision_param` (e.g. "?1"), one row per node alive then: node_versions as `v`, nodes as
+  //! `n`, in no particular order. Further conditions may follow with AND.
+  static std::string versions_alive_at(VersionsAccess access, std::string_view revision_param);
 
  private:
   Store(Database db, std::filesystem::path path) : db_(std::move(db)), path_(std::move(path)) {}

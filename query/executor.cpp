@@ -85,24 +85,6 @@ class StoredVectors : public DescriptionVectors {
 
 // ---- reading ----
 
-//! A read transaction for the whole answer: every statement sees the same committed revision
-//! even while another process commits new ones (WAL).
-class ReadSnapshot {
- public:
-  explicit ReadSnapshot(Database& db) : db_(db), owns_(sqlite3_get_autocommit(db.handle()) != 0) {
-    if (owns_) db_.exec("BEGIN");
-  }
-  ~ReadSnapshot() {
-    if (owns_) sqlite3_exec(db_.handle(), "COMMIT", nullptr, nullptr, nullptr);
-  }
-  ReadSnapshot(const ReadSnapshot&) = delete;
-  ReadSnapshot& operator=(const ReadSnapshot&) = delete;
-
- private:
-  Database& db_;
-  bool owns_;
-};
-
 double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
 
 Box read_box(const Statement& row, int first) {
@@ -251,14 +233,11 @@ class Places {
       return Parent{stmt.column_text(0), {id, stmt.column_text(1), stmt.column_optional_text(2)},
                     stmt.column_optional_int(3)};
     }
-    auto stmt = store_.db().prepare(
-        "SELECT n.layer, v.label, n.name, v.parent_id, v.rev_to FROM node_versions v "
-        "JOIN nodes n ON n.id = v.node_id WHERE v.node_id = ?1 AND v.rev_from <= ?2 "
-        "ORDER BY v.rev_from DESC LIMIT 1");
-    stmt.bind(1, id).bind(2, *revision_);
-    if (!stmt.step() || stmt.column_int(4) <= *revision_) return std::nullopt;
-    return Parent{stmt.column_text(0), {id, stmt.column_text(1), stmt.column_optional_text(2)},
-                  stmt.column_optional_int(3)};
+    std::optional<Candidate> version = version_at(store_, id, *revision_);
+    if (!version) return std::nullopt;
+    NodeHit& hit = version->hit;
+    return Parent{
+        std::move(hit.layer), {id, std::move(hit.label), std::move(hit.name)}, version->parent_id};
   }
 
   Store& store_;
@@ -692,13 +671,6 @@ PlanOptions plan_options(const QueryOptions& options) {
 
 QueryEngine::QueryEngine(Store& store, const PhraseScorer& scorer)
     : store_(store), scorer_(scorer), state_(std::make_unique<State>()) {
-  // Reads of past revisions touch one page per node: memory-mapped reads avoid a system call
-  // per page (3 times faster at 10,000 nodes). A size the caller chose is kept.
-  auto mmap = store_.db().prepare("PRAGMA mmap_size");
-  if (mmap.step() && mmap.column_int(0) == 0) {
-    mmap.reset();
-    store_.db().exec("PRAGMA mmap_size = 268435456");
-  }
   if (const std::optional<std::string> model = scorer_.description_model())
     state_->vectors = std::make_unique<StoredVectors>(store_.db(), *model);
   const int rc = sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 7,
@@ -720,7 +692,7 @@ Answer QueryEngine::ask(std::string_view text, const QueryOptions& options) {
 }
 
 Answer QueryEngine::ask(const Query& query, std::string_view text, const QueryOptions& options) {
-  ReadSnapshot snapshot(store_.db());
+  ReadTransaction snapshot(store_.db());
   const Plan plan = make_plan(query, store_, plan_options(options));
   Answer answer;
   answer.query = std::string(text);
@@ -733,7 +705,7 @@ Answer QueryEngine::ask(const Query& query, std::string_view text, const QueryOp
 }
 
 std::optional<NodeHit> QueryEngine::node_at(std::int64_t id, std::int64_t revision) {
-  ReadSnapshot snapshot(store_.db());
+  ReadTransaction snapshot(store_.db());
   std::optional<Candidate> version = version_at(store_, id, revision);
   if (!version) return std::nullopt;
   Places places(store_, revision);
@@ -743,7 +715,7 @@ std::optional<NodeHit> QueryEngine::node_at(std::int64_t id, std::int64_t revisi
 
 std::string QueryEngine::explain(std::string_view text, const QueryOptions& options) {
   const Query query = parse(text);
-  ReadSnapshot snapshot(store_.db());
+  ReadTransaction snapshot(store_.db());
   const Plan plan = make_plan(query, store_, plan_options(options));
   std::string out = "canonical: " + to_string(query) + "\nscorer: " + scorer_.name() + "\n";
   for (const Phrase* phrase = &query.subject; phrase != nullptr;

@@ -33,10 +33,9 @@ struct QueryOptions {
 
 class QueryEngine {
  public:
-  //! Registers the SQL function lost3dsg_phrase_score() on the store's connection, and sets
-  //! PRAGMA mmap_size to 256 MiB unless it is set already; `store` and `scorer` must outlive the
-  //! engine. One engine per connection at a time; construct and destroy it while no statement
-  //! of the connection is running (SQLite refuses to change functions then).
+  //! Registers the SQL function lost3dsg_phrase_score() on the store's connection; `store` and
+  //! `scorer` must outlive the engine. One engine per connection at a time; construct and destroy
+  //! it while no statement of the connection is running (SQLite refuses to change functions then).
   QueryEngine(Store& store, const PhraseScorer& scorer);
   ~QueryEngine();
   QueryEngine(const QueryEngine&) = delete;

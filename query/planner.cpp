@@ -32,13 +32,6 @@ constexpr std::string_view kFromHeadPlace =
     "max_y >= ?27 AND min_y <= ?28 AND max_z >= ?29 AND min_z <= ?30 "
     "UNION SELECT id FROM nodes WHERE parent_id = ?9) c "
     "CROSS JOIN nodes n ON n.id = c.id WHERE n.state IN ('persistent', 'uncertain')";
-constexpr std::string_view kFromVersionsAlive =
-    "FROM node_versions v CROSS JOIN nodes n ON n.id = v.node_id "
-    "WHERE v.rev_to > ?6 AND v.rev_from <= ?6";
-constexpr std::string_view kFromVersionsByNode =
-    "FROM nodes n CROSS JOIN node_versions v ON v.node_id = n.id AND v.rev_from = "
-    "(SELECT max(w.rev_from) FROM node_versions w WHERE w.node_id = n.id AND w.rev_from <= ?6) "
-    "WHERE n.created_rev <= ?6 AND v.rev_to > ?6";
 constexpr std::string_view kFromAllNodes = "FROM nodes n WHERE n.created_rev <= ?6";
 
 constexpr std::string_view kLayerFilter = " AND (n.layer = ?2 OR n.layer = ?3 OR n.layer = ?4)";
@@ -91,8 +84,12 @@ Sql build_select(const NodeSelect& select) {
         sql.text += kFromHead;
       }
       break;
-    case Access::kVersionsAlive: sql.text += kFromVersionsAlive; break;
-    case Access::kVersionsByNode: sql.text += kFromVersionsByNode; break;
+    case Access::kVersionsAlive:
+      sql.text += Store::versions_alive_at(VersionsAccess::kAliveIndex, "?6");
+      break;
+    case Access::kVersionsByNode:
+      sql.text += Store::versions_alive_at(VersionsAccess::kByNode, "?6");
+      break;
     case Access::kAllNodes: sql.text += kFromAllNodes; break;
   }
   if (select.access != Access::kHead) use({kRevision});
@@ -141,21 +138,9 @@ NodeSelect make_select(const Phrase& phrase, Access access, Access anchor_access
   return select;
 }
 
-//! Versions alive at `revision` are read node by node through the primary key (the last
-//! version of each node started at or before R: two lookups per node, in key order, so nearly
-//! sequential pages), unless few versions ended after R compared with the nodes ever created:
-//! then node_versions_alive finds them directly (one random lookup each). Measured on 10,000
-//! nodes and 1,000,000 versions: per node 2.5 ms per 1,000 nodes, alive index about 4 times
-//! that per version, hence the budget of a quarter of the nodes.
 Access versions_access(Store& store, std::int64_t revision) {
-  auto nodes = store.db().prepare("SELECT coalesce(max(id), 0) FROM nodes");
-  nodes.step();
-  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
-  auto probe = store.db().prepare(
-      "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
-  probe.bind(1, revision).bind(2, budget);
-  probe.step();
-  return probe.column_int(0) < budget ? Access::kVersionsAlive : Access::kVersionsByNode;
+  return store.versions_access(revision) == VersionsAccess::kAliveIndex ? Access::kVersionsAlive
+                                                                        : Access::kVersionsByNode;
 }
 
 class TimeResolver {
