@@ -33,7 +33,9 @@ void add_export_command(CLI::App& app, int& exit_status) {
     exit_status = guarded([&] {
       Store store = Store::open(args->db, OpenMode::kReadOnly);
       ExportOptions options{args->revision.resolve(store), args->provenance};
-      std::cout << export_scene(store, options).dump(args->pretty ? 2 : -1) << '\n';
+      std::cout << (args->pretty ? export_scene(store, options).dump(2)
+                                 : export_scene_json(store, options))
+                << '\n';
       return 0;
     });
   });

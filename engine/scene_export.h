@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "engine/store.h"
@@ -15,7 +17,14 @@ struct ExportOptions {
 };
 
 //! Rooms -> surfaces -> objects as they were at `options.revision`; removed nodes are absent,
-//! uncertain objects are listed under "uncertain". Deterministic: ordered by node id.
+//! uncertain objects are listed under "uncertain". Deterministic: ordered by node id. Read in one
+//! read transaction, so a writer committing meanwhile changes nothing of it. Throws SqliteError.
 nlohmann::json export_scene(Store& store, const ExportOptions& options);
+
+//! The same scene as compact JSON text (no white space, members in alphabetical order, numbers
+//! as the shortest text that reads back the same), written without building the tree: at
+//! 10,000 objects about twice as fast as export_scene(...).dump() (bench/query_bench.cpp).
+//! A stored text that is not valid UTF-8 is written with U+FFFD for each invalid byte.
+std::string export_scene_json(Store& store, const ExportOptions& options);
 
 }  // namespace lost3dsg

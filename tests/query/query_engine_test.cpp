@@ -11,6 +11,7 @@
 #include "query/format.h"
 #include "query/parser.h"
 #include "query/planner.h"
+#include "tests/support/scene_writing.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg::query {
@@ -19,22 +20,8 @@ namespace {
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
-Box box(double x0, double y0, double z0, double x1, double y1, double z1) {
-  Box b;
-  b.min = {x0, y0, z0};
-  b.max = {x1, y1, z1};
-  return b;
-}
-
-RevisionInfo frame(std::int64_t seq) {
-  RevisionInfo info;
-  info.kind = "frame";
-  info.source = "test";
-  info.seq = seq;
-  info.stamp = 1000.0 + 10.0 * static_cast<double>(seq);
-  info.mode = Mode::kTracking;
-  return info;
-}
+using testing::box;
+using testing::frame;
 
 EventRecord event(lost3dsg::EventKind kind, const std::string& reason,
                   std::optional<std::int64_t> observation = std::nullopt,
