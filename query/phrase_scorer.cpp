@@ -135,15 +135,16 @@ class LexicalPhrase : public PreparedPhrase {
     if (words_.empty()) return 1.0;
     // The head of a label or name is its last word: "table" names a "kitchen table", "kitchen"
     // only qualifies it.
-    std::vector<std::string> names = words_of(node.label);
-    std::vector<std::string> heads;
-    if (!names.empty()) heads.push_back(names.back());
-    if (node.name) {
-      const std::vector<std::string>& name_words = words_of(*node.name);
-      if (!name_words.empty()) heads.push_back(name_words.back());
-      names.insert(names.end(), name_words.begin(), name_words.end());
-    }
     static const std::vector<std::string> kNone;
+    const std::vector<std::string>& label_words = words_of(node.label);
+    const std::vector<std::string>& name_words = node.name ? words_of(*node.name) : kNone;
+    const auto is_head = [&](const std::string& word) {
+      return (!label_words.empty() && label_words.back() == word) ||
+             (!name_words.empty() && name_words.back() == word);
+    };
+    const auto in_names = [&](const std::string& word) {
+      return has(label_words, word) || has(name_words, word);
+    };
     const std::vector<std::string>& colours = node.color ? words_of(*node.color) : kNone;
     const std::vector<std::string>& materials = node.material ? words_of(*node.material) : kNone;
 
@@ -152,9 +153,9 @@ class LexicalPhrase : public PreparedPhrase {
     bool head_needs_description = false;
     for (const PhraseWord& word : words_) {
       if (word.role != Role::kHead) continue;
-      if (has(heads, word.normal)) {
+      if (is_head(word.normal)) {
         label = 1;
-      } else if (has(names, word.normal)) {
+      } else if (in_names(word.normal)) {
         label = kHeadAsModifier;
       } else {
         head_needs_description = true;
@@ -167,8 +168,8 @@ class LexicalPhrase : public PreparedPhrase {
                          weight_total_;
     if (bound < floor) return bound;
 
-    const std::vector<std::string> description =
-        node.description ? text_words(*node.description) : std::vector<std::string>();
+    const std::vector<std::string>& description =
+        node.description ? words_of(*node.description) : kNone;
     double colour_sum = 0, material_sum = 0, detail_sum = 0;
     int colour_count = 0, material_count = 0;
     std::vector<bool> matched(words_.size(), false);
@@ -177,7 +178,7 @@ class LexicalPhrase : public PreparedPhrase {
       const bool in_description = has(description, word.normal);
       switch (word.role) {
         case Role::kHead:
-          if (has(names, word.normal)) {
+          if (in_names(word.normal)) {
             matched[i] = true;
           } else if (in_description) {
             label = kHeadInDescription;
@@ -195,7 +196,7 @@ class LexicalPhrase : public PreparedPhrase {
           matched[i] = has(materials, word.normal) || in_description;
           break;
         case Role::kDetail:
-          matched[i] = in_description || has(names, word.normal) || has(colours, word.normal) ||
+          matched[i] = in_description || in_names(word.normal) || has(colours, word.normal) ||
                        has(materials, word.normal);
           detail_sum += matched[i] ? 1.0 : 0.0;
           break;
@@ -240,8 +241,8 @@ class LexicalPhrase : public PreparedPhrase {
   }
 
  private:
-  //! The normalised words of a label, name, colour or material text, tokenised once per query
-  //! (a scene has few distinct ones).
+  //! The normalised words of a label, name, colour, material or description text, tokenised
+  //! once per query (many nodes share their texts).
   const std::vector<std::string>& words_of(std::string_view text) {
     auto it = tokenised_.find(text);
     if (it == tokenised_.end()) it = tokenised_.emplace(std::string(text), text_words(text)).first;
