@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <map>
 #include <set>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 
 #include "query/semantic_scorer.h"
@@ -250,7 +250,7 @@ class LexicalPhrase : public PreparedPhrase {
   }
 
   std::vector<PhraseWord> words_;
-  std::map<std::string, std::vector<std::string>, std::less<>> tokenised_;
+  std::unordered_map<std::string, std::vector<std::string>, TextHash, std::equal_to<>> tokenised_;
   double weight_total_ = 0;
   bool has_colour_ = false;
   bool has_material_ = false;

@@ -9,8 +9,10 @@
 // query on one thread.
 #pragma once
 
-#include <memory>
+#include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -107,6 +109,16 @@ class LexicalScorer : public PhraseScorer {
   std::unique_ptr<PreparedPhrase> prepare(const Phrase& phrase) const override;
   double match_threshold() const override { return 0.5; }
   double count_threshold() const override { return 0.9; }
+};
+
+//! Hashes std::string keys and std::string_view look-ups alike, for the per-query memos of the
+//! scorers (std::unordered_map<std::string, T, TextHash, std::equal_to<>>): a scan looks up
+//! every row's texts, which share long prefixes that make ordered maps compare slowly.
+struct TextHash {
+  using is_transparent = void;
+  std::size_t operator()(std::string_view text) const {
+    return std::hash<std::string_view>{}(text);
+  }
 };
 
 //! Names make_scorer() accepts: "auto" (the default of the commands), "semantic", "lexical".

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <functional>
-#include <map>
 #include <set>
+#include <unordered_map>
 
 #include "engine/similarity/lsf.h"
 
@@ -53,7 +53,7 @@ class Memo {
 
  private:
   Compare compare_;
-  std::map<std::string, double, std::less<>> cache_;
+  std::unordered_map<std::string, double, TextHash, std::equal_to<>> cache_;
 };
 
 class SemanticPhrase : public PreparedPhrase {
