@@ -1,8 +1,47 @@
 #include "engine/sqlite.h"
 
+#include <functional>
+#include <string>
+#include <unordered_map>
 #include <utility>
 
 namespace lost3dsg {
+
+//! Idle statements of Database::prepare_cached(), at most one per SQL text.
+class StatementCache {
+ public:
+  StatementCache() = default;
+  StatementCache(const StatementCache&) = delete;
+  StatementCache& operator=(const StatementCache&) = delete;
+  ~StatementCache() {
+    for (auto& [sql, stmt] : idle_) sqlite3_finalize(stmt);
+  }
+
+  //! The idle statement of `sql`, now in use, or null.
+  sqlite3_stmt* take(std::string_view sql) {
+    auto it = idle_.find(sql);
+    if (it == idle_.end()) return nullptr;
+    sqlite3_stmt* stmt = it->second;
+    idle_.erase(it);
+    return stmt;
+  }
+
+  //! Keeps `stmt` (reset, bindings cleared) unless its text has an idle statement already.
+  void give_back(sqlite3_stmt* stmt) {
+    sqlite3_reset(stmt);
+    sqlite3_clear_bindings(stmt);
+    if (!idle_.emplace(sqlite3_sql(stmt), stmt).second) sqlite3_finalize(stmt);
+  }
+
+ private:
+  struct Hash {
+    using is_transparent = void;
+    std::size_t operator()(std::string_view text) const {
+      return std::hash<std::string_view>{}(text);
+    }
+  };
+  std::unordered_map<std::string, sqlite3_stmt*, Hash, std::equal_to<>> idle_;
+};
 
 namespace {
 [[noreturn]] void fail(sqlite3* db, int rc, std::string_view context) {
@@ -33,12 +72,18 @@ Database Database::open(const std::filesystem::path& path, Mode mode) {
   return Database(db);
 }
 
-Database::Database(Database&& other) noexcept : db_(std::exchange(other.db_, nullptr)) {}
+Database::Database(sqlite3* db) : db_(db), cache_(std::make_unique<StatementCache>()) {}
+Database::Database(Database&& other) noexcept
+    : db_(std::exchange(other.db_, nullptr)), cache_(std::move(other.cache_)) {}
 Database& Database::operator=(Database&& other) noexcept {
   std::swap(db_, other.db_);
+  std::swap(cache_, other.cache_);
   return *this;
 }
-Database::~Database() { sqlite3_close_v2(db_); }
+Database::~Database() {
+  cache_.reset();  // finalizes the idle statements, which would keep the connection open
+  sqlite3_close_v2(db_);
+}
 
 void Database::exec(std::string_view sql) {
   std::string owned(sql);
@@ -58,17 +103,31 @@ Statement Database::prepare(std::string_view sql) {
   return Statement(db_, stmt);
 }
 
+Statement Database::prepare_cached(std::string_view sql) {
+  if (sqlite3_stmt* stmt = cache_->take(sql)) return Statement(db_, stmt, cache_.get());
+  Statement fresh = prepare(sql);
+  fresh.cache_ = cache_.get();
+  return fresh;
+}
+
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
 int Database::changes() const { return sqlite3_changes(db_); }
 
 Statement::Statement(Statement&& other) noexcept
-    : db_(other.db_), stmt_(std::exchange(other.stmt_, nullptr)) {}
+    : db_(other.db_), stmt_(std::exchange(other.stmt_, nullptr)), cache_(other.cache_) {}
 Statement& Statement::operator=(Statement&& other) noexcept {
   std::swap(db_, other.db_);
   std::swap(stmt_, other.stmt_);
+  std::swap(cache_, other.cache_);
   return *this;
 }
-Statement::~Statement() { sqlite3_finalize(stmt_); }
+Statement::~Statement() {
+  if (cache_ != nullptr && stmt_ != nullptr) {
+    cache_->give_back(stmt_);
+  } else {
+    sqlite3_finalize(stmt_);
+  }
+}
 
 void Statement::check(int rc) const {
   if (rc != SQLITE_OK) fail(db_, rc, "bind");

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -27,6 +28,7 @@ class SqliteError : public std::runtime_error {
 };
 
 class Statement;
+class StatementCache;
 
 //! An open connection. Move-only; closes on destruction.
 class Database {
@@ -46,13 +48,19 @@ class Database {
   void exec(std::string_view sql);
   //! Prepares one statement; the Statement must not outlive this Database.
   Statement prepare(std::string_view sql);
+  //! The same, compiled once per connection: on destruction the Statement is reset, its
+  //! bindings cleared, and kept for the next prepare_cached() of the same text (a text in use
+  //! gets a second, uncached statement). For fixed statements run per node or per query, whose
+  //! compilation would cost more than running them; never for text that varies.
+  Statement prepare_cached(std::string_view sql);
   std::int64_t last_insert_rowid() const;
   int changes() const;
   sqlite3* handle() const { return db_; }
 
  private:
-  explicit Database(sqlite3* db) : db_(db) {}
+  explicit Database(sqlite3* db);
   sqlite3* db_ = nullptr;
+  std::unique_ptr<StatementCache> cache_;  //!< idle statements of prepare_cached()
 };
 
 //! A prepared statement. bind() positions start at 1. step() returns true while a row is ready.
@@ -97,10 +105,12 @@ class Statement {
 
  private:
   friend class Database;
-  Statement(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}
+  Statement(sqlite3* db, sqlite3_stmt* stmt, StatementCache* cache = nullptr)
+      : db_(db), stmt_(stmt), cache_(cache) {}
   void check(int rc) const;
   sqlite3* db_ = nullptr;
   sqlite3_stmt* stmt_ = nullptr;
+  StatementCache* cache_ = nullptr;  //!< where the statement goes back to, if it came from there
 };
 
 //! Begins IMMEDIATE on construction; rolls back on destruction unless commit() was called.

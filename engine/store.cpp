@@ -82,13 +82,13 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
 }
 
 std::int64_t Store::head_revision() {
-  auto stmt = db_.prepare("SELECT coalesce(max(rev), 0) FROM revisions");
+  auto stmt = db_.prepare_cached("SELECT coalesce(max(rev), 0) FROM revisions");
   stmt.step();
   return stmt.column_int(0);
 }
 
 std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
-  auto stmt = db_.prepare(
+  auto stmt = db_.prepare_cached(
       "SELECT rev FROM revisions WHERE kind = 'frame' AND seq <= ?1 ORDER BY seq DESC, rev DESC "
       "LIMIT 1");
   stmt.bind(1, seq);
@@ -97,7 +97,7 @@ std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
 }
 
 std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
-  auto stmt = db_.prepare(
+  auto stmt = db_.prepare_cached(
       "SELECT rev FROM revisions WHERE stamp <= ?1 ORDER BY stamp DESC, rev DESC LIMIT 1");
   stmt.bind(1, stamp);
   if (!stmt.step()) return std::nullopt;
@@ -105,13 +105,15 @@ std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
 }
 
 VersionsAccess Store::versions_access(std::int64_t revision) {
-  // Measured on 10,000 nodes and 1,000,000 versions (bench/query_bench.cpp): per node about
-  // 2.5 ms per 1,000 nodes, through the index about 4 times that per version.
-  auto nodes = db_.prepare("SELECT coalesce(max(id), 0) FROM nodes");
+  // Measured on 10,000 live nodes, 19,912 ever created and 1,000,000 versions (memory-mapped,
+  // bench/query_bench.cpp): per node 3 to 4 us for each node alive at R and about 0.3 us for the
+  // others; through the index about 2.4 us for every version that ended after R, which includes
+  // the versions alive at R. The index wins only when the nodes ever created far outnumber them.
+  auto nodes = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
   nodes.step();
   const std::int64_t budget = nodes.column_int(0) / 4 + 16;
-  auto probe =
-      db_.prepare("SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
+  auto probe = db_.prepare_cached(
+      "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
   probe.bind(1, revision).bind(2, budget);
   probe.step();
   return probe.column_int(0) < budget ? VersionsAccess::kAliveIndex : VersionsAccess::kByNode;
@@ -133,7 +135,7 @@ std::string Store::versions_alive_at(VersionsAccess access, std::string_view rev
 
 bool Store::has_revision(std::int64_t rev) {
   if (rev == 0) return true;
-  auto stmt = db_.prepare("SELECT 1 FROM revisions WHERE rev = ?1");
+  auto stmt = db_.prepare_cached("SELECT 1 FROM revisions WHERE rev = ?1");
   stmt.bind(1, rev);
   return stmt.step();
 }

@@ -167,7 +167,7 @@ struct Candidate {
 //! The version of node `id` alive right after `revision` (score 1): one primary-key lookup.
 //! nullopt when the node did not exist yet or had been removed.
 std::optional<Candidate> version_at(Store& store, std::int64_t id, std::int64_t revision) {
-  auto stmt = store.db().prepare(
+  auto stmt = store.db().prepare_cached(
       "SELECT n.layer, n.name, v.state, v.parent_id, v.label, v.color, v.material, "
       "v.description, v.min_x, v.min_y, v.min_z, v.max_x, v.max_y, v.max_z, v.rev_to "
       "FROM node_versions v JOIN nodes n ON n.id = v.node_id "
@@ -226,7 +226,7 @@ class Places {
 
   std::optional<Parent> load(std::int64_t id) {
     if (!revision_) {
-      auto stmt = store_.db().prepare(
+      auto stmt = store_.db().prepare_cached(
           "SELECT layer, label, name, parent_id FROM nodes WHERE id = ?1");
       stmt.bind(1, id);
       if (!stmt.step()) return std::nullopt;
@@ -282,7 +282,7 @@ class Run {
 
   RevisionRef revision_ref(std::int64_t revision) {
     RevisionRef ref{revision, std::nullopt, std::nullopt};
-    auto stmt = store_.db().prepare(
+    auto stmt = store_.db().prepare_cached(
         "SELECT seq, stamp FROM revisions WHERE kind = 'frame' AND rev <= ?1 ORDER BY rev DESC "
         "LIMIT 1");
     stmt.bind(1, revision);
@@ -559,7 +559,7 @@ class Run {
   }
 
   RevisionRef revision_ref_exact(std::int64_t rev) {
-    auto stmt = store_.db().prepare("SELECT seq, stamp FROM revisions WHERE rev = ?1");
+    auto stmt = store_.db().prepare_cached("SELECT seq, stamp FROM revisions WHERE rev = ?1");
     stmt.bind(1, rev);
     RevisionRef ref{rev, std::nullopt, std::nullopt};
     if (stmt.step()) {
