@@ -2,7 +2,8 @@
 // Properties checked on every input: no crash, no hang, no sanitizer report; every rejection is a
 // QueryError whose caret message can be formatted; every accepted query prints a canonical text
 // that parses again and prints the same text (the round trip the documentation promises).
-// Build and run: see docs/query-language.md, "Fuzzing".
+// Built as the target query_parser_fuzz and run by ctest (fuzz_query_parser) when clang is
+// installed; by hand: docs/query-language.md, "Tests, golden files and fuzzing".
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
