@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -27,6 +28,7 @@ class SqliteError : public std::runtime_error {
 };
 
 class Statement;
+class StatementCache;
 
 //! An open connection. Move-only; closes on destruction.
 class Database {
@@ -46,13 +48,19 @@ class Database {
   void exec(std::string_view sql);
   //! Prepares one statement; the Statement must not outlive this Database.
   Statement prepare(std::string_view sql);
+  //! The same, compiled once per connection: on destruction the Statement is reset, its
+  //! bindings cleared, and kept for the next prepare_cached() of the same text (a text in use
+  //! gets a second, uncached statement). For fixed statements run per node or per query, whose
+  //! compilation would cost more than running them; never for text that varies.
+  Statement prepare_cached(std::string_view sql);
   std::int64_t last_insert_rowid() const;
   int changes() const;
   sqlite3* handle() const { return db_; }
 
  private:
-  explicit Database(sqlite3* db) : db_(db) {}
+  explicit Database(sqlite3* db);
   sqlite3* db_ = nullptr;
+  std::unique_ptr<StatementCache> cache_;  //!< idle statements of prepare_cached()
 };
 
 //! A prepared statement. bind() positions start at 1. step() returns true while a row is ready.
@@ -88,16 +96,21 @@ class Statement {
   double column_double(int column) const;
   std::string column_text(int column) const;
   std::optional<std::string> column_optional_text(int column) const;
+  //! The text without a copy, nullopt for NULL; valid until the next step(), reset() or column
+  //! call on this column.
+  std::optional<std::string_view> column_text_view(int column) const;
   std::optional<std::int64_t> column_optional_int(int column) const;
   std::optional<double> column_optional_double(int column) const;
   std::vector<std::byte> column_blob(int column) const;
 
  private:
   friend class Database;
-  Statement(sqlite3* db, sqlite3_stmt* stmt) : db_(db), stmt_(stmt) {}
+  Statement(sqlite3* db, sqlite3_stmt* stmt, StatementCache* cache = nullptr)
+      : db_(db), stmt_(stmt), cache_(cache) {}
   void check(int rc) const;
   sqlite3* db_ = nullptr;
   sqlite3_stmt* stmt_ = nullptr;
+  StatementCache* cache_ = nullptr;  //!< where the statement goes back to, if it came from there
 };
 
 //! Begins IMMEDIATE on construction; rolls back on destruction unless commit() was called.
@@ -112,6 +125,21 @@ class Transaction {
  private:
   Database& db_;
   bool open_ = true;
+};
+
+//! A read transaction: every statement until its destruction sees the same committed state,
+//! even while another connection commits (WAL). Inside a transaction already open it does
+//! nothing, the enclosing one holding the snapshot. Ends without writing anything.
+class ReadTransaction {
+ public:
+  explicit ReadTransaction(Database& db);
+  ReadTransaction(const ReadTransaction&) = delete;
+  ReadTransaction& operator=(const ReadTransaction&) = delete;
+  ~ReadTransaction();
+
+ private:
+  Database& db_;
+  bool owns_;
 };
 
 }  // namespace lost3dsg

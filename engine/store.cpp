@@ -72,19 +72,23 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
     migrate(db);
   }
   db.exec("PRAGMA foreign_keys = ON");
+  // Reads of a past revision touch a page per node: memory-mapped, a page costs no system call
+  // and no copy (3 to 4 times faster at 10,000 nodes, bench/query_bench.cpp). SQLite still
+  // writes through the file.
+  db.exec("PRAGMA mmap_size = 1073741824");
   // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
   register_similarity_functions(db.handle(), {});
   return Store(std::move(db), path);
 }
 
 std::int64_t Store::head_revision() {
-  auto stmt = db_.prepare("SELECT coalesce(max(rev), 0) FROM revisions");
+  auto stmt = db_.prepare_cached("SELECT coalesce(max(rev), 0) FROM revisions");
   stmt.step();
   return stmt.column_int(0);
 }
 
 std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
-  auto stmt = db_.prepare(
+  auto stmt = db_.prepare_cached(
       "SELECT rev FROM revisions WHERE kind = 'frame' AND seq <= ?1 ORDER BY seq DESC, rev DESC "
       "LIMIT 1");
   stmt.bind(1, seq);
@@ -93,16 +97,45 @@ std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
 }
 
 std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
-  auto stmt = db_.prepare(
+  auto stmt = db_.prepare_cached(
       "SELECT rev FROM revisions WHERE stamp <= ?1 ORDER BY stamp DESC, rev DESC LIMIT 1");
   stmt.bind(1, stamp);
   if (!stmt.step()) return std::nullopt;
   return stmt.column_int(0);
 }
 
+VersionsAccess Store::versions_access(std::int64_t revision) {
+  // Measured on 10,000 live nodes, 19,912 ever created and 1,000,000 versions (memory-mapped,
+  // bench/query_bench.cpp): per node 3 to 4 us for each node alive at R and about 0.3 us for the
+  // others; through the index about 2.4 us for every version that ended after R, which includes
+  // the versions alive at R. The index wins only when the nodes ever created far outnumber them.
+  auto nodes = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
+  nodes.step();
+  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
+  auto probe = db_.prepare_cached(
+      "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
+  probe.bind(1, revision).bind(2, budget);
+  probe.step();
+  return probe.column_int(0) < budget ? VersionsAccess::kAliveIndex : VersionsAccess::kByNode;
+}
+
+std::string Store::versions_alive_at(VersionsAccess access, std::string_view revision_param) {
+  const std::string r(revision_param);
+  if (access == VersionsAccess::kAliveIndex) {
+    return "FROM node_versions v CROSS JOIN nodes n ON n.id = v.node_id WHERE v.rev_to > " + r +
+           " AND v.rev_from <= " + r;
+  }
+  // A node removed at or before R (its state is 'removed' and updated_rev the removal) has no
+  // version alive at R: skipped without a lookup.
+  return "FROM nodes n CROSS JOIN node_versions v ON v.node_id = n.id AND v.rev_from = "
+         "(SELECT max(w.rev_from) FROM node_versions w WHERE w.node_id = n.id AND w.rev_from <= " +
+         r + ") WHERE n.created_rev <= " + r +
+         " AND NOT (n.state = 'removed' AND n.updated_rev <= " + r + ") AND v.rev_to > " + r;
+}
+
 bool Store::has_revision(std::int64_t rev) {
   if (rev == 0) return true;
-  auto stmt = db_.prepare("SELECT 1 FROM revisions WHERE rev = ?1");
+  auto stmt = db_.prepare_cached("SELECT 1 FROM revisions WHERE rev = ?1");
   stmt.bind(1, rev);
   return stmt.step();
 }
