@@ -27,7 +27,7 @@ std::vector<float> from_blob(std::span<const std::byte> blob) {
 
 std::vector<std::vector<float>> CachedEncoder::embed(std::span<const std::string> texts) {
   std::vector<std::vector<float>> result(texts.size());
-  auto lookup = db_.prepare("SELECT vector FROM embeddings WHERE model = ?1 AND text = ?2");
+  auto lookup = db_.prepare_cached("SELECT vector FROM embeddings WHERE model = ?1 AND text = ?2");
   std::map<std::string, std::vector<std::size_t>> missing;  // text -> positions in `texts`
   for (std::size_t i = 0; i < texts.size(); ++i) {
     lookup.bind(1, model_id()).bind(2, texts[i]);
@@ -43,7 +43,7 @@ std::vector<std::vector<float>> CachedEncoder::embed(std::span<const std::string
   for (const auto& [text, positions] : missing) batch.push_back(text);
   std::vector<std::vector<float>> vectors = model_.embed(batch);
   model_texts_ += static_cast<std::int64_t>(batch.size());
-  auto insert = db_.prepare(
+  auto insert = db_.prepare_cached(
       "INSERT OR IGNORE INTO embeddings (model, text, dim, vector) VALUES (?1, ?2, ?3, ?4)");
   for (std::size_t b = 0; b < batch.size(); ++b) {
     insert.bind(1, model_id()).bind(2, batch[b]).bind(3, static_cast<std::int64_t>(vectors[b].size()));

@@ -102,7 +102,7 @@ std::vector<Node> load_live_nodes(Store& store) {
 }
 
 std::optional<Node> find_node(Store& store, std::int64_t id) {
-  auto stmt = store.db().prepare(std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1");
+  auto stmt = store.db().prepare_cached(std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1");
   stmt.bind(1, id);
   if (!stmt.step()) return std::nullopt;
   return read_node(stmt);
@@ -135,7 +135,7 @@ std::vector<StoredObservation> load_pending_observations(Store& store, std::int6
 
 RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
     : store_(store), transaction_(store.db()) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO revisions (kind, source, seq, stamp, mode, camera, applied_at, n_detections) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   stmt.bind(1, info.kind).bind(2, info.source).bind(3, info.seq).bind(4, info.stamp);
@@ -150,7 +150,7 @@ std::int64_t RevisionWriter::add_observation(int det_index, const Detection& det
                                              std::optional<std::int64_t> node_id,
                                              const std::string& decision,
                                              const MatchScore& score) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO observations (rev, det_index, node_id, decision, label, color, material, "
       "description, min_x, min_y, min_z, max_x, max_y, max_z, confidence, layer, truth, score, "
       "s_label, s_colour, s_material, s_description) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
@@ -173,12 +173,12 @@ void RevisionWriter::resolve_observation(std::int64_t observation_id,
                                          std::optional<std::int64_t> node_id,
                                          const std::string& decision) {
   auto stmt =
-      store_.db().prepare("UPDATE observations SET node_id = ?1, decision = ?2 WHERE id = ?3");
+      store_.db().prepare_cached("UPDATE observations SET node_id = ?1, decision = ?2 WHERE id = ?3");
   stmt.bind(1, node_id).bind(2, decision).bind(3, observation_id).run();
 }
 
 void RevisionWriter::spawn(Node& node, const EventRecord& event) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO nodes (layer, name, state, parent_id, label, color, material, description, "
       "min_x, min_y, min_z, max_x, max_y, max_z, first_seen_seq, last_seen_seq, observations, "
       "created_rev, updated_rev) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
@@ -193,7 +193,7 @@ void RevisionWriter::spawn(Node& node, const EventRecord& event) {
 
 void RevisionWriter::update(const Node& node, const EventRecord& event) {
   if (node.state == NodeState::kRemoved) throw std::logic_error("update() of a removed node");
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "UPDATE nodes SET layer = ?1, name = ?2, state = ?3, parent_id = ?4, label = ?5, color = ?6, "
       "material = ?7, description = ?8, min_x = ?9, min_y = ?10, min_z = ?11, max_x = ?12, "
       "max_y = ?13, max_z = ?14, first_seen_seq = ?15, last_seen_seq = ?16, observations = ?17, "
@@ -207,28 +207,28 @@ void RevisionWriter::update(const Node& node, const EventRecord& event) {
 }
 
 void RevisionWriter::remove(std::int64_t node_id, const EventRecord& event) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "UPDATE nodes SET state = 'removed', updated_rev = ?1 WHERE id = ?2");
   stmt.bind(1, rev_).bind(2, node_id).run();
   close_version(node_id);
-  auto box = store_.db().prepare("DELETE FROM node_boxes WHERE node_id = ?1");
+  auto box = store_.db().prepare_cached("DELETE FROM node_boxes WHERE node_id = ?1");
   box.bind(1, node_id).run();
   record_event(node_id, event);
 }
 
 void RevisionWriter::set_misses(std::int64_t node_id, int misses) {
-  auto stmt = store_.db().prepare("UPDATE nodes SET misses = ?1 WHERE id = ?2");
+  auto stmt = store_.db().prepare_cached("UPDATE nodes SET misses = ?1 WHERE id = ?2");
   stmt.bind(1, misses).bind(2, node_id).run();
 }
 
 void RevisionWriter::set_moved_to(std::int64_t node_id, std::optional<std::int64_t> moved_to) {
-  auto stmt = store_.db().prepare("UPDATE nodes SET moved_to = ?1 WHERE id = ?2");
+  auto stmt = store_.db().prepare_cached("UPDATE nodes SET moved_to = ?1 WHERE id = ?2");
   stmt.bind(1, moved_to).bind(2, node_id).run();
 }
 
 void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,
                                    std::int64_t count, std::span<const float> unit_vector) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO node_embeddings (node_id, model, count, vector) VALUES (?1, ?2, ?3, ?4) "
       "ON CONFLICT (node_id) DO UPDATE SET model = excluded.model, count = excluded.count, "
       "vector = excluded.vector");
@@ -236,7 +236,7 @@ void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& mode
 }
 
 void RevisionWriter::vote(std::int64_t node_id, const char* attribute, const std::string& value) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
       "VALUES (?1, ?2, ?3, 1, ?4) ON CONFLICT (node_id, attribute, value) "
       "DO UPDATE SET votes = votes + 1, last_rev = excluded.last_rev");
@@ -244,7 +244,7 @@ void RevisionWriter::vote(std::int64_t node_id, const char* attribute, const std
 }
 
 void RevisionWriter::write_version(const Node& node) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO node_versions (node_id, rev_from, state, parent_id, label, color, material, "
       "description, min_x, min_y, min_z, max_x, max_y, max_z, first_seen_seq, last_seen_seq, "
       "observations) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, "
@@ -254,7 +254,7 @@ void RevisionWriter::write_version(const Node& node) {
   bind_box(stmt, 9, node.box);
   stmt.bind(15, node.first_seen_seq).bind(16, node.last_seen_seq).bind(17, node.observations);
   stmt.run();
-  auto box = store_.db().prepare(
+  auto box = store_.db().prepare_cached(
       "INSERT OR REPLACE INTO node_boxes (node_id, min_x, max_x, min_y, max_y, min_z, max_z) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
   box.bind(1, node.id);
@@ -266,16 +266,16 @@ void RevisionWriter::write_version(const Node& node) {
 
 void RevisionWriter::close_version(std::int64_t node_id) {
   // A version begun in this very revision is superseded, not closed: [rev, rev) would be empty.
-  auto superseded = store_.db().prepare(
+  auto superseded = store_.db().prepare_cached(
       "DELETE FROM node_versions WHERE node_id = ?1 AND rev_from = ?2");
   superseded.bind(1, node_id).bind(2, rev_).run();
-  auto close = store_.db().prepare(
+  auto close = store_.db().prepare_cached(
       "UPDATE node_versions SET rev_to = ?1 WHERE node_id = ?2 AND rev_to = ?3");
   close.bind(1, rev_).bind(2, node_id).bind(3, kOpenEnd).run();
 }
 
 void RevisionWriter::record_event(std::int64_t node_id, const EventRecord& event) {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "INSERT INTO events (rev, node_id, kind, reason, observation_id, details) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
   stmt.bind(1, rev_).bind(2, node_id).bind(3, to_string(event.kind)).bind(4, event.reason);
@@ -289,7 +289,7 @@ void RevisionWriter::record_event(std::int64_t node_id, const EventRecord& event
 void RevisionWriter::count(EventKind kind) { ++counts_[static_cast<int>(kind)]; }
 
 void RevisionWriter::commit() {
-  auto stmt = store_.db().prepare(
+  auto stmt = store_.db().prepare_cached(
       "UPDATE revisions SET n_spawned = ?1, n_updated = ?2, n_moved = ?3, n_uncertain = ?4, "
       "n_recovered = ?5, n_removed = ?6 WHERE rev = ?7");
   auto n = [&](EventKind kind) { return counts_[static_cast<int>(kind)]; };

@@ -28,7 +28,7 @@ struct SourceState {
 };
 
 SourceState load_source(Store& store, const std::string& source) {
-  auto stmt = store.db().prepare("SELECT last_seq, mode FROM sources WHERE source = ?1");
+  auto stmt = store.db().prepare_cached("SELECT last_seq, mode FROM sources WHERE source = ?1");
   stmt.bind(1, source);
   SourceState state;
   if (stmt.step()) {
@@ -39,7 +39,7 @@ SourceState load_source(Store& store, const std::string& source) {
 }
 
 void save_source(Store& store, const std::string& source, const SourceState& state) {
-  auto stmt = store.db().prepare(
+  auto stmt = store.db().prepare_cached(
       "INSERT INTO sources (source, last_seq, mode) VALUES (?1, ?2, ?3) "
       "ON CONFLICT (source) DO UPDATE SET last_seq = excluded.last_seq, mode = excluded.mode");
   stmt.bind(1, source).bind(2, state.last_seq).bind(3, to_string(state.mode)).run();
