@@ -27,6 +27,12 @@ NodeState parse_state(const std::string& text) {
   return NodeState::kPersistent;
 }
 
+// Reads min_x, min_y, min_z, max_x, max_y, max_z from columns first..first+5.
+Box read_box(const Statement& row, int first) {
+  return {{row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
+          {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
+}
+
 Node read_node(const Statement& row) {
   Node node;
   node.id = row.column_int(0);
@@ -38,8 +44,7 @@ Node read_node(const Statement& row) {
   node.color = row.column_optional_text(6);
   node.material = row.column_optional_text(7);
   node.description = row.column_optional_text(8);
-  node.box.min = {row.column_double(9), row.column_double(10), row.column_double(11)};
-  node.box.max = {row.column_double(12), row.column_double(13), row.column_double(14)};
+  node.box = read_box(row, 9);
   node.first_seen_seq = row.column_optional_int(15);
   node.last_seen_seq = row.column_optional_int(16);
   node.observations = row.column_int(17);
@@ -123,8 +128,7 @@ std::vector<StoredObservation> load_pending_observations(Store& store, std::int6
     d.color = stmt.column_optional_text(4);
     d.material = stmt.column_optional_text(5);
     d.description = stmt.column_optional_text(6);
-    d.box.min = {stmt.column_double(7), stmt.column_double(8), stmt.column_double(9)};
-    d.box.max = {stmt.column_double(10), stmt.column_double(11), stmt.column_double(12)};
+    d.box = read_box(stmt, 7);
     d.confidence = stmt.column_optional_double(13);
     if (auto layer = stmt.column_optional_text(14)) d.layer = parse_layer(*layer);
     d.truth = stmt.column_optional_text(15);

@@ -222,6 +222,10 @@ struct SceneUpdater::State {
   void prune_paper(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
 
   bool live(const Tracked& t) const { return t.node.state != NodeState::kRemoved; }
+  //! "At the node's place": centres within this distance, for boxes of these diagonals.
+  double near_gate(double diagonal, double other_diagonal) const {
+    return config.near_gate + config.near_gate_per_size * std::max(diagonal, other_diagonal);
+  }
 };
 
 void SceneUpdater::State::reload() {
@@ -238,9 +242,7 @@ void SceneUpdater::State::file(std::size_t n) {
 
 std::vector<std::size_t> SceneUpdater::State::candidates_for(const Encoded& e, bool far_too) {
   const NodeIndex& same_layer = index[static_cast<int>(e.layer)];
-  const double reach =
-      config.near_gate + config.near_gate_per_size * std::max(same_layer.max_diagonal(),
-                                                              box_diagonal(e.detection.box));
+  const double reach = near_gate(same_layer.max_diagonal(), box_diagonal(e.detection.box));
   std::vector<std::size_t> pool = same_layer.near(e.detection.box.center(), reach);
   if (far_too) {
     // Far candidates (a move, or a link to one): when both sides have a description it must
@@ -368,8 +370,7 @@ std::optional<std::size_t> SceneUpdater::State::confirming(const Encoded& e) {
     if (candidate.layer != e.layer) continue;
     const double distance = (candidate.detection.box.center() - e.detection.box.center()).norm();
     const double gate =
-        config.near_gate + config.near_gate_per_size * std::max(box_diagonal(candidate.detection.box),
-                                                                box_diagonal(e.detection.box));
+        near_gate(box_diagonal(candidate.detection.box), box_diagonal(e.detection.box));
     if (distance > gate) continue;
     LsfComponents c = lsf(e.attributes, candidate.bind(), options);
     if (c.total && *c.total >= config.tau_near && (!best || *c.total > best_total)) {
@@ -430,9 +431,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       if (!live(t) && t.moved_to) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
       const double distance = (t.node.box.center() - e.detection.box.center()).norm();
-      const double gate = config.near_gate +
-                          config.near_gate_per_size *
-                              std::max(box_diagonal(t.node.box), box_diagonal(e.detection.box));
+      const double gate = near_gate(box_diagonal(t.node.box), box_diagonal(e.detection.box));
       const bool near = distance <= gate;
       if (!c.total) {
         // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
