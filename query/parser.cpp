@@ -215,8 +215,9 @@ class Parser {
       // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
       while (peek_word_in(kFillers)) advance();
       // "history" starts the history form only as "history of/for": "list history object" is a
-      // list (its canonical text must read back the same, found by the fuzzer).
-      if (peek_word("history") && peek_word_in({"of", "for"}, 1)) {
+      // list (its canonical text must read back the same, found by the fuzzer). Fillers are
+      // looked past, as the phrase drops them: "list history a for x" is x's history.
+      if (peek_word("history") && word_past_fillers({"of", "for"}, 1)) {
         parse_history(query);
       } else if (peek_word("changes") && changes_clause_ahead(1)) {
         advance();
@@ -377,13 +378,23 @@ class Parser {
   //! Whether a time clause starts here; phrases end before one.
   //! After "list/show changes": the changes form only if what follows reads as its clause
   //! ("list changes nail" lists objects; its canonical text must read back the same).
+  //! Fillers are looked past, as a phrase drops them ("list changes a between ..." is no list).
   bool changes_clause_ahead(std::size_t ahead) {
+    while (peek_word_in(kFillers, ahead)) ++ahead;
     if (peek_word_in({"since", "after", "from", "between"}, ahead)) return true;
     const std::size_t saved = position_;
     position_ = std::min(position_ + ahead, tokens_.size() - 1);
     const bool time = time_clause_ahead();
     position_ = saved;
     return time;
+  }
+
+  //! Whether one of `words` comes `ahead` tokens on, past any fillers before it.
+  bool word_past_fillers(Words words, std::size_t ahead) const {
+    for (;; ++ahead) {
+      if (peek_word_in(words, ahead)) return true;
+      if (!peek_word_in(kFillers, ahead)) return false;
+    }
   }
 
   bool time_clause_ahead() const {
@@ -720,6 +731,7 @@ class Parser {
 
   void parse_history(Query& query) {
     advance();  // "history"
+    while (!peek_word_in({"of", "for"}) && peek_word_in(kFillers)) advance();
     if (!accept("of")) accept("for");
     query.form = Form::kHistory;
     query.subject = parse_subject(no_stops, "history of", "history of the hammer");
@@ -727,6 +739,7 @@ class Parser {
 
   void parse_changes(Query& query) {
     query.form = Form::kChanges;
+    while (peek_word_in(kFillers)) advance();
     if (accept("since") || accept("after") || accept("from")) {
       query.since = parse_reference("since");
       if (accept("until") || accept("to") || accept("till") || accept("and"))

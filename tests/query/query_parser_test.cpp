@@ -234,6 +234,14 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   const std::string changes = to_string(parse("list changes nail in the room"));
   EXPECT_EQ(to_string(parse(changes)), changes);
   EXPECT_EQ(parse("list changes since revision 2").form, Form::kChanges);
+  // Found by the CI fuzz run: a phrase drops fillers, so the form's clause is looked for past
+  // them, else "list changes a between ..." listed a phrase that read back as changes.
+  EXPECT_THROW(parse("list changes ,,a ,,between near t time inqe,,s"), QueryError);
+  EXPECT_EQ(parse("list changes the since revision 2").since->number, 2);
+  EXPECT_EQ(parse("list history a for the mug").form, Form::kHistory);
+  EXPECT_EQ(words(parse("list history a for the mug").subject), std::vector<std::string>{"mug"});
+  const std::string history_list = to_string(parse("list history a of the mug"));
+  EXPECT_EQ(to_string(parse(history_list)), history_list);
   EXPECT_EQ(parse("show changes at revision 2").form, Form::kChanges);
   EXPECT_THROW(parse("where's near to to"), QueryError);       // found by the fuzzer
 
