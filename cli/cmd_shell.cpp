@@ -133,6 +133,7 @@ void add_shell_command(CLI::App& app, int& exit_status) {
                      "installed ("
                   << fallback << ")\n";
       Store store = Store::open(args->db, OpenMode::kReadOnly);
+      store.map_into_memory();  // a session of many questions
       query::QueryOptions options;
       options.now = args->now;
       query::Shell shell(store, *scorer, options);

@@ -72,10 +72,6 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
     migrate(db);
   }
   db.exec("PRAGMA foreign_keys = ON");
-  // Reads of a past revision touch a page per node: memory-mapped, a page costs no system call
-  // and no copy (3 to 4 times faster at 10,000 nodes, bench/query_bench.cpp). SQLite still
-  // writes through the file.
-  db.exec("PRAGMA mmap_size = 1073741824");
   // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
   register_similarity_functions(db.handle(), {});
   return Store(std::move(db), path);
@@ -103,6 +99,8 @@ std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
   if (!stmt.step()) return std::nullopt;
   return stmt.column_int(0);
 }
+
+void Store::map_into_memory() { db_.exec("PRAGMA mmap_size = 1073741824"); }
 
 VersionsAccess Store::versions_access(std::int64_t revision) {
   // Measured on 10,000 live nodes, 19,912 ever created and 1,000,000 versions (memory-mapped,

@@ -1,7 +1,7 @@
 // engine/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
-// Opening migrates the schema, registers the similarity SQL functions (lsf, cosine, ...,
-// engine/similarity/sqlite_functions.h) and memory-maps up to 1 GiB of the file for reads
-// (PRAGMA mmap_size); revisions, and how to read the scene at one, are resolved here. Writes happen
+// Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
+// engine/similarity/sqlite_functions.h); revisions, and how to read the scene at one, are
+// resolved here. Writes happen
 // through the scene update (engine/scene_update.h), one transaction per revision. A Store belongs
 // to one thread.
 #pragma once
@@ -37,6 +37,13 @@ class Store {
 
   Database& db() { return db_; }
   const std::filesystem::path& path() const { return path_; }
+
+  //! For a connection that reads much and long (the shell, a daemon, a planner holding the
+  //! Store): maps up to 1 GiB of the file into memory, so that a page read again costs no system
+  //! call and no copy. Reading the scene at a past revision again is then about twice as fast,
+  //! but the first read of every page becomes a page fault, which made a process that reads once
+  //! (lost3dsg export) 3 times slower on the development VM (bench/query_bench.cpp).
+  void map_into_memory();
 
   //! The latest committed revision; 0 for an empty database.
   std::int64_t head_revision();
