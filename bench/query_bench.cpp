@@ -373,6 +373,15 @@ BENCHMARK_CAPTURE(BM_Ask, blue_logo_semantic, Scorer::kSemantic,
                   "where is the mug with the blue logo")
     ->Apply(with_min)
     ->Apply(read_or_mapped);
+BENCHMARK_CAPTURE(BM_Ask, count_mugs_semantic, Scorer::kSemantic, "how many mugs are there")
+    ->Apply(with_min)
+    ->Apply(read_or_mapped);
+BENCHMARK_CAPTURE(BM_Ask, near_laptop_semantic, Scorer::kSemantic, "what is near the laptop")
+    ->Apply(with_min)
+    ->Apply(read_or_mapped);
+BENCHMARK_CAPTURE(BM_Ask, list_objects_past, Scorer::kLexical, "list objects at revision {mid}")
+    ->Apply(with_min)
+    ->Apply(read_or_mapped);
 BENCHMARK_CAPTURE(BM_Ask, red_hammer_past_semantic, Scorer::kSemantic,
                   "where was the red hammer at revision {mid}")
     ->Apply(with_min)

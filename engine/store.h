@@ -1,9 +1,8 @@
 // engine/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
 // Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
 // engine/similarity/sqlite_functions.h); revisions, and how to read the scene at one, are
-// resolved here. Writes happen
-// through the scene update (engine/scene_update.h), one transaction per revision. A Store belongs
-// to one thread.
+// resolved here. Writes happen through the scene update (engine/scene_update.h), one transaction
+// per revision. A Store belongs to one thread.
 #pragma once
 
 #include <cstdint>
@@ -22,7 +21,8 @@ enum class OpenMode {
   kReadOnly,  //!< no query can modify the database (SQLITE_OPEN_READONLY and query_only)
 };
 
-//! How the node versions alive right after a past revision R are read fastest (docs/schema.md).
+//! How the node versions alive right after a past revision R are read fastest
+//! (docs/query-language.md, "Performance").
 enum class VersionsAccess {
   kAliveIndex,  //!< node_versions_alive (rev_to, rev_from): few versions ended after R
   kByNode,      //!< per node, its last version started at or before R (primary key)
