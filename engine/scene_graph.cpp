@@ -273,8 +273,11 @@ void RevisionWriter::close_version(std::int64_t node_id) {
   auto superseded = store_.db().prepare_cached(
       "DELETE FROM node_versions WHERE node_id = ?1 AND rev_from = ?2");
   superseded.bind(1, node_id).bind(2, rev_).run();
+  // The open version is the node's latest: found by the primary key, not by the index on rev_to,
+  // which SQLite would otherwise search through every live node's open version.
   auto close = store_.db().prepare_cached(
-      "UPDATE node_versions SET rev_to = ?1 WHERE node_id = ?2 AND rev_to = ?3");
+      "UPDATE node_versions SET rev_to = ?1 WHERE node_id = ?2 AND rev_to = ?3 AND rev_from = "
+      "(SELECT rev_from FROM node_versions WHERE node_id = ?2 ORDER BY rev_from DESC LIMIT 1)");
   close.bind(1, rev_).bind(2, node_id).bind(3, kOpenEnd).run();
 }
 

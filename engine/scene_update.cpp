@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 
 #include "engine/assignment.h"
 #include "engine/embedding_cache.h"
@@ -196,7 +197,8 @@ struct SceneUpdater::State {
   //! Files nodes[n] in the index under its current box and label.
   void file(std::size_t n);
   //! Indices of the nodes of `e`'s layer that may be candidates: near its box, or labelled alike.
-  std::vector<std::size_t> candidates_for(const Encoded& e, bool far_too);
+  std::vector<std::size_t> near_candidates(const Encoded& e) const;
+  std::vector<std::size_t> far_candidates(const Encoded& e);
   ApplyResult apply_frame(const Frame& frame);
   ApplyResult apply_map(const MapUpdate& map);
   ApplyResult apply_mode(const ModeChange& change);
@@ -240,40 +242,42 @@ void SceneUpdater::State::file(std::size_t n) {
   index[static_cast<int>(node.layer)].place(n, node.box, lower(node.label), nodes[n].description);
 }
 
-std::vector<std::size_t> SceneUpdater::State::candidates_for(const Encoded& e, bool far_too) {
+std::vector<std::size_t> SceneUpdater::State::near_candidates(const Encoded& e) const {
   const NodeIndex& same_layer = index[static_cast<int>(e.layer)];
   const double reach = near_gate(same_layer.max_diagonal(), box_diagonal(e.detection.box));
   std::vector<std::size_t> pool = same_layer.near(e.detection.box.center(), reach);
-  if (far_too) {
-    // Far candidates (a move, or a link to one): when both sides have a description it must
-    // agree (tau_move_description), and the embedding index finds exactly those nodes. Nodes
-    // without a description, or a detection without one, fall back to the label.
-    const bool by_description = !e.description.empty();
-    if (by_description) {
-      std::vector<std::size_t> alike = same_layer.described_like(
-          e.description, static_cast<float>(config.tau_move_description));
-      pool.insert(pool.end(), alike.begin(), alike.end());
+  std::sort(pool.begin(), pool.end());
+  return pool;
+}
+
+std::vector<std::size_t> SceneUpdater::State::far_candidates(const Encoded& e) {
+  // A move, or a link to one: when both sides have a description it must agree
+  // (tau_move_description), and the embedding index finds exactly those nodes. Nodes without a
+  // description, or a detection without one, fall back to the label.
+  const NodeIndex& same_layer = index[static_cast<int>(e.layer)];
+  const bool by_description = !e.description.empty();
+  std::vector<std::size_t> pool;
+  if (by_description) {
+    pool = same_layer.described_like(e.description, static_cast<float>(config.tau_move_description));
+  }
+  auto label_alike = [&](const std::string& label) {
+    auto term = label_terms.find(label);
+    if (term == label_terms.end()) {
+      term = label_terms.emplace(label, encode_term(label, models.lexicon())).first;
     }
-    auto label_alike = [&](const std::string& label) {
-      auto term = label_terms.find(label);
-      if (term == label_terms.end()) {
-        term = label_terms.emplace(label, encode_term(label, models.lexicon())).first;
-      }
-      const auto similarity = compare_terms(e.attributes.label, term->second, options).similarity;
-      return similarity && *similarity >= config.move_min_label_similarity;
-    };
-    if (by_description) {
-      for (std::size_t n : same_layer.undescribed()) {
-        if (label_alike(lower(nodes[n].node.label))) pool.push_back(n);
-      }
-    } else {
-      for (const auto& [label, members] : same_layer.by_label()) {
-        if (label_alike(label)) pool.insert(pool.end(), members.begin(), members.end());
-      }
+    const auto similarity = compare_terms(e.attributes.label, term->second, options).similarity;
+    return similarity && *similarity >= config.move_min_label_similarity;
+  };
+  if (by_description) {
+    for (std::size_t n : same_layer.undescribed()) {
+      if (label_alike(lower(nodes[n].node.label))) pool.push_back(n);
+    }
+  } else {
+    for (const auto& [label, members] : same_layer.by_label()) {
+      if (label_alike(label)) pool.insert(pool.end(), members.begin(), members.end());
     }
   }
   std::sort(pool.begin(), pool.end());
-  pool.erase(std::unique(pool.begin(), pool.end()), pool.end());
   return pool;
 }
 
@@ -398,7 +402,7 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
 }
 
 // Ours: candidates at the node's place (spatially gated) or, for a clear semantic match, far
-// from it (a move); one-to-one by maximal total utility; near matches always beat far ones.
+// from it (a move); one-to-one by maximal total utility, at the nodes' places first, then far.
 std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& detections,
                                                           Mode mode) {
   struct Candidate {
@@ -415,9 +419,12 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   std::vector<std::optional<Candidate>> maybe_moved(detections.size());
   std::map<std::size_t, std::size_t> column_of;  // node index -> column
   std::vector<std::size_t> columns;
-  for (std::size_t d = 0; d < detections.size(); ++d) {
+  std::vector<std::optional<double>> best_total(detections.size());
+  std::vector<std::set<std::size_t>> considered(detections.size());
+  const bool far_too = mode == Mode::kTracking || config.moves_in_exploration;
+  auto consider = [&](std::size_t d, std::size_t n) {
+    if (!considered[d].insert(n).second) return;
     const Encoded& e = detections[d];
-    std::optional<double> best_total;
     auto add = [&](const Candidate& candidate) {
       if (!column_of.count(candidate.node)) {
         column_of[candidate.node] = columns.size();
@@ -425,70 +432,91 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       }
       candidates[d].push_back(candidate);
     };
-    const bool far_too = mode == Mode::kTracking || config.moves_in_exploration;
-    for (std::size_t n : candidates_for(e, far_too)) {
-      Tracked& t = nodes[n];
-      if (!live(t) && t.moved_to) continue;
-      LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
-      const double distance = (t.node.box.center() - e.detection.box.center()).norm();
-      const double gate = near_gate(box_diagonal(t.node.box), box_diagonal(e.detection.box));
-      const bool near = distance <= gate;
-      if (!c.total) {
-        // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
-        // it never moves or brings back a node.
-        if (near && t.node.state == NodeState::kPersistent) add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
-        continue;
-      }
-      if (!best_total || *c.total > *best_total) {
-        best_total = c.total;
-        decisions[d].best_other = t.node.id;
-        decisions[d].components = c;
-        decisions[d].distance = distance;
-      }
-      // The map's fixed surfaces match only at their place. A removed node may come back far
-      // from it: the object was moved while unobserved and its old place was seen empty.
-      // Exploration assumes a static world (the paper's premise): nothing moves while mapping.
-      const bool may_move = !t.node.name && (live(t) || config.recover_removed) && far_too;
-      const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
-      // A far match claims a move: the description, which tells look-alikes apart, must agree.
-      const std::optional<double> described = c[LsfPart::description].similarity;
-      const bool admissible =
-          near ? *c.total >= tau
-               : may_move && *c.total >= config.tau_move && described &&
-                     *described >= config.tau_move_description;
-      const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
-      if (admissible) add(candidate);
-      if (!near && may_move && live(t) && *c.total >= config.tau_move &&
-          (!described || *described >= config.tau_move_description) &&
-          (!maybe_moved[d] || *c.total > *maybe_moved[d]->components.total)) {
-        maybe_moved[d] = candidate;
-      }
+    Tracked& t = nodes[n];
+    if (!live(t) && t.moved_to) return;
+    LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
+    const double distance = (t.node.box.center() - e.detection.box.center()).norm();
+    const double gate = near_gate(box_diagonal(t.node.box), box_diagonal(e.detection.box));
+    const bool near = distance <= gate;
+    if (!c.total) {
+      // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
+      // it never moves or brings back a node.
+      if (near && t.node.state == NodeState::kPersistent)
+        add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
+      return;
     }
-  }
-  std::vector<std::vector<std::optional<double>>> utility(
-      detections.size(), std::vector<std::optional<double>>(columns.size()));
-  for (std::size_t d = 0; d < detections.size(); ++d) {
-    for (const Candidate& c : candidates[d]) {
-      const double semantic = c.components.total.value_or(0.0);
-      utility[d][column_of[c.node]] =
-          c.near ? 1.0 + semantic + config.spatial_weight * c.closeness : semantic;
+    if (!best_total[d] || *c.total > *best_total[d]) {
+      best_total[d] = c.total;
+      decisions[d].best_other = t.node.id;
+      decisions[d].components = c;
+      decisions[d].distance = distance;
     }
-  }
-  std::vector<std::optional<std::size_t>> assigned = assign_one_to_one(utility);
+    // The map's fixed surfaces match only at their place. A removed node may come back far
+    // from it: the object was moved while unobserved and its old place was seen empty.
+    // Exploration assumes a static world (the paper's premise): nothing moves while mapping.
+    const bool may_move = !t.node.name && (live(t) || config.recover_removed) && far_too;
+    const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
+    // A far match claims a move: the description, which tells look-alikes apart, must agree.
+    const std::optional<double> described = c[LsfPart::description].similarity;
+    const bool admissible =
+        near ? *c.total >= tau
+             : may_move && *c.total >= config.tau_move && described &&
+                   *described >= config.tau_move_description;
+    const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
+    if (admissible) add(candidate);
+    if (!near && may_move && live(t) && *c.total >= config.tau_move &&
+        (!described || *described >= config.tau_move_description) &&
+        (!maybe_moved[d] || *c.total > *maybe_moved[d]->components.total)) {
+      maybe_moved[d] = candidate;
+    }
+  };
+  // One to one by maximal total utility, over the candidates `allowed` admits, between the
+  // detections not yet paired and the nodes not yet taken.
+  std::vector<std::optional<std::size_t>> paired(detections.size());  // node index
   std::vector<bool> taken(nodes.size(), false);
-  for (const auto& column : assigned) {
-    if (column) taken[columns[*column]] = true;
+  auto pair_up = [&](auto allowed) {
+    std::vector<std::vector<std::optional<double>>> utility(
+        detections.size(), std::vector<std::optional<double>>(columns.size()));
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      if (paired[d]) continue;
+      for (const Candidate& c : candidates[d]) {
+        if (!allowed(c) || taken[c.node]) continue;
+        const double semantic = c.components.total.value_or(0.0);
+        utility[d][column_of[c.node]] =
+            c.near ? 1.0 + semantic + config.spatial_weight * c.closeness : semantic;
+      }
+    }
+    const std::vector<std::optional<std::size_t>> assigned = assign_one_to_one(utility);
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      if (!assigned[d]) continue;
+      paired[d] = columns[*assigned[d]];
+      taken[*paired[d]] = true;
+    }
+  };
+  // A detection is paired at its place when it can be; only the detections left over look far
+  // (a move): in a tracking frame that is few of them, and the far search reads every
+  // description embedding of the layer.
+  for (std::size_t d = 0; d < detections.size(); ++d) {
+    for (std::size_t n : near_candidates(detections[d])) consider(d, n);
+  }
+  pair_up([](const Candidate& c) { return c.near; });
+  if (far_too) {
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      if (paired[d]) continue;
+      for (std::size_t n : far_candidates(detections[d])) consider(d, n);
+    }
+    pair_up([](const Candidate&) { return true; });
   }
   for (std::size_t d = 0; d < detections.size(); ++d) {
     Decision& decision = decisions[d];
-    if (!assigned[d]) {
+    if (!paired[d]) {
       const auto& confidence = detections[d].detection.confidence;
       decision.kind = confidence && *confidence < config.spawn_min_confidence ? Decision::Kind::kDrop
                                                                               : Decision::Kind::kSpawn;
       if (maybe_moved[d] && !taken[maybe_moved[d]->node]) decision.link = maybe_moved[d]->node;
       continue;
     }
-    const std::size_t n = columns[*assigned[d]];
+    const std::size_t n = *paired[d];
     const Candidate& chosen = *std::find_if(candidates[d].begin(), candidates[d].end(),
                                             [&](const Candidate& c) { return c.node == n; });
     decision.node = n;
