@@ -127,10 +127,10 @@ struct Tracked {
     attributes.description = description;
     return attributes;
   }
-  void encode(const Lexicon& lexicon) {
-    attributes.label = encode_term(node.label, lexicon);
-    attributes.colour = encode_colour(node.color.value_or(""), lexicon);
-    attributes.material = encode_term(node.material.value_or(""), lexicon);
+  void encode(AttributeMemo& memo) {
+    attributes.label = memo.term(node.label);
+    attributes.colour = memo.colour(node.color.value_or(""));
+    attributes.material = memo.term(node.material.value_or(""));
   }
 };
 
@@ -182,10 +182,14 @@ struct SceneUpdater::State {
   std::vector<Tracked> nodes;              // live nodes, and removed ones that may come back
   std::vector<Pending> pending;            // detections waiting for confirmation
   NodeIndex index[3];                      // `nodes` by place and label, per Layer
-  std::map<std::string, TermAttribute> label_terms;  // the index's labels, encoded
+  AttributeMemo attribute_memo;            // labels, colours and materials, encoded
 
   State(Store& s, UpdateConfig c, SimilarityModels m)
-      : store(s), config(std::move(c)), models(std::move(m)), options(lsf_options(config)) {
+      : store(s),
+        config(std::move(c)),
+        models(std::move(m)),
+        options(lsf_options(config)),
+        attribute_memo(models.lexicon()) {
     config.validate();
     if (models.sentences()) encoder = std::make_unique<CachedEncoder>(store.db(), *models.sentences());
     load();
@@ -261,11 +265,8 @@ std::vector<std::size_t> SceneUpdater::State::far_candidates(const Encoded& e) {
     pool = same_layer.described_like(e.description, static_cast<float>(config.tau_move_description));
   }
   auto label_alike = [&](const std::string& label) {
-    auto term = label_terms.find(label);
-    if (term == label_terms.end()) {
-      term = label_terms.emplace(label, encode_term(label, models.lexicon())).first;
-    }
-    const auto similarity = compare_terms(e.attributes.label, term->second, options).similarity;
+    const auto similarity =
+        compare_terms(e.attributes.label, attribute_memo.term(label), options).similarity;
     return similarity && *similarity >= config.move_min_label_similarity;
   };
   if (by_description) {
@@ -318,7 +319,7 @@ void SceneUpdater::State::load() {
     }
   }
   for (std::size_t n = 0; n < nodes.size(); ++n) {
-    nodes[n].encode(models.lexicon());
+    nodes[n].encode(attribute_memo);
     file(n);
   }
 
@@ -345,8 +346,9 @@ std::vector<Encoded> SceneUpdater::State::encode(std::vector<Detection> detectio
   std::vector<std::string> texts;
   for (Detection& d : detections) {
     if (d.description && encoder) texts.push_back(*d.description);
-    LsfAttributes attributes = encode_attributes(d.label, d.color.value_or(""),
-                                                 d.material.value_or(""), {}, models.lexicon());
+    LsfAttributes attributes{attribute_memo.term(d.label),
+                             attribute_memo.colour(d.color.value_or("")),
+                             attribute_memo.term(d.material.value_or("")), {}};
     const Layer layer = layer_of(d);
     encoded.push_back({std::move(d), layer, {}, attributes});
   }
@@ -634,7 +636,7 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
       tracked.description_count = 1;
     }
   }
-  tracked.encode(models.lexicon());
+  tracked.encode(attribute_memo);
 }
 
 void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
@@ -1012,7 +1014,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
                      {EventKind::kMap, what + " added by the map", std::nullopt, box_json(change.node.box)});
         Tracked tracked;
         tracked.node = change.node;
-        tracked.encode(models.lexicon());
+        tracked.encode(attribute_memo);
         nodes.push_back(std::move(tracked));
         file(nodes.size() - 1);
       } else {
@@ -1020,7 +1022,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
                                     box_json(change.node.box)});
         Tracked* existing = find_named(change.node.layer, *change.node.name);
         existing->node = change.node;
-        existing->encode(models.lexicon());
+        existing->encode(attribute_memo);
         file(static_cast<std::size_t>(existing - nodes.data()));
       }
     }

@@ -123,6 +123,18 @@ LsfAttributes encode_attributes(std::string_view label, std::string_view colour,
           encode_term(material, lexicon), description};
 }
 
+const TermAttribute& AttributeMemo::term(const std::string& text) {
+  auto it = terms_.find(text);
+  if (it == terms_.end()) it = terms_.emplace(text, encode_term(text, lexicon_)).first;
+  return it->second;
+}
+
+const ColourAttribute& AttributeMemo::colour(const std::string& text) {
+  auto it = colours_.find(text);
+  if (it == colours_.end()) it = colours_.emplace(text, encode_colour(text, lexicon_)).first;
+  return it->second;
+}
+
 Component compare_terms(const TermAttribute& x, const TermAttribute& y, const LsfOptions& options) {
   const bool missing = x.state == AttributeState::missing || y.state == AttributeState::missing;
   if (missing && options.missing_drops_out) return {std::nullopt, AttributeState::missing, 0};

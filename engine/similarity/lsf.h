@@ -25,6 +25,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "engine/similarity/colour.h"
@@ -135,6 +136,21 @@ ColourAttribute encode_colour(std::string_view text, const Lexicon& lexicon);
 LsfAttributes encode_attributes(std::string_view label, std::string_view colour,
                                 std::string_view material, std::span<const float> description,
                                 const Lexicon& lexicon);
+
+//! encode_term and encode_colour, remembered by text: a scene repeats few labels, colours and
+//! materials, and encoding one (WordNet senses, word vectors) costs far more than finding it.
+//! A returned reference stays valid as long as the memo. Not thread-safe.
+class AttributeMemo {
+ public:
+  explicit AttributeMemo(const Lexicon& lexicon) : lexicon_(lexicon) {}
+  const TermAttribute& term(const std::string& text);
+  const ColourAttribute& colour(const std::string& text);
+
+ private:
+  Lexicon lexicon_;
+  std::unordered_map<std::string, TermAttribute> terms_;
+  std::unordered_map<std::string, ColourAttribute> colours_;
+};
 
 //! Each component on its own (the SQL functions label_similarity etc.); weight is left 0.
 LsfComponents::Component compare_terms(const TermAttribute& x, const TermAttribute& y,

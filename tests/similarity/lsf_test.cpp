@@ -408,5 +408,21 @@ TEST_F(RealLsfTest, EncodedAttributesFromText) {
   EXPECT_TRUE(g.total);  // the description still speaks
 }
 
+TEST_F(RealLsfTest, MemoEncodesEachTextOnceAndAsEncodeDoes) {
+  AttributeMemo memo(lexicon());
+  const TermAttribute& mug = memo.term("Coffee Mug");
+  EXPECT_EQ(&mug, &memo.term("Coffee Mug"));
+  const TermAttribute direct = encode_term("Coffee Mug", lexicon());
+  EXPECT_EQ(mug.text, direct.text);
+  EXPECT_EQ(mug.state, direct.state);
+  EXPECT_EQ(mug.unit, direct.unit);
+  EXPECT_EQ(*compare_terms(mug, memo.term("cup"), LsfOptions::ours()).similarity,
+            *compare_terms(direct, encode_term("cup", lexicon()), LsfOptions::ours()).similarity);
+  const ColourAttribute& red = memo.colour("dark red");
+  EXPECT_EQ(&red, &memo.colour("dark red"));
+  EXPECT_EQ(red.colours.size(), encode_colour("dark red", lexicon()).colours.size());
+  EXPECT_EQ(memo.term("unknown").state, AttributeState::missing);
+}
+
 }  // namespace
 }  // namespace lost3dsg
