@@ -239,12 +239,17 @@ void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& mode
   stmt.bind(1, node_id).bind(2, model).bind(3, count).bind_blob(4, to_blob(unit_vector)).run();
 }
 
-void RevisionWriter::vote(std::int64_t node_id, const char* attribute, const std::string& value) {
+void RevisionWriter::vote(std::int64_t node_id, const std::string& label,
+                          const std::optional<std::string>& color,
+                          const std::optional<std::string>& material) {
+  // One statement for the three: per detection, statements cost more than the rows they write.
   auto stmt = store_.db().prepare_cached(
       "INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
-      "VALUES (?1, ?2, ?3, 1, ?4) ON CONFLICT (node_id, attribute, value) "
+      "SELECT ?1, column1, column2, 1, ?5 FROM "
+      "(VALUES ('label', ?2), ('color', ?3), ('material', ?4)) WHERE column2 IS NOT NULL "
+      "ON CONFLICT (node_id, attribute, value) "
       "DO UPDATE SET votes = votes + 1, last_rev = excluded.last_rev");
-  stmt.bind(1, node_id).bind(2, attribute).bind(3, value).bind(4, rev_).run();
+  stmt.bind(1, node_id).bind(2, label).bind(3, color).bind(4, material).bind(5, rev_).run();
 }
 
 void RevisionWriter::write_version(const Node& node) {

@@ -107,8 +107,9 @@ class RevisionWriter {
   //! Stores the node's aggregated description embedding (no new version).
   void set_embedding(std::int64_t node_id, const std::string& model, std::int64_t count,
                      std::span<const float> unit_vector);
-  //! Adds one vote for `value` of the node's attribute ("label", "color" or "material").
-  void vote(std::int64_t node_id, const char* attribute, const std::string& value);
+  //! Adds one vote for each value given of the node's label, colour and material.
+  void vote(std::int64_t node_id, const std::string& label, const std::optional<std::string>& color,
+            const std::optional<std::string>& material);
   //! Commits everything; without it, the destructor rolls back.
   void commit();
 

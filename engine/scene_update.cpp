@@ -641,9 +641,7 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
 
 void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
   const Detection& d = e.detection;
-  writer.vote(tracked.node.id, "label", d.label);
-  if (d.color) writer.vote(tracked.node.id, "color", *d.color);
-  if (d.material) writer.vote(tracked.node.id, "material", *d.material);
+  writer.vote(tracked.node.id, d.label, d.color, d.material);
   if (!e.description.empty() && encoder) {
     writer.set_embedding(tracked.node.id, encoder->model_id(), tracked.description_count,
                          tracked.description);

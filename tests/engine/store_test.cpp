@@ -25,6 +25,60 @@ TEST(Migrations, AreConsecutiveFromOne) {
   EXPECT_EQ(latest_schema_version(), all.back().version);
 }
 
+std::string table_sql(Database& db, const std::string& table) {
+  auto stmt = db.prepare("SELECT sql FROM sqlite_schema WHERE type = 'table' AND name = ?1");
+  stmt.bind(1, table);
+  return stmt.step() ? stmt.column_text(0) : std::string();
+}
+
+// Migration 004 rewrites CHECK (x IN (...)) as comparisons in place; on a database written by
+// schema 003 it must keep the rows, refuse the same bad values and leave the file sound.
+TEST(Migrations, ChecksBecomeComparisonsOnAnUpgradedDatabase) {
+  TempDir dir;
+  {
+    Database db = Database::open(dir / "scene.db", Database::Mode::kReadWriteCreate);
+    for (const Migration& migration : embedded_migrations()) {
+      if (migration.version > 3) break;
+      db.exec(migration.sql);
+    }
+    db.exec("PRAGMA user_version = 3");
+    db.exec("INSERT INTO revisions (kind, applied_at) VALUES ('map', 0)");
+    db.exec("INSERT INTO nodes (layer, state, label, min_x, min_y, min_z, max_x, max_y, max_z, "
+            "first_seen_seq, last_seen_seq, observations, created_rev, updated_rev) "
+            "VALUES ('object', 'persistent', 'mug', 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1)");
+    db.exec("INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'spawn', 'seen')");
+    EXPECT_THAT(table_sql(db, "events"), HasSubstr("kind IN ("));
+  }
+  Store store = Store::open(dir / "scene.db", OpenMode::kExisting);
+  Database& db = store.db();
+  EXPECT_EQ(pragma(db, "user_version"), latest_schema_version());
+  for (const char* table : {"nodes", "events", "node_attribute_votes"}) {
+    EXPECT_THAT(table_sql(db, table), ::testing::Not(HasSubstr(" IN ("))) << table;
+    EXPECT_THAT(table_sql(db, table), HasSubstr("CHECK (")) << table;
+  }
+  EXPECT_THAT(table_sql(db, "nodes"), HasSubstr("moved_to INTEGER"));  // 003's column kept
+  auto kept = db.prepare("SELECT count(*) FROM events WHERE kind = 'spawn'");
+  kept.step();
+  EXPECT_EQ(kept.column_int(0), 1);
+  auto check = db.prepare("PRAGMA integrity_check");
+  check.step();
+  EXPECT_EQ(check.column_text(0), "ok");
+  EXPECT_THROW(db.exec("INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'moved', 'x')"),
+               std::exception);
+  EXPECT_THROW(db.exec("UPDATE nodes SET state = 'gone' WHERE id = 1"), std::exception);
+  EXPECT_THROW(db.exec("UPDATE nodes SET layer = 'shelf' WHERE id = 1"), std::exception);
+  EXPECT_THROW(db.exec("INSERT INTO node_attribute_votes (node_id, attribute, value, votes, "
+                       "last_rev) VALUES (1, 'shape', 'round', 1, 1)"),
+               std::exception);
+  db.exec("INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
+          "VALUES (1, 'material', 'ceramic', 1, 1)");
+  // What the rewrite is for: checking a row no longer builds a temporary b-tree.
+  auto plan = db.prepare("EXPLAIN INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'move', 'x')");
+  bool ephemeral = false;
+  while (plan.step()) ephemeral = ephemeral || plan.column_text(1) == "OpenEphemeral";
+  EXPECT_FALSE(ephemeral);
+}
+
 TEST(Store, NewDatabaseIsMigratedMarkedAndInWalMode) {
   TempDir dir;
   Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
