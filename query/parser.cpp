@@ -215,9 +215,9 @@ class Parser {
       // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
       while (peek_word_in(kFillers)) advance();
       // "history" starts the history form only as "history of/for": "list history object" is a
-      // list (its canonical text must read back the same, found by the fuzzer). Fillers are
-      // looked past, as the phrase drops them: "list history a for x" is x's history.
-      if (peek_word("history") && word_past_fillers({"of", "for"}, 1)) {
+      // list (its canonical text must read back the same, found by the fuzzer). Words the
+      // canonical text drops or moves are looked past: "list history a for x" is x's history.
+      if (peek_word("history") && word_past_movable({"of", "for"}, 1)) {
         parse_history(query);
       } else if (peek_word("changes") && changes_clause_ahead(1)) {
         advance();
@@ -378,9 +378,10 @@ class Parser {
   //! Whether a time clause starts here; phrases end before one.
   //! After "list/show changes": the changes form only if what follows reads as its clause
   //! ("list changes nail" lists objects; its canonical text must read back the same).
-  //! Fillers are looked past, as a phrase drops them ("list changes a between ..." is no list).
+  //! Words the canonical text drops or moves are looked past ("list changes a between ..." and
+  //! "list changes rooms since ..." are no lists: their canonical texts would read as changes).
   bool changes_clause_ahead(std::size_t ahead) {
-    while (peek_word_in(kFillers, ahead)) ++ahead;
+    ahead = past_movable(ahead);
     if (peek_word_in({"since", "after", "from", "between"}, ahead)) return true;
     const std::size_t saved = position_;
     position_ = std::min(position_ + ahead, tokens_.size() - 1);
@@ -389,11 +390,22 @@ class Parser {
     return time;
   }
 
-  //! Whether one of `words` comes `ahead` tokens on, past any fillers before it.
-  bool word_past_fillers(Words words, std::size_t ahead) const {
+  //! Whether a phrase's canonical text drops the word (a filler) or moves it (a class or state
+  //! word goes to its fixed place), so that the next word may follow the form word there.
+  bool movable(std::size_t ahead) const {
+    const Token& token = peek(ahead);
+    return token.kind == TokenKind::kWord &&
+           (one_of(token.text, kFillers) || class_word(token.text) || state_word(token.text));
+  }
+  std::size_t past_movable(std::size_t ahead) const {
+    while (movable(ahead)) ++ahead;
+    return ahead;
+  }
+  //! Whether one of `words` comes `ahead` tokens on, past movable words before it.
+  bool word_past_movable(Words words, std::size_t ahead) const {
     for (;; ++ahead) {
       if (peek_word_in(words, ahead)) return true;
-      if (!peek_word_in(kFillers, ahead)) return false;
+      if (!movable(ahead)) return false;
     }
   }
 

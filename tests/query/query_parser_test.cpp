@@ -240,6 +240,10 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   EXPECT_EQ(parse("list changes the since revision 2").since->number, 2);
   EXPECT_EQ(parse("list history a for the mug").form, Form::kHistory);
   EXPECT_EQ(words(parse("list history a for the mug").subject), std::vector<std::string>{"mug"});
+  // Found by a long fuzz run: the class word moves to the phrase's end in the canonical text.
+  EXPECT_THROW(parse("list changes rooms since"), QueryError);
+  const std::string moved_class = to_string(parse("list history rooms for the mug"));
+  EXPECT_EQ(to_string(parse(moved_class)), moved_class);
   const std::string history_list = to_string(parse("list history a of the mug"));
   EXPECT_EQ(to_string(parse(history_list)), history_list);
   EXPECT_EQ(parse("show changes at revision 2").form, Form::kChanges);
