@@ -395,9 +395,8 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
   std::erase_if(pending, [&](const Pending& p) {
     if (p.rev == rev) return false;
     const bool lapsed = rev - p.rev > config.confirm_within ||
-                        (frame.camera && visibility_of(p.encoded.detection.box, *frame.camera, depth,
-                                                       config.occlusion_margin) ==
-                                             Visibility::kInView);
+                        (frame.camera && in_view(visibility_of(p.encoded.detection.box, *frame.camera,
+                                                               depth, config.occlusion_margin)));
     if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
     return lapsed;
   });
@@ -740,11 +739,10 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
   for (std::size_t n : in_range) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name) continue;
-    if (visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin) !=
-        Visibility::kInView) {
-      continue;  // out of view or hidden: no evidence either way
-    }
-    ++t.misses;
+    const Visibility visibility = visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin);
+    if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
+    // Depth that passes through its place says more than a missed detection alone.
+    t.misses += visibility == Visibility::kSeenThrough ? config.seen_through_misses : 1;
     const bool uncertain = t.node.state == NodeState::kUncertain;
     const int limit = uncertain ? config.uncertain_remove_after_misses : config.remove_after_misses;
     if (t.misses < limit) {

@@ -17,7 +17,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    confirm_within, aggregate_attributes,
                                    visibility, paper_volume_near, paper_volume_far, occlusion,
                                    occlusion_margin, remove_after_misses,
-                                   uncertain_remove_after_misses, recover_removed,
+                                   uncertain_remove_after_misses, seen_through_misses,
+                                   recover_removed,
                                    support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
@@ -109,6 +110,10 @@ void UpdateConfig::validate() const {
   if (remove_after_misses < 1 || uncertain_remove_after_misses < 1) {
     throw std::invalid_argument("config keys \"remove_after_misses\" and "
                                 "\"uncertain_remove_after_misses\" must be at least 1");
+  }
+  if (seen_through_misses < 1) {
+    throw std::invalid_argument("config key \"seen_through_misses\" must be at least 1, not " +
+                                std::to_string(seen_through_misses));
   }
 }
 

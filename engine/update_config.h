@@ -72,6 +72,9 @@ struct UpdateConfig {
   double occlusion_margin = 0.15;     //!< metres in front of the box that still count as "it"
   int remove_after_misses = 3;        //!< ours: frames in view and not detected before removal
   int uncertain_remove_after_misses = 2;  //!< ours: the same for uncertain nodes
+  //! ours: misses a frame counts when its depth passes through the node's place (kSeenThrough:
+  //! the space is empty, not only the detection missing); 1: as any miss.
+  int seen_through_misses = 3;
   bool recover_removed = true;        //!< ours: a removed node seen again at its place comes back
 
   // --- Hierarchy

@@ -10,6 +10,7 @@
 #include "engine/scene_update.h"
 #include "engine/similarity/word_vectors.h"
 #include "engine/similarity/wordnet.h"
+#include "engine/visibility.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
@@ -302,6 +303,34 @@ TEST_F(TrackingTest, ASingleMissedDetectionDoesNotDelete) {
   };
   EXPECT_EQ(run("default"), 1u);
   EXPECT_EQ(run("paper"), 0u) << "the paper deletes after one missed frame in the volume";
+}
+
+// A depth grid fine enough that the centre cell's ray passes through the mug at kHere.
+DepthGrid flat_depth(float metres) { return DepthGrid{33, 33, std::vector<float>(33 * 33, metres)}; }
+
+TEST(Visibility, DepthAtTheBoxIsInViewBeyondItIsSeenThroughNearerIsOccluded) {
+  const Box box = mug(kHere).box;  // 1.45 to 1.55 m in front of the camera
+  const Camera camera = camera_looking(1);
+  const double margin = UpdateConfig{}.occlusion_margin;
+  const DepthGrid at_box = flat_depth(1.46f), behind = flat_depth(2.5f), nearer = flat_depth(0.8f);
+  EXPECT_EQ(visibility_of(box, camera, &at_box, margin), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &behind, margin), Visibility::kSeenThrough);
+  EXPECT_EQ(visibility_of(box, camera, &nearer, margin), Visibility::kOccluded);
+  EXPECT_EQ(visibility_of(box, camera, nullptr, margin), Visibility::kInView);
+  // A coarse grid whose cell ray passes beside the box proves nothing about its space.
+  const DepthGrid coarse{4, 4, std::vector<float>(16, 2.5f)};
+  EXPECT_EQ(visibility_of(box, camera, &coarse, margin), Visibility::kInView);
+}
+
+TEST_F(TrackingTest, DepthThroughAnUndetectedObjectsPlaceRemovesItAtOnce) {
+  auto live_after = [](float depth_metres) {
+    Scenario s("default");
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    s.frame(Mode::kTracking, camera_looking(1), {}, flat_depth(depth_metres));
+    return s.live("mug").size();
+  };
+  EXPECT_EQ(live_after(1.46f), 1u) << "depth meets the mug: only the detection was missed";
+  EXPECT_EQ(live_after(2.5f), 0u) << "depth passes through its place: it is gone";
 }
 
 TEST_F(TrackingTest, OutOfViewIsNoEvidenceAndNoCameraNeverPrunes) {
