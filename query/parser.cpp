@@ -216,10 +216,22 @@ class Parser {
       while (peek_word_in(kFillers)) advance();
       // "history" starts the history form only as "history of/for": "list history object" is a
       // list (its canonical text must read back the same, found by the fuzzer). Words the
-      // canonical text drops or moves are looked past: "list history a for x" is x's history.
-      if (peek_word("history") && word_past_movable({"of", "for"}, 1)) {
+      // canonical text drops or moves are looked past: "list history a for x" is x's history,
+      // and "list surfaces history for x" is refused (its canonical text puts the kind last).
+      std::size_t form_at = 0;
+      while (peek_word_in(kFillers, form_at) ||
+             (peek(form_at).kind == TokenKind::kWord && class_word(peek(form_at).text)))
+        ++form_at;
+      const bool history = peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
+      const bool changes = peek_word("changes", form_at) && changes_clause_ahead(form_at + 1);
+      if ((history || changes) && form_at > 0) {
+        fail("'" + peek().text + "' before '" + peek(form_at).text + "' reads as neither a list nor " +
+                 (history ? "a history" : "changes") + ": put the kind after it",
+             peek().span, history ? "history of the " + peek().text : std::string());
+      }
+      if (history) {
         parse_history(query);
-      } else if (peek_word("changes") && changes_clause_ahead(1)) {
+      } else if (changes) {
         advance();
         parse_changes(query);
       } else {

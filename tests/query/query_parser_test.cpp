@@ -244,6 +244,8 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   EXPECT_THROW(parse("list changes rooms since"), QueryError);
   const std::string moved_class = to_string(parse("list history rooms for the mug"));
   EXPECT_EQ(to_string(parse(moved_class)), moved_class);
+  EXPECT_THROW(parse("list surfaces history a me a for a r"), QueryError);
+  EXPECT_THROW(parse("list rooms changes since revision 2"), QueryError);
   const std::string history_list = to_string(parse("list history a of the mug"));
   EXPECT_EQ(to_string(parse(history_list)), history_list);
   EXPECT_EQ(parse("show changes at revision 2").form, Form::kChanges);
