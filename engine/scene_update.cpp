@@ -222,6 +222,7 @@ struct SceneUpdater::State {
   void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
   void merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
                    const std::string& why);
+  void reidentify(RevisionWriter& writer, std::size_t index, const Encoded& e);
   void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
               const json& details);
   void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
@@ -706,6 +707,35 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   link_move(writer, nodes[found], old.node.id);  // merged: it never comes back on its own
 }
 
+// A node first described now (it spawned from detections without one, which cannot claim a
+// move) may be an object that moved while unobserved and whose old node was removed when its
+// place was seen empty: the one removed node described alike, with none as close behind it,
+// takes this node's place and keeps its id.
+void SceneUpdater::State::reidentify(RevisionWriter& writer, std::size_t index, const Encoded& e) {
+  std::optional<std::size_t> best;
+  double best_total = 0, second_total = 0;
+  for (std::size_t n : far_candidates(e)) {
+    const Tracked& t = nodes[n];
+    if (n == index || live(t) || t.moved_to || t.node.name || t.node.id > nodes[index].node.id) continue;
+    const LsfComponents c = lsf(e.attributes, nodes[n].lsf_view(), options);
+    const std::optional<double> described = c[LsfPart::description].similarity;
+    if (!c.total || *c.total < config.tau_recover || !described ||
+        *described < config.tau_move_description)
+      continue;
+    if (*c.total > best_total) {
+      second_total = best_total;
+      best_total = *c.total;
+      best = n;
+    } else {
+      second_total = std::max(second_total, *c.total);
+    }
+  }
+  if (!best || best_total - second_total < config.move_ambiguity_margin) return;
+  merge_moved(writer, *best, index,
+              "removed when its place was seen empty; #" + std::to_string(nodes[index].node.id) +
+                  ", described for the first time, is like it (LSF " + fixed(best_total) + ")");
+}
+
 void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
                                  const std::string& reason, const json& details) {
   Tracked& tracked = nodes[index];
@@ -915,6 +945,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
         case Decision::Kind::kRecover: {
           Tracked& tracked = nodes[decision.node];
           seen[decision.node] = true;
+          const bool first_description = tracked.description.empty() && !e.description.empty();
           const Box old_box = tracked.node.box;
           const NodeState old_state = tracked.node.state;
           const char* decided = decision.kind == Decision::Kind::kUpdate ? "update"
@@ -947,6 +978,8 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
           write_votes(writer, tracked, e);
+          if (first_description && state.mode == Mode::kTracking && config.reidentify)
+            reidentify(writer, decision.node, e);
           break;
         }
       }

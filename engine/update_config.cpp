@@ -18,7 +18,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    visibility, paper_volume_near, paper_volume_far, occlusion,
                                    occlusion_margin, remove_after_misses,
                                    uncertain_remove_after_misses, seen_through_misses,
-                                   recover_removed,
+                                   recover_removed, reidentify,
                                    support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
@@ -32,6 +32,7 @@ UpdateConfig UpdateConfig::builtin(const std::string& profile) {
     config.visibility = "paper_volume";
     config.occlusion = false;
     config.recover_removed = false;
+    config.reidentify = false;
     config.confirm_below_confidence = 0;
     return config;
   }

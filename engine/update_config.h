@@ -76,6 +76,9 @@ struct UpdateConfig {
   //! the space is empty, not only the detection missing); 1: as any miss.
   int seen_through_misses = 3;
   bool recover_removed = true;        //!< ours: a removed node seen again at its place comes back
+  //! ours: a node first described in tracking takes the id of the one removed node described
+  //! alike (an object moved unobserved, first seen again by a failed VLM call)
+  bool reidentify = true;
 
   // --- Hierarchy
   //! An object rests on a surface when its bottom is within this height of the surface's top

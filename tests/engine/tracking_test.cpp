@@ -176,12 +176,18 @@ TEST_F(TrackingTest, AnObjectMovedWhileUnobservedKeepsItsId) {
       << "the paper deletes the node and spawns a new one";
 }
 
+//! A mug mapped at kHere whose place is then seen empty three times; returns its id.
+std::int64_t mug_whose_place_is_seen_empty(Scenario& s) {
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  const std::int64_t id = s.live("mug").at(0);
+  for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+  return id;
+}
+
 TEST_F(TrackingTest, AnObjectMovedAfterItsPlaceWasSeenEmptyKeepsItsId) {
   auto run = [](const std::string& profile) {
     Scenario s(profile);
-    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
-    const std::int64_t id = s.live("mug").at(0);
-    for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    const std::int64_t id = mug_whose_place_is_seen_empty(s);
     const std::size_t while_away = s.live("mug").size();
     s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
     return std::tuple(id, while_away, s.live("mug"));
@@ -192,6 +198,25 @@ TEST_F(TrackingTest, AnObjectMovedAfterItsPlaceWasSeenEmptyKeepsItsId) {
   auto [paper_id, paper_away, paper_found] = run("paper");
   ASSERT_EQ(paper_found.size(), 1u);
   EXPECT_NE(paper_found[0], paper_id) << "the paper never recovers a node";
+}
+
+TEST_F(TrackingTest, AMovedObjectFirstSeenByAFailedVlmCallGetsItsIdBackWhenDescribed) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    const std::int64_t id = mug_whose_place_is_seen_empty(s);
+    // Found elsewhere, first with only a label (which cannot claim a move), then described.
+    s.frame(Mode::kTracking, camera_looking(-1), {object("mug", "unknown", "unknown", "unknown", kThere)});
+    const std::vector<std::int64_t> label_only = s.live("mug");
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    return std::tuple(id, label_only, s.live("mug"));
+  };
+  auto [ours_id, ours_label_only, ours_described] = run("default");
+  ASSERT_EQ(ours_label_only.size(), 1u);
+  EXPECT_NE(ours_label_only[0], ours_id) << "a label alone is a new node";
+  EXPECT_EQ(ours_described, std::vector<std::int64_t>{ours_id}) << "described: the old id again";
+  auto [paper_id, paper_label_only, paper_described] = run("paper");
+  EXPECT_THAT(paper_described, ::testing::Not(::testing::Contains(paper_id)))
+      << "the paper never gives an id back";
 }
 
 TEST_F(TrackingTest, ADoubtfulMoveIsResolvedWhenTheOldPlaceIsSeenEmpty) {
