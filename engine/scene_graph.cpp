@@ -263,12 +263,34 @@ void RevisionWriter::write_version(const Node& node) {
   bind_box(stmt, 9, node.box);
   stmt.bind(15, node.first_seen_seq).bind(16, node.last_seen_seq).bind(17, node.observations);
   stmt.run();
+  write_filter_box(node);
+}
+
+void RevisionWriter::write_filter_box(const Node& node) {
+  // The R*Tree is a candidate filter: queries test the exact box of `nodes` after it. It holds
+  // the box grown by kFilterSlack and is rewritten only when the box leaves that, so a node seen
+  // again at its place (its box jitters by millimetres) rewrites no R*Tree pages.
+  constexpr double kFilterSlack = 0.02;  // metres
+  {
+    auto stored = store_.db().prepare_cached(
+        "SELECT min_x, max_x, min_y, max_y, min_z, max_z FROM node_boxes WHERE node_id = ?1");
+    stored.bind(1, node.id);
+    if (stored.step()) {
+      bool inside = true;
+      for (int axis = 0; axis < 3; ++axis) {
+        inside = inside && stored.column_double(2 * axis) <= node.box.min[axis] &&
+                 stored.column_double(2 * axis + 1) >= node.box.max[axis];
+      }
+      if (inside) return;
+    }
+  }
   auto box = store_.db().prepare_cached(
       "INSERT OR REPLACE INTO node_boxes (node_id, min_x, max_x, min_y, max_y, min_z, max_z) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
   box.bind(1, node.id);
   for (int axis = 0; axis < 3; ++axis) {
-    box.bind(2 + 2 * axis, node.box.min[axis]).bind(3 + 2 * axis, node.box.max[axis]);
+    box.bind(2 + 2 * axis, node.box.min[axis] - kFilterSlack)
+        .bind(3 + 2 * axis, node.box.max[axis] + kFilterSlack);
   }
   box.run();
 }

@@ -115,6 +115,8 @@ class RevisionWriter {
 
  private:
   void write_version(const Node& node);
+  //! Node boxes in the R*Tree (a filter) as the box grown by a slack, rewritten when it leaves it.
+  void write_filter_box(const Node& node);
   void close_version(std::int64_t node_id);
   void record_event(std::int64_t node_id, const EventRecord& event);
   void count(EventKind kind);

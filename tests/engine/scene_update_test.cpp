@@ -62,6 +62,35 @@ TEST_F(SceneUpdateTest, ModeLinesAndUnchangedMapsMakeNoRevision) {
   EXPECT_EQ(mode.column_text(0), "tracking");
 }
 
+// The R*Tree is a filter: whatever the box did, its entry must contain the node's exact box, and
+// it is rewritten only when the box leaves the entry's slack.
+TEST_F(SceneUpdateTest, TheRTreeEntryAlwaysContainsTheExactBox) {
+  auto entry = [&](std::int64_t id) {
+    auto stmt = store.db().prepare(
+        "SELECT min_x, max_x, min_y, max_y, min_z, max_z FROM node_boxes WHERE node_id = ?1");
+    stmt.bind(1, id);
+    EXPECT_TRUE(stmt.step());
+    return Box{{stmt.column_double(0), stmt.column_double(2), stmt.column_double(4)},
+               {stmt.column_double(1), stmt.column_double(3), stmt.column_double(5)}};
+  };
+  std::vector<Box> entries;
+  const double shifts[] = {0, 0.004, -0.006, 0.2, 0.201};  // jitter, jitter, a move, jitter
+  for (std::size_t i = 0; i < std::size(shifts); ++i) {
+    const Eigen::Vector3d at(shifts[i], 0, 0);
+    updater.apply(frame(static_cast<std::int64_t>(i) + 1,
+                        {detection("mug", at, at + Eigen::Vector3d(0.1, 0.1, 0.1))}));
+    const std::vector<Node> live = load_live_nodes(store);
+    ASSERT_EQ(live.size(), 1u);
+    const Box box = live[0].box, stored = entry(live[0].id);
+    EXPECT_TRUE((stored.min.array() <= box.min.array()).all() &&
+                (stored.max.array() >= box.max.array()).all())
+        << "seq " << i + 1;
+    entries.push_back(stored);
+  }
+  EXPECT_EQ(entries[1].min, entries[0].min) << "a few millimetres: the entry stays";
+  EXPECT_NE(entries[3].min, entries[2].min) << "the box left the slack: rewritten";
+}
+
 TEST_F(SceneUpdateTest, PastRevisionsStayExact) {
   updater.apply(MapUpdate{{{"lab", {{0, 0, 0}, {6, 5, 3}}}}, {}});
   updater.apply(frame(1, {detection("table", {1, 1, 0}, {2, 2, 0.75}),
