@@ -8,14 +8,8 @@ namespace lost3dsg {
 
 int latest_schema_version() { return embedded_migrations().back().version; }
 
-static std::int64_t pragma_int(Database& db, const std::string& name) {
-  auto stmt = db.prepare("PRAGMA " + name);
-  stmt.step();
-  return stmt.column_int(0);
-}
-
 void migrate(Database& db) {
-  const int current = static_cast<int>(pragma_int(db, "user_version"));
+  const int current = static_cast<int>(db.pragma_int("user_version"));
   if (current > latest_schema_version()) {
     throw std::runtime_error("database schema version " + std::to_string(current) +
                              " is newer than this lost3dsg (schema " +
@@ -28,7 +22,7 @@ void migrate(Database& db) {
     db.exec("PRAGMA user_version = " + std::to_string(migration.version));
     // A migration may rewrite the schema's text in place (004): a new schema cookie makes every
     // connection, this one included, parse it again. A cookie that only grows is harmless.
-    db.exec("PRAGMA schema_version = " + std::to_string(pragma_int(db, "schema_version") + 1));
+    db.exec("PRAGMA schema_version = " + std::to_string(db.pragma_int("schema_version") + 1));
     transaction.commit();
   }
 }

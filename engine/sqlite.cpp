@@ -110,6 +110,12 @@ Statement Database::prepare_cached(std::string_view sql) {
   return fresh;
 }
 
+std::int64_t Database::pragma_int(std::string_view name) {
+  auto stmt = prepare("PRAGMA " + std::string(name));
+  stmt.step();
+  return stmt.column_int(0);
+}
+
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
 int Database::changes() const { return sqlite3_changes(db_); }
 

@@ -53,6 +53,8 @@ class Database {
   //! gets a second, uncached statement). For fixed statements run per node or per query, whose
   //! compilation would cost more than running them; never for text that varies.
   Statement prepare_cached(std::string_view sql);
+  //! The integer a `PRAGMA name` query returns (user_version, schema_version, ...).
+  std::int64_t pragma_int(std::string_view name);
   std::int64_t last_insert_rowid() const;
   int changes() const;
   sqlite3* handle() const { return db_; }

@@ -12,23 +12,17 @@ namespace {
 
 constexpr std::int64_t kApplicationId = 1278428243;  // 'L3DS', set by schema/001
 
-std::int64_t pragma_int(Database& db, const char* pragma) {
-  auto stmt = db.prepare(std::string("PRAGMA ") + pragma);
-  stmt.step();
-  return stmt.column_int(0);
-}
-
 // A file is ours, new (empty), or foreign. Read before anything is written, so that a foreign
 // or corrupt file is never modified.
 enum class FileKind { kOurs, kNew, kForeign };
 
 FileKind classify(Database& db) {
-  std::int64_t application_id = pragma_int(db, "application_id");
+  std::int64_t application_id = db.pragma_int("application_id");
   if (application_id == kApplicationId) return FileKind::kOurs;
   if (application_id != 0) return FileKind::kForeign;
   auto tables = db.prepare("SELECT count(*) FROM sqlite_master");
   tables.step();
-  return tables.column_int(0) == 0 && pragma_int(db, "user_version") == 0 ? FileKind::kNew
+  return tables.column_int(0) == 0 && db.pragma_int("user_version") == 0 ? FileKind::kNew
                                                                            : FileKind::kForeign;
 }
 
@@ -55,7 +49,7 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
   }
   if (mode == OpenMode::kReadOnly) {
     if (kind == FileKind::kNew) throw std::runtime_error(name + ": empty, not a lost3dsg database");
-    std::int64_t version = pragma_int(db, "user_version");
+    std::int64_t version = db.pragma_int("user_version");
     if (version > latest_schema_version()) migrate(db);  // throws: newer than this build
     if (version < latest_schema_version()) {
       throw std::runtime_error(name + ": schema version " + std::to_string(version) +

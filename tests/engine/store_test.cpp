@@ -12,11 +12,6 @@ namespace {
 using ::testing::HasSubstr;
 using testing::TempDir;
 
-std::int64_t pragma(Database& db, const std::string& name) {
-  auto stmt = db.prepare("PRAGMA " + name);
-  stmt.step();
-  return stmt.column_int(0);
-}
 
 TEST(Migrations, AreConsecutiveFromOne) {
   const auto& all = embedded_migrations();
@@ -51,7 +46,7 @@ TEST(Migrations, ChecksBecomeComparisonsOnAnUpgradedDatabase) {
   }
   Store store = Store::open(dir / "scene.db", OpenMode::kExisting);
   Database& db = store.db();
-  EXPECT_EQ(pragma(db, "user_version"), latest_schema_version());
+  EXPECT_EQ(db.pragma_int("user_version"), latest_schema_version());
   for (const char* table : {"nodes", "events", "node_attribute_votes"}) {
     EXPECT_THAT(table_sql(db, table), ::testing::Not(HasSubstr(" IN ("))) << table;
     EXPECT_THAT(table_sql(db, table), HasSubstr("CHECK (")) << table;
@@ -82,9 +77,9 @@ TEST(Migrations, ChecksBecomeComparisonsOnAnUpgradedDatabase) {
 TEST(Store, NewDatabaseIsMigratedMarkedAndInWalMode) {
   TempDir dir;
   Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
-  EXPECT_EQ(pragma(store.db(), "user_version"), latest_schema_version());
-  EXPECT_EQ(pragma(store.db(), "application_id"), 1278428243);
-  EXPECT_EQ(pragma(store.db(), "foreign_keys"), 1);
+  EXPECT_EQ(store.db().pragma_int("user_version"), latest_schema_version());
+  EXPECT_EQ(store.db().pragma_int("application_id"), 1278428243);
+  EXPECT_EQ(store.db().pragma_int("foreign_keys"), 1);
   auto mode = store.db().prepare("PRAGMA journal_mode");
   mode.step();
   EXPECT_EQ(mode.column_text(0), "wal");
@@ -99,7 +94,7 @@ TEST(Store, ReopeningKeepsDataAndVersion) {
   }
   Store store = Store::open(dir / "scene.db", OpenMode::kExisting);
   EXPECT_EQ(store.head_revision(), 1);
-  EXPECT_EQ(pragma(store.db(), "user_version"), latest_schema_version());
+  EXPECT_EQ(store.db().pragma_int("user_version"), latest_schema_version());
 }
 
 TEST(Store, RefusesDatabaseFromNewerVersion) {
