@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 #include <limits>
 #include <optional>
 #include <utility>
@@ -41,30 +40,6 @@ Box core_of(const Box& box) {
   return {box.center() - quarter, box.center() + quarter};
 }
 
-// The depths z at which the ray camera_P = z * ray enters and leaves the world box (slab
-// method in the camera frame), if it crosses it in front of the camera.
-std::optional<std::pair<double, double>> depths_through(const Box& world_box,
-                                                        const Eigen::Isometry3d& camera_T_world,
-                                                        const Eigen::Vector3d& ray) {
-  const Eigen::Isometry3d world_T_camera = camera_T_world.inverse();
-  const Eigen::Vector3d origin = world_T_camera.translation();
-  const Eigen::Vector3d direction = world_T_camera.linear() * ray;
-  double enter = 0, leave = std::numeric_limits<double>::infinity();
-  for (int axis = 0; axis < 3; ++axis) {
-    if (std::abs(direction[axis]) < 1e-12) {
-      if (origin[axis] < world_box.min[axis] || origin[axis] > world_box.max[axis]) return std::nullopt;
-      continue;
-    }
-    double a = (world_box.min[axis] - origin[axis]) / direction[axis];
-    double b = (world_box.max[axis] - origin[axis]) / direction[axis];
-    if (a > b) std::swap(a, b);
-    enter = std::max(enter, a);
-    leave = std::min(leave, b);
-  }
-  if (enter > leave) return std::nullopt;
-  return std::make_pair(enter, leave);
-}
-
 }  // namespace
 
 Visibility visibility_of(const Box& world_box, const Camera& camera, const DepthGrid* depth,
@@ -90,11 +65,13 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
     nearest = std::min(nearest, (camera_T_world * corner).z());
   }
   if (measured < nearest - occlusion_margin) return Visibility::kOccluded;
-  // The cell's ray, as depth z along the optical axis: camera_P = z * ray.
+  // The cell's ray, camera_P = z * ray: its z is 1, so the ray's parameter is the depth z along
+  // the optical axis, as the cell measures it.
   const Eigen::Vector3d ray =
       back_project(k, (col + 0.5) * k.width / depth->cols, (row + 0.5) * k.height / depth->rows, 1);
   const std::optional<std::pair<double, double>> crossing =
-      depths_through(core_of(world_box), camera_T_world, ray);
+      ray_crossing(camera.world_T_camera.translation(), camera.world_T_camera.linear() * ray,
+                   core_of(world_box));
   if (crossing && measured > crossing->second + occlusion_margin) return Visibility::kSeenThrough;
   return Visibility::kInView;
 }

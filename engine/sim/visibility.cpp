@@ -21,11 +21,11 @@ double nearest_hit(const World& world, const Eigen::Vector3d& origin,
                    const Eigen::Vector3d& direction, int self) {
   double nearest = std::numeric_limits<double>::infinity();
   for (const Box& wall : world.walls)
-    if (auto t = ray_entry(origin, direction, wall)) nearest = std::min(nearest, *t);
+    if (auto t = ray_crossing(origin, direction, wall)) nearest = std::min(nearest, t->first);
   for (std::size_t i = 0; i < world.entities.size(); ++i) {
     const Entity& e = world.entities[i];
     if (!e.present || static_cast<int>(i) == self) continue;
-    if (auto t = ray_entry(origin, direction, e.box)) nearest = std::min(nearest, *t);
+    if (auto t = ray_crossing(origin, direction, e.box)) nearest = std::min(nearest, t->first);
   }
   return nearest;
 }
@@ -67,24 +67,6 @@ std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector
   const double v = k.fy * camera_P.y() / depth + k.cy;
   if (u < 0 || v < 0 || u >= k.width || v >= k.height) return std::nullopt;
   return Eigen::Vector3d(u, v, depth);
-}
-
-std::optional<double> ray_entry(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                const Box& box) {
-  double t_lo = 0, t_hi = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(direction[a]) < 1e-12) {
-      if (origin[a] < box.min[a] || origin[a] > box.max[a]) return std::nullopt;
-      continue;
-    }
-    double t1 = (box.min[a] - origin[a]) / direction[a];
-    double t2 = (box.max[a] - origin[a]) / direction[a];
-    if (t1 > t2) std::swap(t1, t2);
-    t_lo = std::max(t_lo, t1);
-    t_hi = std::min(t_hi, t2);
-    if (t_lo > t_hi) return std::nullopt;
-  }
-  return t_lo;
 }
 
 double visible_fraction(const World& world, const Camera& camera, const Box& target, int self) {

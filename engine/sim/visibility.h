@@ -23,11 +23,6 @@ Camera look_at(const Eigen::Vector3d& world_P_eye, const Eigen::Vector3d& world_
 //! the camera, inside the image and within [near, far].
 std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector3d& world_P);
 
-//! Distance parameter t >= 0 at which origin + t * direction enters `box` (0 if the origin is
-//! inside), nullopt if the ray misses it.
-std::optional<double> ray_entry(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
-                                const Box& box);
-
 //! Fraction (0..1) of sample points spread through `target` that the camera sees: inside the
 //! frustum and range and not hidden behind a wall, surface or present object. Entity `self`
 //! (the target's own entity, -1 for none) never hides its own points.
