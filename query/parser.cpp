@@ -218,10 +218,9 @@ class Parser {
       // list (its canonical text must read back the same, found by the fuzzer). Words the
       // canonical text drops or moves are looked past: "list history a for x" is x's history,
       // and "list surfaces history for x" is refused (its canonical text puts the kind last).
+      // A state word before the form word stays first in the canonical text: a list.
       std::size_t form_at = 0;
-      while (peek_word_in(kFillers, form_at) ||
-             (peek(form_at).kind == TokenKind::kWord && class_word(peek(form_at).text)))
-        ++form_at;
+      while (dropped_or_moved_back(form_at)) ++form_at;
       const bool history = peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
       const bool changes = peek_word("changes", form_at) && changes_clause_ahead(form_at + 1);
       if ((history || changes) && form_at > 0) {
@@ -402,12 +401,18 @@ class Parser {
     return time;
   }
 
-  //! Whether a phrase's canonical text drops the word (a filler) or moves it (a class or state
-  //! word goes to its fixed place), so that the next word may follow the form word there.
-  bool movable(std::size_t ahead) const {
+  //! Whether a phrase's canonical text drops the word (a filler) or moves it behind the words
+  //! (a class word), so that the word after it may come forward.
+  bool dropped_or_moved_back(std::size_t ahead) const {
     const Token& token = peek(ahead);
     return token.kind == TokenKind::kWord &&
-           (one_of(token.text, kFillers) || class_word(token.text) || state_word(token.text));
+           (one_of(token.text, kFillers) || class_word(token.text));
+  }
+  //! The same, or a state word (the canonical text puts it first): the next word may follow the
+  //! form word there.
+  bool movable(std::size_t ahead) const {
+    return dropped_or_moved_back(ahead) ||
+           (peek(ahead).kind == TokenKind::kWord && state_word(peek(ahead).text));
   }
   std::size_t past_movable(std::size_t ahead) const {
     while (movable(ahead)) ++ahead;
