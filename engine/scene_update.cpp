@@ -202,7 +202,7 @@ struct SceneUpdater::State {
   void file(std::size_t n);
   //! Indices of the nodes of `e`'s layer that may be candidates: near its box, or labelled alike.
   std::vector<std::size_t> near_candidates(const Encoded& e) const;
-  std::vector<std::size_t> far_candidates(const Encoded& e);
+  std::vector<std::size_t> far_candidates(Layer layer, const LsfAttributes& attributes);
   ApplyResult apply_frame(const Frame& frame);
   ApplyResult apply_map(const MapUpdate& map);
   ApplyResult apply_mode(const ModeChange& change);
@@ -222,7 +222,11 @@ struct SceneUpdater::State {
   void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
   void merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
                    const std::string& why);
-  void reidentify(RevisionWriter& writer, std::size_t index, const Encoded& e);
+  struct SameObject {
+    std::size_t node;
+    LsfComponents components;
+  };
+  std::optional<SameObject> same_object(std::size_t index, bool among_removed);
   void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
               const json& details);
   void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
@@ -255,19 +259,21 @@ std::vector<std::size_t> SceneUpdater::State::near_candidates(const Encoded& e) 
   return pool;
 }
 
-std::vector<std::size_t> SceneUpdater::State::far_candidates(const Encoded& e) {
+std::vector<std::size_t> SceneUpdater::State::far_candidates(Layer layer,
+                                                             const LsfAttributes& attributes) {
   // A move, or a link to one: when both sides have a description it must agree
   // (tau_move_description), and the embedding index finds exactly those nodes. Nodes without a
   // description, or a detection without one, fall back to the label.
-  const NodeIndex& same_layer = index[static_cast<int>(e.layer)];
-  const bool by_description = !e.description.empty();
+  const NodeIndex& same_layer = index[static_cast<int>(layer)];
+  const bool by_description = !attributes.description.empty();
   std::vector<std::size_t> pool;
   if (by_description) {
-    pool = same_layer.described_like(e.description, static_cast<float>(config.tau_move_description));
+    pool = same_layer.described_like(attributes.description,
+                                     static_cast<float>(config.tau_move_description));
   }
   auto label_alike = [&](const std::string& label) {
     const auto similarity =
-        compare_terms(e.attributes.label, attribute_memo.term(label), options).similarity;
+        compare_terms(attributes.label, attribute_memo.term(label), options).similarity;
     return similarity && *similarity >= config.move_min_label_similarity;
   };
   if (by_description) {
@@ -505,7 +511,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   if (far_too) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
       if (paired[d]) continue;
-      for (std::size_t n : far_candidates(detections[d])) consider(d, n);
+      for (std::size_t n : far_candidates(detections[d].layer, detections[d].attributes)) {
+        consider(d, n);
+      }
     }
     pair_up([](const Candidate&) { return true; });
   }
@@ -707,33 +715,43 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   link_move(writer, nodes[found], old.node.id);  // merged: it never comes back on its own
 }
 
-// A node first described now (it spawned from detections without one, which cannot claim a
-// move) may be an object that moved while unobserved and whose old node was removed when its
-// place was seen empty: the one removed node described alike, with none as close behind it,
-// takes this node's place and keeps its id.
-void SceneUpdater::State::reidentify(RevisionWriter& writer, std::size_t index, const Encoded& e) {
-  std::optional<std::size_t> best;
-  double best_total = 0, second_total = 0;
-  for (std::size_t n : far_candidates(e)) {
-    const Tracked& t = nodes[n];
-    if (n == index || live(t) || t.moved_to || t.node.name || t.node.id > nodes[index].node.id) continue;
-    const LsfComponents c = lsf(e.attributes, nodes[n].lsf_view(), options);
+// An object seen at two places is one node, not two, when the evidence allows it: the one node
+// (removed or live, as asked) described alike (reidentify_description, LSF >= tau_recover),
+// never seen together with nodes[index], with none as close behind it (move_ambiguity_margin). A node described for the first
+// time asks among the removed (an object moved while unobserved, first seen again by a failed
+// VLM call, which cannot claim a move); a node being removed asks among the live (its object
+// seen elsewhere by a detection too noisy to claim a move: its place now tells).
+std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(std::size_t index,
+                                                                              bool among_removed) {
+  Tracked& self = nodes[index];
+  const LsfAttributes& attributes = self.lsf_view();
+  std::optional<SameObject> best;
+  double second_total = 0;
+  for (std::size_t n : far_candidates(self.node.layer, attributes)) {
+    Tracked& t = nodes[n];
+    if (n == index || live(t) == among_removed || t.moved_to || t.node.name) continue;
+    const Node& older = among_removed ? t.node : self.node;
+    const Node& newer = among_removed ? self.node : t.node;
+    if (!older.last_seen_seq || !newer.first_seen_seq ||
+        *older.last_seen_seq >= *newer.first_seen_seq) {
+      continue;
+    }
+    const LsfComponents c = lsf(attributes, t.lsf_view(), options);
     const std::optional<double> described = c[LsfPart::description].similarity;
     if (!c.total || *c.total < config.tau_recover || !described ||
-        *described < config.tau_move_description)
+        *described < config.reidentify_description)
       continue;
-    if (*c.total > best_total) {
-      second_total = best_total;
-      best_total = *c.total;
-      best = n;
+    if (!best || *c.total > *best->components.total) {
+      if (best) second_total = *best->components.total;
+      best = SameObject{n, c};
     } else {
       second_total = std::max(second_total, *c.total);
     }
   }
-  if (!best || best_total - second_total < config.move_ambiguity_margin) return;
-  merge_moved(writer, *best, index,
-              "removed when its place was seen empty; #" + std::to_string(nodes[index].node.id) +
-                  ", described for the first time, is like it (LSF " + fixed(best_total) + ")");
+  if (!best || *best->components.total - second_total < config.move_ambiguity_margin) {
+    return std::nullopt;
+  }
+  return best;
 }
 
 void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
@@ -779,14 +797,22 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
       writer.set_misses(t.node.id, t.misses);
       continue;
     }
-    const std::string why = "in view and not detected in " + std::to_string(t.misses) +
+    std::string why = "in view and not detected in " + std::to_string(t.misses) +
                             " consecutive frames, the last at seq " + std::to_string(frame.seq) +
                             (uncertain ? " (it was uncertain)" : "");
+    // The node it may have become: the far node linked to it, or one like it first seen since.
+    std::optional<std::size_t> found;
     auto twin = std::find_if(nodes.begin(), nodes.end(), [&](const Tracked& other) {
       return t.moved_to && other.node.id == *t.moved_to && live(other);
     });
     if (twin != nodes.end()) {
-      merge_moved(writer, n, static_cast<std::size_t>(twin - nodes.begin()), why);
+      found = static_cast<std::size_t>(twin - nodes.begin());
+    } else if (const auto alike = config.reidentify ? same_object(n, false) : std::nullopt) {
+      found = alike->node;
+      why += "; a node first seen since is like it: " + describe(alike->components);
+    }
+    if (found) {
+      merge_moved(writer, n, *found, why);
     } else {
       remove(writer, n, why, {{"misses", t.misses}});
     }
@@ -978,8 +1004,15 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
           write_votes(writer, tracked, e);
-          if (first_description && state.mode == Mode::kTracking && config.reidentify)
-            reidentify(writer, decision.node, e);
+          if (first_description && state.mode == Mode::kTracking && config.reidentify) {
+            if (const auto old = same_object(decision.node, true)) {
+              merge_moved(writer, old->node, decision.node,
+                          "removed when its place was seen empty; #" +
+                              std::to_string(tracked.node.id) +
+                              ", described for the first time, is like it: " +
+                              describe(old->components));
+            }
+          }
           break;
         }
       }

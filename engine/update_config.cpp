@@ -18,7 +18,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    visibility, paper_volume_near, paper_volume_far, occlusion,
                                    occlusion_margin, remove_after_misses,
                                    uncertain_remove_after_misses, seen_through_misses,
-                                   recover_removed, reidentify,
+                                   recover_removed, reidentify, reidentify_description,
                                    support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {

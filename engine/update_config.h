@@ -76,9 +76,13 @@ struct UpdateConfig {
   //! the space is empty, not only the detection missing); 1: as any miss.
   int seen_through_misses = 3;
   bool recover_removed = true;        //!< ours: a removed node seen again at its place comes back
-  //! ours: a node first described in tracking takes the id of the one removed node described
-  //! alike (an object moved unobserved, first seen again by a failed VLM call)
+  //! ours: one object seen at two places, never together, is one node when the evidence allows
+  //! it. A node first described in tracking takes the id of the one removed node described alike
+  //! (an object moved unobserved, first seen again by a failed VLM call); a node removed when its
+  //! place was seen empty takes the place of the one node first seen since and described alike
+  //! (its object seen elsewhere by a detection too noisy to claim a move).
   bool reidentify = true;
+  double reidentify_description = 0.75;  //!< ours: ... with at least this description similarity
 
   // --- Hierarchy
   //! An object rests on a surface when its bottom is within this height of the surface's top

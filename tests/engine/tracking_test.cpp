@@ -237,6 +237,41 @@ TEST_F(TrackingTest, ADoubtfulMoveIsResolvedWhenTheOldPlaceIsSeenEmpty) {
   EXPECT_THAT(last.column_text(1), ::testing::HasSubstr("the same object, moved"));
 }
 
+TEST_F(TrackingTest, AMovedObjectSeenWithAWrongColourKeepsItsIdWhenItsOldPlaceIsSeenEmpty) {
+  struct Outcome {
+    std::int64_t id;
+    std::vector<std::int64_t> while_doubtful, found;
+    std::string last_reason;
+  };
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    Outcome o{s.live("mug").at(0), {}, {}, {}};
+    // Found elsewhere by a detection whose colour is wrong: too unlike the mug to claim a move.
+    Detection seen_there = mug(kThere);
+    seen_there.color = "green";
+    s.frame(Mode::kTracking, camera_looking(-1), {seen_there});
+    o.while_doubtful = s.live("mug");
+    for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    o.found = s.live("mug");
+    if (o.found == std::vector<std::int64_t>{o.id}) {
+      EXPECT_LT((find_node(s.store(), o.id)->box.center() - kThere).norm(), 1e-6);
+    }
+    auto last = s.store().db().prepare(
+        "SELECT reason FROM events WHERE node_id = ?1 ORDER BY id DESC LIMIT 1");
+    last.bind(1, o.id);
+    if (last.step()) o.last_reason = last.column_text(0);
+    return o;
+  };
+  const Outcome ours = run("default");
+  EXPECT_EQ(ours.while_doubtful.size(), 2u) << "a wrong colour far away is a new node at first";
+  EXPECT_EQ(ours.found, std::vector<std::int64_t>{ours.id}) << "its old place empty: one object, moved";
+  EXPECT_THAT(ours.last_reason, ::testing::HasSubstr("a node first seen since is like it"));
+  const Outcome paper = run("paper");
+  EXPECT_THAT(paper.found, ::testing::Not(::testing::Contains(paper.id)))
+      << "the paper deletes the old node and keeps the new one";
+}
+
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
   Scenario s("default");
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
