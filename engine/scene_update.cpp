@@ -466,8 +466,12 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
     // A far match claims a move: the description, which tells look-alikes apart, must agree.
     const std::optional<double> described = c[LsfPart::description].similarity;
+    // What it is and how it is described both disagree: another object at its place.
+    const std::optional<double> named = c[LsfPart::label].similarity;
+    const bool unlike = named && described && *named < config.near_min_agreement &&
+                        *described < config.near_min_agreement;
     const bool admissible =
-        near ? *c.total >= tau
+        near ? *c.total >= tau && !unlike
              : may_move && *c.total >= config.tau_move && described &&
                    *described >= config.tau_move_description;
     const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};

@@ -9,7 +9,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, weight_label, weight_c
                                    weight_material, weight_description, lsf_semantics,
                                    colour_metric, embedding_url, embedding_model,
                                    embedding_api_key_env, association, tau, paper_exploration_iou,
-                                   paper_tracking_iou, paper_uncertain_distance, tau_near, tau_move,
+                                   paper_tracking_iou, paper_uncertain_distance, tau_near, near_min_agreement, tau_move,
                                    tau_recover, tau_move_description, move_min_label_similarity,
                                    moves_in_exploration,
                                    move_ambiguity_margin, near_gate, near_gate_per_size,

@@ -45,6 +45,9 @@ struct UpdateConfig {
   double paper_uncertain_distance = 0.8;  //!< paper: the old node becomes uncertain past this move
   double tau_near = 0.55;             //!< ours: LSF for a match at the node's place
   double tau_move = 0.80;             //!< ours: LSF for a match far from the node's place (a move)
+  //! ours: a match at the node's place needs label or description similarity at least this
+  //! (where both are known): a detection unlike the node in both is another object.
+  double near_min_agreement = 0.5;
   double tau_recover = 0.70;          //!< ours: LSF for an uncertain or removed node to come back
   double tau_move_description = 0.70;  //!< ours: ... and description similarity for a move
   //! ours: far candidates (moves) need at least this label similarity: what an object is does

@@ -272,6 +272,26 @@ TEST_F(TrackingTest, AMovedObjectSeenWithAWrongColourKeepsItsIdWhenItsOldPlaceIs
       << "the paper deletes the old node and keeps the new one";
 }
 
+TEST_F(TrackingTest, AnotherObjectPutAtAnObjectsPlaceDoesNotTakeItsNode) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  const std::int64_t mug_id = s.live("mug").at(0);
+  // The mug is gone; a vase of the same colour and material stands where it was. Colour and
+  // material alone would carry the LSF over tau_near.
+  const Detection vase = object("vase", "white", "ceramic", "tall vase with dried flowers", kHere);
+  for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {vase});
+  EXPECT_TRUE(s.live("mug").empty()) << "the mug's place was seen without it three times";
+  const std::vector<std::int64_t> vases = s.live("vase");
+  ASSERT_EQ(vases.size(), 1u);
+  EXPECT_NE(vases[0], mug_id) << "the vase is a node of its own";
+  auto first = s.store().db().prepare(
+      "SELECT s_label, s_description, score FROM observations WHERE label = 'vase' ORDER BY id LIMIT 1");
+  ASSERT_TRUE(first.step());
+  EXPECT_LT(first.column_double(0), 0.5) << "the premise: the labels disagree";
+  EXPECT_LT(first.column_double(1), 0.5) << "the premise: the descriptions disagree";
+  EXPECT_GE(first.column_double(2), UpdateConfig{}.tau_near) << "the premise: LSF alone would match";
+}
+
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
   Scenario s("default");
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
