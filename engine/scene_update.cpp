@@ -220,6 +220,8 @@ struct SceneUpdater::State {
   std::vector<Node> live_parents() const;
   void reparent(Tracked& tracked);
   void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
+  //! Seen, merged or removed: no misses, written only when there were some (most sightings).
+  void clear_misses(RevisionWriter& writer, Tracked& tracked);
   void merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
                    const std::string& why);
   struct SameObject {
@@ -612,7 +614,6 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
   ++node.observations;
-  tracked.misses = 0;
   if (d.description) node.description = d.description;
   const std::optional<std::string> observed[3] = {d.label, d.color, d.material};
   for (int a = 0; a < 3; ++a) {
@@ -673,6 +674,12 @@ void SceneUpdater::State::reparent(Tracked& tracked) {
   tracked.node.parent_id = parent_for(tracked.node, live_parents(), config);
 }
 
+void SceneUpdater::State::clear_misses(RevisionWriter& writer, Tracked& tracked) {
+  if (tracked.misses == 0) return;
+  tracked.misses = 0;
+  writer.set_misses(tracked.node.id, 0);
+}
+
 void SceneUpdater::State::link_move(RevisionWriter& writer, Tracked& tracked,
                                     std::optional<std::int64_t> moved_to) {
   if (tracked.moved_to == moved_to) return;
@@ -702,8 +709,7 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
       writer.set_embedding(old.node.id, encoder->model_id(), old.description_count, old.description);
     }
   }
-  old.misses = 0;
-  writer.set_misses(old.node.id, 0);
+  clear_misses(writer, old);
   link_move(writer, old, std::nullopt);
   reparent(old);
   file(index);
@@ -762,8 +768,7 @@ void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
                                  const std::string& reason, const json& details) {
   Tracked& tracked = nodes[index];
   tracked.node.state = NodeState::kRemoved;
-  tracked.misses = 0;
-  writer.set_misses(tracked.node.id, 0);
+  clear_misses(writer, tracked);
   link_move(writer, tracked, std::nullopt);
   writer.remove(tracked.node.id, {EventKind::kRemove, reason, std::nullopt, details});
   // Whatever rested on it belongs elsewhere now.
@@ -1004,7 +1009,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             if (decision.far) event.details["from"] = box_json(old_box);
           }
           writer.update(tracked.node, event);
-          writer.set_misses(tracked.node.id, 0);
+          clear_misses(writer, tracked);
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
           write_votes(writer, tracked, e);
