@@ -403,9 +403,10 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
   const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
   std::erase_if(pending, [&](const Pending& p) {
     if (p.rev == rev) return false;
-    const bool lapsed = rev - p.rev > config.confirm_within ||
-                        (frame.camera && in_view(visibility_of(p.encoded.detection.box, *frame.camera,
-                                                               depth, config.occlusion_margin)));
+    const bool lapsed =
+        rev - p.rev > config.confirm_within ||
+        (frame.camera && in_view(visibility_of(p.encoded.detection.box, *frame.camera, depth,
+                                               config.occlusion_margin)));
     if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
     return lapsed;
   });
@@ -472,10 +473,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     const std::optional<double> named = c[LsfPart::label].similarity;
     const bool unlike = named && described && *named < config.near_min_agreement &&
                         *described < config.near_min_agreement;
-    const bool admissible =
-        near ? *c.total >= tau && !unlike
-             : may_move && *c.total >= config.tau_move && described &&
-                   *described >= config.tau_move_description;
+    const bool admissible = near ? *c.total >= tau && !unlike
+                                 : may_move && *c.total >= config.tau_move && described &&
+                                       *described >= config.tau_move_description;
     const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
     if (admissible) add(candidate);
     if (!near && may_move && live(t) && *c.total >= config.tau_move &&
@@ -727,12 +727,12 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
 
 // An object seen at two places is one node, not two, when the evidence allows it: the one node
 // (removed or live, as asked) described alike (reidentify_description, LSF >= tau_recover),
-// never seen together with nodes[index], with none as close behind it (move_ambiguity_margin). A node described for the first
-// time asks among the removed (an object moved while unobserved, first seen again by a failed
-// VLM call, which cannot claim a move); a node being removed asks among the live (its object
-// seen elsewhere by a detection too noisy to claim a move: its place now tells).
-std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(std::size_t index,
-                                                                              bool among_removed) {
+// never seen together with nodes[index], with none as close behind it (move_ambiguity_margin). A
+// node described for the first time asks among the removed (an object moved while unobserved, first
+// seen again by a failed VLM call, which cannot claim a move); a node being removed asks among the
+// live (its object seen elsewhere by a detection too noisy to claim a move: its place now tells).
+std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
+    std::size_t index, bool among_removed) {
   Tracked& self = nodes[index];
   const LsfAttributes& attributes = self.lsf_view();
   std::optional<SameObject> best;
@@ -796,7 +796,8 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
   for (std::size_t n : in_range) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name) continue;
-    const Visibility visibility = visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin);
+    const Visibility visibility =
+        visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin);
     if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
     // Depth that passes through its place says more than a missed detection alone.
     t.misses += visibility == Visibility::kSeenThrough ? config.seen_through_misses : 1;
@@ -807,8 +808,8 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
       continue;
     }
     std::string why = "in view and not detected in " + std::to_string(t.misses) +
-                            " consecutive frames, the last at seq " + std::to_string(frame.seq) +
-                            (uncertain ? " (it was uncertain)" : "");
+                      " consecutive frames, the last at seq " + std::to_string(frame.seq) +
+                      (uncertain ? " (it was uncertain)" : "");
     // The node it may have become: the far node linked to it, or one like it first seen since.
     std::optional<std::size_t> found;
     auto twin = std::find_if(nodes.begin(), nodes.end(), [&](const Tracked& other) {
@@ -1015,11 +1016,10 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           write_votes(writer, tracked, e);
           if (first_description && state.mode == Mode::kTracking && config.reidentify) {
             if (const auto old = same_object(decision.node, true)) {
-              merge_moved(writer, old->node, decision.node,
-                          "removed when its place was seen empty; #" +
-                              std::to_string(tracked.node.id) +
-                              ", described for the first time, is like it: " +
-                              describe(old->components));
+              merge_moved(
+                  writer, old->node, decision.node,
+                  "removed when its place was seen empty; #" + std::to_string(tracked.node.id) +
+                      ", described for the first time, is like it: " + describe(old->components));
             }
           }
           break;

@@ -23,7 +23,7 @@ FileKind classify(Database& db) {
   auto tables = db.prepare("SELECT count(*) FROM sqlite_master");
   tables.step();
   return tables.column_int(0) == 0 && db.pragma_int("user_version") == 0 ? FileKind::kNew
-                                                                           : FileKind::kForeign;
+                                                                         : FileKind::kForeign;
 }
 
 }  // namespace

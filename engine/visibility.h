@@ -8,9 +8,9 @@
 namespace lost3dsg {
 
 enum class Visibility {
-  kOutOfView,  //!< outside the frustum or its range: no evidence either way
-  kOccluded,   //!< in the frustum, but depth shows a nearer surface (or nothing) at that cell
-  kInView,     //!< should have been seen: evidence of absence when not detected
+  kOutOfView,    //!< outside the frustum or its range: no evidence either way
+  kOccluded,     //!< in the frustum, but depth shows a nearer surface (or nothing) at that cell
+  kInView,       //!< should have been seen: evidence of absence when not detected
   kSeenThrough,  //!< in view, and depth measured past the box's core: its space is empty
 };
 

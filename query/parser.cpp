@@ -221,11 +221,13 @@ class Parser {
       // A state word before the form word stays first in the canonical text: a list.
       std::size_t form_at = 0;
       while (dropped_or_moved_back(form_at)) ++form_at;
-      const bool history = peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
+      const bool history =
+          peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
       const bool changes = peek_word("changes", form_at) && changes_clause_ahead(form_at + 1);
       if ((history || changes) && form_at > 0) {
-        fail("'" + peek().text + "' before '" + peek(form_at).text + "' reads as neither a list nor " +
-                 (history ? "a history" : "changes") + ": put the kind after it",
+        fail("'" + peek().text + "' before '" + peek(form_at).text +
+                 "' reads as neither a list nor " + (history ? "a history" : "changes") +
+                 ": put the kind after it",
              peek().span, history ? "history of the " + peek().text : std::string());
       }
       if (history) {

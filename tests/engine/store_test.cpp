@@ -12,7 +12,6 @@ namespace {
 using ::testing::HasSubstr;
 using testing::TempDir;
 
-
 TEST(Migrations, AreConsecutiveFromOne) {
   const auto& all = embedded_migrations();
   ASSERT_FALSE(all.empty());
@@ -38,9 +37,10 @@ TEST(Migrations, ChecksBecomeComparisonsOnAnUpgradedDatabase) {
     }
     db.exec("PRAGMA user_version = 3");
     db.exec("INSERT INTO revisions (kind, applied_at) VALUES ('map', 0)");
-    db.exec("INSERT INTO nodes (layer, state, label, min_x, min_y, min_z, max_x, max_y, max_z, "
-            "first_seen_seq, last_seen_seq, observations, created_rev, updated_rev) "
-            "VALUES ('object', 'persistent', 'mug', 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1)");
+    db.exec(
+        "INSERT INTO nodes (layer, state, label, min_x, min_y, min_z, max_x, max_y, max_z, "
+        "first_seen_seq, last_seen_seq, observations, created_rev, updated_rev) "
+        "VALUES ('object', 'persistent', 'mug', 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1)");
     db.exec("INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'spawn', 'seen')");
     EXPECT_THAT(table_sql(db, "events"), HasSubstr("kind IN ("));
   }
@@ -58,17 +58,20 @@ TEST(Migrations, ChecksBecomeComparisonsOnAnUpgradedDatabase) {
   auto check = db.prepare("PRAGMA integrity_check");
   check.step();
   EXPECT_EQ(check.column_text(0), "ok");
-  EXPECT_THROW(db.exec("INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'moved', 'x')"),
-               std::exception);
+  EXPECT_THROW(
+      db.exec("INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'moved', 'x')"),
+      std::exception);
   EXPECT_THROW(db.exec("UPDATE nodes SET state = 'gone' WHERE id = 1"), std::exception);
   EXPECT_THROW(db.exec("UPDATE nodes SET layer = 'shelf' WHERE id = 1"), std::exception);
   EXPECT_THROW(db.exec("INSERT INTO node_attribute_votes (node_id, attribute, value, votes, "
                        "last_rev) VALUES (1, 'shape', 'round', 1, 1)"),
                std::exception);
-  db.exec("INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
-          "VALUES (1, 'material', 'ceramic', 1, 1)");
+  db.exec(
+      "INSERT INTO node_attribute_votes (node_id, attribute, value, votes, last_rev) "
+      "VALUES (1, 'material', 'ceramic', 1, 1)");
   // What the rewrite is for: checking a row no longer builds a temporary b-tree.
-  auto plan = db.prepare("EXPLAIN INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'move', 'x')");
+  auto plan = db.prepare(
+      "EXPLAIN INSERT INTO events (rev, node_id, kind, reason) VALUES (1, 1, 'move', 'x')");
   bool ephemeral = false;
   while (plan.step()) ephemeral = ephemeral || plan.column_text(1) == "OpenEphemeral";
   EXPECT_FALSE(ephemeral);

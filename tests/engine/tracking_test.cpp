@@ -205,7 +205,8 @@ TEST_F(TrackingTest, AMovedObjectFirstSeenByAFailedVlmCallGetsItsIdBackWhenDescr
     Scenario s(profile);
     const std::int64_t id = mug_whose_place_is_seen_empty(s);
     // Found elsewhere, first with only a label (which cannot claim a move), then described.
-    s.frame(Mode::kTracking, camera_looking(-1), {object("mug", "unknown", "unknown", "unknown", kThere)});
+    s.frame(Mode::kTracking, camera_looking(-1),
+            {object("mug", "unknown", "unknown", "unknown", kThere)});
     const std::vector<std::int64_t> label_only = s.live("mug");
     s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
     return std::tuple(id, label_only, s.live("mug"));
@@ -265,7 +266,8 @@ TEST_F(TrackingTest, AMovedObjectSeenWithAWrongColourKeepsItsIdWhenItsOldPlaceIs
   };
   const Outcome ours = run("default");
   EXPECT_EQ(ours.while_doubtful.size(), 2u) << "a wrong colour far away is a new node at first";
-  EXPECT_EQ(ours.found, std::vector<std::int64_t>{ours.id}) << "its old place empty: one object, moved";
+  EXPECT_EQ(ours.found, std::vector<std::int64_t>{ours.id})
+      << "its old place empty: one object, moved";
   EXPECT_THAT(ours.last_reason, ::testing::HasSubstr("a node first seen since is like it"));
   const Outcome paper = run("paper");
   EXPECT_THAT(paper.found, ::testing::Not(::testing::Contains(paper.id)))
@@ -285,11 +287,13 @@ TEST_F(TrackingTest, AnotherObjectPutAtAnObjectsPlaceDoesNotTakeItsNode) {
   ASSERT_EQ(vases.size(), 1u);
   EXPECT_NE(vases[0], mug_id) << "the vase is a node of its own";
   auto first = s.store().db().prepare(
-      "SELECT s_label, s_description, score FROM observations WHERE label = 'vase' ORDER BY id LIMIT 1");
+      "SELECT s_label, s_description, score FROM observations WHERE label = 'vase' ORDER BY id "
+      "LIMIT 1");
   ASSERT_TRUE(first.step());
   EXPECT_LT(first.column_double(0), 0.5) << "the premise: the labels disagree";
   EXPECT_LT(first.column_double(1), 0.5) << "the premise: the descriptions disagree";
-  EXPECT_GE(first.column_double(2), UpdateConfig{}.tau_near) << "the premise: LSF alone would match";
+  EXPECT_GE(first.column_double(2), UpdateConfig{}.tau_near)
+      << "the premise: LSF alone would match";
 }
 
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
@@ -386,7 +390,9 @@ TEST_F(TrackingTest, ASingleMissedDetectionDoesNotDelete) {
 }
 
 // A depth grid fine enough that the centre cell's ray passes through the mug at kHere.
-DepthGrid flat_depth(float metres) { return DepthGrid{33, 33, std::vector<float>(33 * 33, metres)}; }
+DepthGrid flat_depth(float metres) {
+  return DepthGrid{33, 33, std::vector<float>(33 * 33, metres)};
+}
 
 TEST(Visibility, DepthAtTheBoxIsInViewBeyondItIsSeenThroughNearerIsOccluded) {
   const Box box = mug(kHere).box;  // 1.45 to 1.55 m in front of the camera
