@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <string>
 
 #include "engine/scene_update.h"
@@ -91,7 +92,10 @@ std::filesystem::path database_for(int objects, SimilarityModels& models) {
   return path;
 }
 
-void TrackingFrame(benchmark::State& state) {
+// One tracking frame after another of the watched cluster. `jitter`: standard deviation (metres)
+// of the noise added to every box coordinate of every frame, as a real detector's boxes move; 0:
+// the same boxes every frame, so sightings change no node and write no version.
+void run_tracking_frames(benchmark::State& state, double jitter) {
   SimilarityModels models;
   try {
     models = SimilarityModels::load_default();
@@ -111,8 +115,21 @@ void TrackingFrame(benchmark::State& state) {
     frame.camera = watching_camera();
     frame.seq = 1'000'000;
     for (int i = 0; i < 10; ++i) frame.detections.push_back(object_at(i, cluster_centre(i)));
+    const std::vector<Detection> exact = frame.detections;
+    std::mt19937 random(7);
+    std::normal_distribution<double> noise(0, jitter);
     for (auto _ : state) {
       ++frame.seq;
+      if (jitter > 0) {
+        state.PauseTiming();
+        for (std::size_t i = 0; i < exact.size(); ++i) {
+          for (int axis = 0; axis < 3; ++axis) {
+            frame.detections[i].box.min[axis] = exact[i].box.min[axis] + noise(random);
+            frame.detections[i].box.max[axis] = exact[i].box.max[axis] + noise(random);
+          }
+        }
+        state.ResumeTiming();
+      }
       updater.apply(frame);
     }
     state.counters["objects"] = objects;
@@ -121,7 +138,14 @@ void TrackingFrame(benchmark::State& state) {
   std::filesystem::remove(copy.string() + "-wal");
   std::filesystem::remove(copy.string() + "-shm");
 }
+void TrackingFrame(benchmark::State& state) { run_tracking_frames(state, 0); }
+void TrackingFrameJittered(benchmark::State& state) { run_tracking_frames(state, 0.005); }
 BENCHMARK(TrackingFrame)->Arg(1'000)->Arg(100'000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(TrackingFrameJittered)
+    ->Arg(1'000)
+    ->Arg(100'000)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 
 }  // namespace
 }  // namespace lost3dsg

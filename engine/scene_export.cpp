@@ -198,15 +198,23 @@ struct Rows {
   }
 };
 
-//! The select of the state columns Row reads, from the table aliased `state`: `n` (nodes, the
-//! current state) or `v` (node_versions).
-std::string state_columns(const std::string& state) {
+//! The select of the state columns Row reads: from `nodes` (aliased `n`, the current state), or
+//! from `node_versions` (aliased `v`) as of the revision bound as ?1. A version holds the sighting
+//! counters as of its start; the sightings after it that changed nothing are `observations`
+//! rows of the node (docs/schema.md), added here.
+std::string state_columns(bool from_versions) {
+  const std::string state = from_versions ? "v" : "n";
   std::string sql = "SELECT n.id, n.layer, n.name";
-  for (const char* column :
-       {"state", "parent_id", "label", "color", "material", "description", "min_x", "min_y",
-        "min_z", "max_x", "max_y", "max_z", "first_seen_seq", "last_seen_seq", "observations"})
+  for (const char* column : {"state", "parent_id", "label", "color", "material", "description",
+                             "min_x", "min_y", "min_z", "max_x", "max_y", "max_z", "first_seen_seq"})
     sql += ", " + state + "." + column;
-  return sql + " ";
+  if (!from_versions) return sql + ", n.last_seen_seq, n.observations ";
+  const std::string later_sightings =
+      "o.node_id = v.node_id AND o.rev > v.rev_from AND o.rev <= ?1";
+  return sql +
+         ", coalesce((SELECT r.seq FROM observations o JOIN revisions r ON r.rev = o.rev WHERE " +
+         later_sightings + " ORDER BY o.rev DESC LIMIT 1), v.last_seen_seq), " +
+         "v.observations + (SELECT count(*) FROM observations o WHERE " + later_sightings + ") ";
 }
 
 Row read_row(const Statement& stmt, const std::map<std::int64_t, std::string>* provenance,
@@ -261,8 +269,8 @@ Rows load_rows(Store& store, std::int64_t revision,
                const std::map<std::int64_t, std::string>* provenance) {
   const bool head = revision == store.head_revision();
   const std::string sql =
-      head ? state_columns("n") + "FROM nodes n WHERE n.state != 'removed'"
-           : state_columns("v") + Store::versions_alive_at(store.versions_access(revision), "?1");
+      head ? state_columns(false) + "FROM nodes n WHERE n.state != 'removed'"
+           : state_columns(true) + Store::versions_alive_at(store.versions_access(revision), "?1");
   auto stmt = store.db().prepare(sql);
   if (!head) stmt.bind(1, revision);
   Rows rows;

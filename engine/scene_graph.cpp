@@ -1,5 +1,6 @@
 #include "engine/scene_graph.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "engine/embedding_cache.h"
@@ -96,6 +97,13 @@ const char* to_string(EventKind kind) {
   static const char* names[] = {"spawn",   "update", "move",     "uncertain",
                                 "recover", "remove", "reparent", "map"};
   return names[static_cast<int>(kind)];
+}
+
+bool same_state(const Node& a, const Node& b) {
+  return a.id == b.id && a.layer == b.layer && a.name == b.name && a.state == b.state &&
+         a.parent_id == b.parent_id && a.label == b.label && a.color == b.color &&
+         a.material == b.material && a.description == b.description && a.box == b.box &&
+         a.first_seen_seq == b.first_seen_seq;
 }
 
 std::vector<Node> load_live_nodes(Store& store) {
@@ -210,6 +218,21 @@ void RevisionWriter::update(const Node& node, const EventRecord& event) {
   record_event(node.id, event);
 }
 
+void RevisionWriter::sight(const Node& node) {
+  auto stmt = store_.db().prepare_cached(
+      "UPDATE nodes SET last_seen_seq = ?1, observations = ?2 WHERE id = ?3");
+  stmt.bind(1, node.last_seen_seq).bind(2, node.observations).bind(3, node.id).run();
+  // A version begun in this revision holds the counters as of the revision's end.
+  if (std::find(versioned_.begin(), versioned_.end(), node.id) != versioned_.end()) {
+    auto version = store_.db().prepare_cached(
+        "UPDATE node_versions SET last_seen_seq = ?1, observations = ?2 "
+        "WHERE node_id = ?3 AND rev_from = ?4");
+    version.bind(1, node.last_seen_seq).bind(2, node.observations).bind(3, node.id).bind(4, rev_);
+    version.run();
+  }
+  count(EventKind::kUpdate);
+}
+
 void RevisionWriter::remove(std::int64_t node_id, const EventRecord& event) {
   auto stmt = store_.db().prepare_cached(
       "UPDATE nodes SET state = 'removed', updated_rev = ?1 WHERE id = ?2");
@@ -263,6 +286,7 @@ void RevisionWriter::write_version(const Node& node) {
   bind_box(stmt, 9, node.box);
   stmt.bind(15, node.first_seen_seq).bind(16, node.last_seen_seq).bind(17, node.observations);
   stmt.run();
+  versioned_.push_back(node.id);
   write_filter_box(node);
 }
 

@@ -21,6 +21,8 @@ enum class NodeState { kPersistent, kUncertain, kRemoved };
 const char* to_string(NodeState state);
 
 //! A node as stored: identity plus its state in one version.
+//! Its state is everything but the sighting counters (last_seen_seq, observations): a sighting
+//! that changes nothing else is an observation of the node, not a new version of it.
 struct Node {
   std::int64_t id = 0;                      //!< 0 until spawned
   Layer layer = Layer::kObject;
@@ -33,6 +35,9 @@ struct Node {
   std::optional<std::int64_t> first_seen_seq, last_seen_seq;
   std::int64_t observations = 0;
 };
+
+//! Whether two nodes are in the same state: equal but for last_seen_seq and observations.
+bool same_state(const Node& a, const Node& b);
 
 enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent, kMap };
 const char* to_string(EventKind kind);
@@ -98,6 +103,10 @@ class RevisionWriter {
   void spawn(Node& node, const EventRecord& event);
   //! Replaces the node's state; a new version starts at this revision.
   void update(const Node& node, const EventRecord& event);
+  //! Stores a sighting that left the node's state as it was (same_state): its last_seen_seq and
+  //! observations, no version and no event (its observation row is the record). Counted as an
+  //! update in the revision's n_updated.
+  void sight(const Node& node);
   //! Removes the node from the live scene; its history stays.
   void remove(std::int64_t node_id, const EventRecord& event);
   //! Stores the node's count of consecutive frames in view and not detected (no new version).
@@ -125,6 +134,7 @@ class RevisionWriter {
   Transaction transaction_;
   std::int64_t rev_ = 0;
   std::int64_t counts_[8] = {};
+  std::vector<std::int64_t> versioned_;  //!< nodes whose current version began in this revision
 };
 
 }  // namespace lost3dsg

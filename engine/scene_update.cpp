@@ -982,8 +982,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           Tracked& tracked = nodes[decision.node];
           seen[decision.node] = true;
           const bool first_description = tracked.description.empty() && !e.description.empty();
-          const Box old_box = tracked.node.box;
-          const NodeState old_state = tracked.node.state;
+          const Node before = tracked.node;
           const char* decided = decision.kind == Decision::Kind::kUpdate ? "update"
                                 : decision.kind == Decision::Kind::kMove ? "move"
                                                                          : "recover";
@@ -992,24 +991,28 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           observe(tracked, e, frame.seq, rev);
           tracked.node.state = NodeState::kPersistent;
           reparent(tracked);
-          EventRecord event{EventKind::kUpdate, "", observation, details};
-          if (decision.kind == Decision::Kind::kUpdate) {
-            event.reason = "seen at its place, " + fixed(decision.distance) + " m from its box: " +
-                           describe(decision.components);
-          } else if (decision.kind == Decision::Kind::kMove) {
-            event.kind = EventKind::kMove;
-            event.reason = "moved " + fixed(decision.distance) + " m: " +
-                           describe(decision.components) + ", no other candidate as close";
-            event.details["from"] = box_json(old_box);
+          if (decision.kind == Decision::Kind::kUpdate && same_state(before, tracked.node)) {
+            writer.sight(tracked.node);
           } else {
-            event.kind = EventKind::kRecover;
-            event.reason = std::string("seen again (it was ") + to_string(old_state) + "), " +
-                           fixed(decision.distance) + " m from its box" +
-                           (decision.far ? ", moved while unobserved: " : ": ") +
-                           describe(decision.components);
-            if (decision.far) event.details["from"] = box_json(old_box);
+            EventRecord event{EventKind::kUpdate, "", observation, details};
+            if (decision.kind == Decision::Kind::kUpdate) {
+              event.reason = "seen at its place, " + fixed(decision.distance) +
+                             " m from its box: " + describe(decision.components);
+            } else if (decision.kind == Decision::Kind::kMove) {
+              event.kind = EventKind::kMove;
+              event.reason = "moved " + fixed(decision.distance) + " m: " +
+                             describe(decision.components) + ", no other candidate as close";
+              event.details["from"] = box_json(before.box);
+            } else {
+              event.kind = EventKind::kRecover;
+              event.reason = std::string("seen again (it was ") + to_string(before.state) +
+                             "), " + fixed(decision.distance) + " m from its box" +
+                             (decision.far ? ", moved while unobserved: " : ": ") +
+                             describe(decision.components);
+              if (decision.far) event.details["from"] = box_json(before.box);
+            }
+            writer.update(tracked.node, event);
           }
-          writer.update(tracked.node, event);
           clear_misses(writer, tracked);
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);

@@ -149,6 +149,48 @@ TEST_F(ExportedScene, TheHeadReadFromNodesEqualsItsVersions) {
   }
 }
 
+// Sightings that change nothing write no version: a past revision counts them from observations,
+// including one after an update of the same node in the same revision (the paper profile lets
+// two detections of a frame take one node).
+TEST_F(ExportedScene, SightingsWithoutAVersionCountAtPastRevisions) {
+  auto sight = [&](RevisionWriter& writer, int det_index, std::int64_t seq) {
+    Detection seen;
+    seen.label = mug_.label;
+    seen.box = mug_.box;
+    writer.add_observation(det_index, seen, mug_.id, "update", {});
+    mug_.last_seen_seq = seq;
+    ++mug_.observations;
+    writer.sight(mug_);
+  };
+  {
+    RevisionWriter writer(*store_, frame(4));
+    sight(writer, 0, 4);
+    writer.commit();
+  }
+  {
+    RevisionWriter writer(*store_, frame(5));
+    mug_.color = "green";
+    writer.update(mug_, event(EventKind::kUpdate));
+    sight(writer, 1, 5);
+    writer.commit();
+  }
+  const json at_5 = exported(6), at_4 = exported(5);
+  {
+    RevisionWriter writer(*store_, frame(6));
+    sight(writer, 0, 6);
+    writer.commit();
+  }
+  EXPECT_EQ(exported(6), at_5);
+  EXPECT_EQ(exported(5), at_4);
+  auto mug_in = [](const json& scene) { return scene["rooms"][0]["objects"][0]; };
+  ASSERT_EQ(mug_in(at_5)["label"], "mug");
+  EXPECT_EQ(mug_in(at_5)["color"], "green");
+  EXPECT_EQ(mug_in(at_5)["last_seen_seq"], 5);
+  EXPECT_EQ(mug_in(at_5)["observations"], 2);
+  EXPECT_EQ(mug_in(at_4)["observations"], 1);
+  EXPECT_EQ(mug_in(exported(7))["observations"], 3);
+}
+
 TEST_F(ExportedScene, TextsComeBackAsStoredAndNumbersAsDoubles) {
   const std::string text = export_scene_json(*store_, {2, false});
   const json mug = json::parse(text)["rooms"][0]["surfaces"][0]["objects"][0];

@@ -124,19 +124,30 @@ TEST_F(SceneUpdateTest, ObjectsHangUnderTheSurfaceTheyRestOn) {
   EXPECT_EQ(s["unplaced"][0]["label"], "kite");
 }
 
+// A sighting that changes the node is an event and a version; one that changes nothing (the same
+// box and attributes) is only its observation, and the history stays the node's changes.
 TEST_F(SceneUpdateTest, EveryChangeHasAnEventAndEveryDetectionAnObservation) {
   updater.apply(frame(1, {detection("mug", {0, 0, 0}, {0.1, 0.1, 0.1}),
                           detection("mug", {2, 0, 0}, {2.1, 0.1, 0.1})}));
-  updater.apply(frame(2, {detection("mug", {0, 0, 0}, {0.1, 0.1, 0.1})}));
+  updater.apply(frame(2, {detection("mug", {0, 0, 0}, {0.1, 0.1, 0.1})}));  // unchanged
+  updater.apply(frame(3, {detection("mug", {0.01, 0, 0}, {0.11, 0.1, 0.1})}));  // 1 cm
   auto count = [&](const std::string& sql) {
     auto stmt = store.db().prepare(sql);
     stmt.step();
     return stmt.column_int(0);
   };
-  EXPECT_EQ(count("SELECT count(*) FROM observations WHERE node_id IS NOT NULL"), 3);
+  EXPECT_EQ(count("SELECT count(*) FROM observations WHERE node_id IS NOT NULL"), 4);
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE kind = 'spawn'"), 2);
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE kind = 'update'"), 1);
+  EXPECT_EQ(count("SELECT count(*) FROM events WHERE kind = 'update' AND rev = 3"), 1);
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE reason = ''"), 0);
+  EXPECT_EQ(count("SELECT count(*) FROM node_versions"), 3) << "two spawns and the 1 cm";
+  EXPECT_EQ(count("SELECT n_updated FROM revisions WHERE rev = 2"), 1) << "still an update";
+  const nlohmann::json at_2 = scene(2);
+  const nlohmann::json& mug = at_2["unplaced"][0];
+  EXPECT_EQ(mug["observations"], 2);
+  EXPECT_EQ(mug["last_seen_seq"], 2);
+  EXPECT_EQ(mug["provenance"], nlohmann::json::parse("[[1,0],[2,0]]"));
 }
 
 TEST_F(SceneUpdateTest, AFailedRevisionLeavesNoTrace) {
