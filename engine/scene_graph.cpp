@@ -253,6 +253,14 @@ void RevisionWriter::set_moved_to(std::int64_t node_id, std::optional<std::int64
   stmt.bind(1, moved_to).bind(2, node_id).run();
 }
 
+void RevisionWriter::set_box_mean(std::int64_t node_id, const Box& mean, int samples) {
+  auto stmt = store_.db().prepare_cached(
+      "UPDATE nodes SET mean_min_x = ?1, mean_min_y = ?2, mean_min_z = ?3, mean_max_x = ?4, "
+      "mean_max_y = ?5, mean_max_z = ?6, mean_samples = ?7 WHERE id = ?8");
+  bind_box(stmt, 1, mean);
+  stmt.bind(7, samples).bind(8, node_id).run();
+}
+
 void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,
                                    std::int64_t count, std::span<const float> unit_vector) {
   auto stmt = store_.db().prepare_cached(

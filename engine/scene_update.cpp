@@ -120,6 +120,8 @@ struct Tracked {
   std::optional<std::int64_t> moved_to;
   std::vector<float> description;  // unit mean of the descriptions' embeddings; empty: none
   std::int64_t description_count = 0;
+  Box box_mean;                    // running mean of the detections' boxes at its place
+  int box_samples = 0;             // detections in box_mean (at most box_window); 0: none yet
   std::map<std::string, Vote> votes[3];  // per kVotedAttributes: value -> votes
   LsfAttributes attributes;              // encoded label, colour, material (+ description view)
 
@@ -214,9 +216,14 @@ struct SceneUpdater::State {
   Layer layer_of(const Detection& detection) const;
   std::vector<Decision> associate_ours(std::vector<Encoded>& detections, Mode mode);
   std::vector<Decision> associate_paper(std::vector<Encoded>& detections, Mode mode);
-  void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq,
-               std::int64_t rev);
-  void write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
+  //! `new_place`: the detection moved the node (a move, or a recovery far away).
+  void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq, std::int64_t rev,
+               bool new_place);
+  //! Stores what a detection added to the node's aggregates: votes, mean embedding, mean box.
+  void write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
+  //! Adds a detection's box to the node's mean box (started again at a new place) and moves the
+  //! node's box to the mean when it drifted by more than box_tolerance.
+  void follow_box(Tracked& tracked, const Box& seen, bool new_place) const;
   std::vector<Node> live_parents() const;
   void reparent(Tracked& tracked);
   void link_move(RevisionWriter& writer, Tracked& tracked, std::optional<std::int64_t> moved_to);
@@ -294,7 +301,8 @@ std::vector<std::size_t> SceneUpdater::State::far_candidates(Layer layer,
 void SceneUpdater::State::load() {
   const std::int64_t head = store.head_revision();
   auto stmt = store.db().prepare(
-      "SELECT id, misses, moved_to FROM nodes "
+      "SELECT id, misses, moved_to, mean_min_x, mean_min_y, mean_min_z, mean_max_x, mean_max_y, "
+      "mean_max_z, mean_samples FROM nodes "
       "WHERE state != 'removed' OR (?1 AND updated_rev >= ?2) ORDER BY id");
   stmt.bind(1, config.recover_removed ? 1 : 0).bind(2, head - 1000);
   while (stmt.step()) {
@@ -302,6 +310,13 @@ void SceneUpdater::State::load() {
     tracked.node = *find_node(store, stmt.column_int(0));
     tracked.misses = static_cast<int>(stmt.column_int(1));
     tracked.moved_to = stmt.column_optional_int(2);
+    if (stmt.column_optional_double(3)) {
+      for (int axis = 0; axis < 3; ++axis) {
+        tracked.box_mean.min[axis] = stmt.column_double(3 + axis);
+        tracked.box_mean.max[axis] = stmt.column_double(6 + axis);
+      }
+      tracked.box_samples = static_cast<int>(stmt.column_int(9));
+    }
     nodes.push_back(std::move(tracked));
   }
   std::map<std::int64_t, std::size_t> position;  // node id -> index into nodes
@@ -606,11 +621,29 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
   return decisions;
 }
 
+void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new_place) const {
+  Box& mean = tracked.box_mean;
+  const bool start = new_place || tracked.box_samples == 0 || intersection_volume(mean, seen) <= 0;
+  if (start) {
+    mean = seen;
+    tracked.box_samples = 1;
+  } else {
+    tracked.box_samples = std::min(tracked.box_samples + 1, config.box_window);
+    const double weight = 1.0 / tracked.box_samples;
+    mean.min += weight * (seen.min - mean.min);
+    mean.max += weight * (seen.max - mean.max);
+  }
+  Box& box = tracked.node.box;
+  const double drift = std::max((mean.min - box.min).cwiseAbs().maxCoeff(),
+                                (mean.max - box.max).cwiseAbs().maxCoeff());
+  if (start || drift > config.box_tolerance) box = mean;
+}
+
 void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64_t seq,
-                                  std::int64_t rev) {
+                                  std::int64_t rev, bool new_place) {
   const Detection& d = e.detection;
   Node& node = tracked.node;
-  if (!node.name) node.box = d.box;  // the map's boxes are authoritative
+  if (!node.name) follow_box(tracked, d.box, new_place);  // the map's boxes are authoritative
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
   ++node.observations;
@@ -652,9 +685,12 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
   tracked.encode(attribute_memo);
 }
 
-void SceneUpdater::State::write_votes(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
+void SceneUpdater::State::write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
   const Detection& d = e.detection;
   writer.vote(tracked.node.id, d.label, d.color, d.material);
+  if (tracked.box_samples > 0) {
+    writer.set_box_mean(tracked.node.id, tracked.box_mean, tracked.box_samples);
+  }
   if (!e.description.empty() && encoder) {
     writer.set_embedding(tracked.node.id, encoder->model_id(), tracked.description_count,
                          tracked.description);
@@ -695,6 +731,9 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   const Tracked& twin = nodes[found];
   const Box from = old.node.box;
   old.node.box = twin.node.box;
+  old.box_mean = twin.box_mean;
+  old.box_samples = twin.box_samples;
+  writer.set_box_mean(old.node.id, old.box_mean, old.box_samples);
   old.node.state = NodeState::kPersistent;
   old.node.last_seen_seq = twin.node.last_seen_seq;
   old.node.observations += twin.node.observations;
@@ -960,16 +999,18 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
               writer.add_observation(index, e.detection, std::nullopt, "spawn", score);
           Tracked tracked;
           tracked.node.layer = e.layer;
-          if (confirmed) observe(tracked, confirmed->encoded, confirmed->seq, confirmed->rev);
-          observe(tracked, e, frame.seq, rev);
+          if (confirmed) {
+            observe(tracked, confirmed->encoded, confirmed->seq, confirmed->rev, false);
+          }
+          observe(tracked, e, frame.seq, rev, false);
           reparent(tracked);
           writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details});
           writer.resolve_observation(observation, tracked.node.id, "spawn");
           if (confirmed) {
             writer.resolve_observation(confirmed->observation, tracked.node.id, "spawn");
-            write_votes(writer, tracked, confirmed->encoded);
+            write_aggregates(writer, tracked, confirmed->encoded);
           }
-          write_votes(writer, tracked, e);
+          write_aggregates(writer, tracked, e);
           if (decision.link) link_move(writer, nodes[*decision.link], tracked.node.id);
           nodes.push_back(std::move(tracked));
           file(nodes.size() - 1);
@@ -988,7 +1029,9 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                                                                          : "recover";
           std::int64_t observation =
               writer.add_observation(index, e.detection, tracked.node.id, decided, score);
-          observe(tracked, e, frame.seq, rev);
+          observe(tracked, e, frame.seq, rev,
+                  decision.kind == Decision::Kind::kMove ||
+                      (decision.kind == Decision::Kind::kRecover && decision.far));
           tracked.node.state = NodeState::kPersistent;
           reparent(tracked);
           if (decision.kind == Decision::Kind::kUpdate && same_state(before, tracked.node)) {
@@ -1016,7 +1059,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           clear_misses(writer, tracked);
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
-          write_votes(writer, tracked, e);
+          write_aggregates(writer, tracked, e);
           if (first_description && state.mode == Mode::kTracking && config.reidentify) {
             if (const auto old = same_object(decision.node, true)) {
               merge_moved(

@@ -12,7 +12,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     near_min_agreement, tau_move, tau_recover, tau_move_description, move_min_label_similarity,
     moves_in_exploration, move_ambiguity_margin, near_gate, near_gate_per_size, spatial_weight,
     spawn_min_confidence, confirm_below_confidence, confirm_within, aggregate_attributes,
-    visibility, paper_volume_near, paper_volume_far, occlusion, occlusion_margin,
+    box_window, box_tolerance,    visibility, paper_volume_near, paper_volume_far, occlusion, occlusion_margin,
     remove_after_misses, uncertain_remove_after_misses, seen_through_misses, recover_removed,
     reidentify, reidentify_description, support_height_tolerance, support_labels)
 
@@ -24,6 +24,8 @@ UpdateConfig UpdateConfig::builtin(const std::string& profile) {
     config.lsf_semantics = "paper";
     config.association = "paper";
     config.aggregate_attributes = false;
+    config.box_window = 1;
+    config.box_tolerance = 0;
     config.visibility = "paper_volume";
     config.occlusion = false;
     config.recover_removed = false;
@@ -106,6 +108,14 @@ void UpdateConfig::validate() const {
   if (remove_after_misses < 1 || uncertain_remove_after_misses < 1) {
     throw std::invalid_argument("config keys \"remove_after_misses\" and "
                                 "\"uncertain_remove_after_misses\" must be at least 1");
+  }
+  if (box_window < 1) {
+    throw std::invalid_argument("config key \"box_window\" must be at least 1, not " +
+                                std::to_string(box_window));
+  }
+  if (!(box_tolerance >= 0)) {
+    throw std::invalid_argument("config key \"box_tolerance\" must be at least 0 metres, not " +
+                                std::to_string(box_tolerance));
   }
   if (seen_through_misses < 1) {
     throw std::invalid_argument("config key \"seen_through_misses\" must be at least 1, not " +

@@ -96,13 +96,13 @@ TEST_F(SceneUpdateTest, PastRevisionsStayExact) {
   updater.apply(frame(1, {detection("table", {1, 1, 0}, {2, 2, 0.75}),
                           detection("mug", {1.2, 1.2, 0.75}, {1.3, 1.3, 0.85})}));
   const nlohmann::json after_first = scene(2);
-  updater.apply(frame(2, {detection("mug", {1.25, 1.2, 0.75}, {1.35, 1.3, 0.85})}));
-  updater.apply(frame(3, {detection("mug", {1.3, 1.2, 0.75}, {1.4, 1.3, 0.85})}));
+  updater.apply(frame(2, {detection("mug", {1.4, 1.2, 0.75}, {1.5, 1.3, 0.85})}));
+  updater.apply(frame(3, {detection("mug", {1.6, 1.2, 0.75}, {1.7, 1.3, 0.85})}));
   EXPECT_EQ(scene(2), after_first);
   const nlohmann::json latest = scene(4);
   const auto& mug = latest["rooms"][0]["surfaces"][0]["objects"][0];
   EXPECT_EQ(mug["label"], "mug");
-  EXPECT_DOUBLE_EQ(mug["min"][0].get<double>(), 1.3);
+  EXPECT_DOUBLE_EQ(mug["min"][0].get<double>(), 1.6) << "a new place: the latest box";
   EXPECT_EQ(mug["observations"], 3);
   EXPECT_EQ(mug["provenance"], nlohmann::json::parse("[[1,1],[2,0],[3,0]]"));
   EXPECT_EQ(scene(0)["rooms"], nlohmann::json::array());
@@ -130,7 +130,8 @@ TEST_F(SceneUpdateTest, EveryChangeHasAnEventAndEveryDetectionAnObservation) {
   updater.apply(frame(1, {detection("mug", {0, 0, 0}, {0.1, 0.1, 0.1}),
                           detection("mug", {2, 0, 0}, {2.1, 0.1, 0.1})}));
   updater.apply(frame(2, {detection("mug", {0, 0, 0}, {0.1, 0.1, 0.1})}));  // unchanged
-  updater.apply(frame(3, {detection("mug", {0.01, 0, 0}, {0.11, 0.1, 0.1})}));  // 1 cm
+  // 6 cm: the mean of the three boxes moves 2 cm, more than box_tolerance.
+  updater.apply(frame(3, {detection("mug", {0.06, 0, 0}, {0.16, 0.1, 0.1})}));
   auto count = [&](const std::string& sql) {
     auto stmt = store.db().prepare(sql);
     stmt.step();
@@ -141,13 +142,86 @@ TEST_F(SceneUpdateTest, EveryChangeHasAnEventAndEveryDetectionAnObservation) {
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE kind = 'update'"), 1);
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE kind = 'update' AND rev = 3"), 1);
   EXPECT_EQ(count("SELECT count(*) FROM events WHERE reason = ''"), 0);
-  EXPECT_EQ(count("SELECT count(*) FROM node_versions"), 3) << "two spawns and the 1 cm";
+  EXPECT_EQ(count("SELECT count(*) FROM node_versions"), 3) << "two spawns and the 2 cm";
   EXPECT_EQ(count("SELECT n_updated FROM revisions WHERE rev = 2"), 1) << "still an update";
   const nlohmann::json at_2 = scene(2);
   const nlohmann::json& mug = at_2["unplaced"][0];
   EXPECT_EQ(mug["observations"], 2);
   EXPECT_EQ(mug["last_seen_seq"], 2);
   EXPECT_EQ(mug["provenance"], nlohmann::json::parse("[[1,0],[2,0]]"));
+}
+
+// A detector's boxes jitter by millimetres: the node's box is their running mean, and it moves
+// (a new version) only when the mean drifts by more than box_tolerance.
+std::vector<Frame> jittered_mug_frames(int count) {
+  std::vector<Frame> frames;
+  for (int i = 0; i < count; ++i) {
+    const double offset = 0.004 * ((i % 4) - 1.5);  // -6, -2, +2, +6 mm, repeated
+    const Eigen::Vector3d min(1 + offset, 1 - offset, 0);
+    frames.push_back(frame(i + 1, {detection("mug", min, min + Eigen::Vector3d(0.1, 0.1, 0.1))}));
+  }
+  return frames;
+}
+
+TEST_F(SceneUpdateTest, AJitteringDetectorNeitherMovesTheNodeNorWritesAVersionPerFrame) {
+  for (const Frame& f : jittered_mug_frames(20)) updater.apply(f);
+  const std::vector<Node> live = load_live_nodes(store);
+  ASSERT_EQ(live.size(), 1u);
+  auto mean = store.db().prepare("SELECT mean_min_x, mean_min_y, mean_samples FROM nodes");
+  ASSERT_TRUE(mean.step());
+  EXPECT_NEAR(mean.column_double(0), 1, 0.002) << "the mean of -6..+6 mm";
+  EXPECT_NEAR(mean.column_double(1), 1, 0.002);
+  EXPECT_EQ(mean.column_int(2), 8) << "box_window";
+  EXPECT_NEAR(live[0].box.min.x(), mean.column_double(0), 0.01) << "within box_tolerance";
+  auto versions = store.db().prepare("SELECT count(*) FROM node_versions");
+  versions.step();
+  EXPECT_LE(versions.column_int(0), 3) << "20 sightings";
+  EXPECT_EQ(live[0].observations, 20);
+
+  // box_window 1 and box_tolerance 0 (the paper's values): the latest detection's box, a version
+  // per sighting.
+  testing::TempDir other;
+  Store latest_store = Store::open(other / "latest.db", OpenMode::kCreate);
+  SceneUpdater latest{latest_store, UpdateConfig::with_overrides(UpdateConfig::builtin("default"),
+                                                                 {{"box_window", 1},
+                                                                  {"box_tolerance", 0}})};
+  for (const Frame& f : jittered_mug_frames(20)) latest.apply(f);
+  EXPECT_EQ(load_live_nodes(latest_store)[0].box.min,
+            jittered_mug_frames(20).back().detections[0].box.min);
+  auto latest_versions = latest_store.db().prepare("SELECT count(*) FROM node_versions");
+  latest_versions.step();
+  EXPECT_EQ(latest_versions.column_int(0), 20);
+}
+
+TEST_F(SceneUpdateTest, ABoxThatLeavesTheMeanStartsItAgain) {
+  for (const Frame& f : jittered_mug_frames(8)) updater.apply(f);
+  const Eigen::Vector3d moved(1.15, 1, 0);  // disjoint from the mean: 15 cm, within the near gate
+  updater.apply(frame(9, {detection("mug", moved, moved + Eigen::Vector3d(0.1, 0.1, 0.1))}));
+  const std::vector<Node> live = load_live_nodes(store);
+  ASSERT_EQ(live.size(), 1u);
+  EXPECT_EQ(live[0].box.min, moved);
+}
+
+TEST(SceneUpdateRestart, TheMeanBoxContinuesAcrossARestart) {
+  testing::TempDir dir;
+  Store straight = Store::open(dir / "straight.db", OpenMode::kCreate);
+  Store restarted = Store::open(dir / "restarted.db", OpenMode::kCreate);
+  const std::vector<Frame> frames = jittered_mug_frames(12);
+  {
+    SceneUpdater updater{straight, UpdateConfig::builtin("default")};
+    for (const Frame& f : frames) updater.apply(f);
+  }
+  for (std::size_t half : {std::size_t{0}, std::size_t{6}}) {
+    SceneUpdater updater{restarted, UpdateConfig::builtin("default")};
+    for (std::size_t i = half; i < half + 6; ++i) updater.apply(frames[i]);
+  }
+  EXPECT_EQ(load_live_nodes(restarted)[0].box, load_live_nodes(straight)[0].box);
+  auto mean = [](Store& store) {
+    auto stmt = store.db().prepare("SELECT mean_min_x, mean_samples FROM nodes");
+    stmt.step();
+    return std::pair(stmt.column_double(0), stmt.column_int(1));
+  };
+  EXPECT_EQ(mean(restarted), mean(straight));
 }
 
 TEST_F(SceneUpdateTest, AFailedRevisionLeavesNoTrace) {
