@@ -25,18 +25,22 @@ std::vector<float> from_blob(std::span<const std::byte> blob) {
   return vector;
 }
 
+std::optional<std::vector<float>> CachedEncoder::cached(const std::string& text) {
+  auto lookup = db_.prepare_cached("SELECT vector FROM embeddings WHERE model = ?1 AND text = ?2");
+  lookup.bind(1, model_id()).bind(2, text);
+  if (!lookup.step()) return std::nullopt;
+  return from_blob(lookup.column_blob(0));
+}
+
 std::vector<std::vector<float>> CachedEncoder::embed(std::span<const std::string> texts) {
   std::vector<std::vector<float>> result(texts.size());
-  auto lookup = db_.prepare_cached("SELECT vector FROM embeddings WHERE model = ?1 AND text = ?2");
   std::map<std::string, std::vector<std::size_t>> missing;  // text -> positions in `texts`
   for (std::size_t i = 0; i < texts.size(); ++i) {
-    lookup.bind(1, model_id()).bind(2, texts[i]);
-    if (lookup.step()) {
-      result[i] = from_blob(lookup.column_blob(0));
+    if (std::optional<std::vector<float>> vector = cached(texts[i])) {
+      result[i] = std::move(*vector);
     } else {
       missing[texts[i]].push_back(i);
     }
-    lookup.reset();
   }
   if (missing.empty()) return result;
   std::vector<std::string> batch;

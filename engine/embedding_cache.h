@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ class CachedEncoder final : public SentenceEncoder {
   int dimension() const override { return model_.dimension(); }
   //! Cached vectors come from the database; the others are embedded in one batch and stored.
   std::vector<std::vector<float>> embed(std::span<const std::string> texts) override;
+
+  //! The stored vector of `text`, without asking the model; nullopt if it was never embedded.
+  std::optional<std::vector<float>> cached(const std::string& text);
 
   //! Texts the model was asked to embed so far (for tests and statistics).
   std::int64_t model_texts() const { return model_texts_; }

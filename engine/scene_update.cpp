@@ -219,10 +219,15 @@ struct SceneUpdater::State {
   //! `new_place`: the detection moved the node (a move, or a recovery far away).
   void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq, std::int64_t rev,
                bool new_place);
+  //! The node's description text, given a detection with another: ours keeps the text whose
+  //! embedding is nearer the node's mean embedding (a paraphrase is not a change of the node);
+  //! the paper, or without embeddings, the latest text.
+  void choose_description(Tracked& tracked, const Encoded& detection);
   //! Stores what a detection added to the node's aggregates: votes, mean embedding, mean box.
   void write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
-  //! Adds a detection's box to the node's mean box (started again at a new place) and moves the
-  //! node's box to the mean when it drifted by more than box_tolerance.
+  //! Adds a detection's box to the node's mean box (started again at a new place: a move, or a
+  //! centre beyond half a box diagonal from the mean's) and moves the node's box to the mean when
+  //! it drifted by more than box_tolerance.
   void follow_box(Tracked& tracked, const Box& seen, bool new_place) const;
   std::vector<Node> live_parents() const;
   void reparent(Tracked& tracked);
@@ -623,7 +628,11 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
 
 void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new_place) const {
   Box& mean = tracked.box_mean;
-  const bool start = new_place || tracked.box_samples == 0 || intersection_volume(mean, seen) <= 0;
+  // A box whose centre is beyond half a diagonal from the mean's is elsewhere (a nudge), not
+  // jitter; a test of overlap instead would start over at every frame for a flat object.
+  const double reach = 0.5 * std::max(mean.size().norm(), seen.size().norm());
+  const bool start = new_place || tracked.box_samples == 0 ||
+                     (seen.center() - mean.center()).norm() > reach;
   if (start) {
     mean = seen;
     tracked.box_samples = 1;
@@ -647,7 +656,6 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
   ++node.observations;
-  if (d.description) node.description = d.description;
   const std::optional<std::string> observed[3] = {d.label, d.color, d.material};
   for (int a = 0; a < 3; ++a) {
     if (!observed[a]) continue;
@@ -682,7 +690,24 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
       tracked.description_count = 1;
     }
   }
+  if (d.description && d.description != node.description) choose_description(tracked, e);
   tracked.encode(attribute_memo);
+}
+
+void SceneUpdater::State::choose_description(Tracked& tracked, const Encoded& e) {
+  std::optional<std::string>& text = tracked.node.description;
+  const std::vector<float>& mean = tracked.description;
+  std::optional<std::vector<float>> current;
+  if (config.aggregate_attributes && text && encoder && !e.description.empty()) {
+    current = encoder->cached(*text);
+  }
+  if (current && current->size() == mean.size() && e.description.size() == mean.size()) {
+    auto fit = [&](std::span<const float> v) {
+      return compare_descriptions(v, mean, options).similarity.value_or(-1);
+    };
+    if (fit(e.description) <= fit(*current)) return;
+  }
+  text = e.detection.description;
 }
 
 void SceneUpdater::State::write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {

@@ -66,7 +66,8 @@ struct UpdateConfig {
   bool aggregate_attributes = true;   //!< ours: majority colour/material, mean embedding
   //! ours: a node's box estimate is the running mean of its detections' boxes at its place, the
   //! n-th weighted max(1/n, 1/box_window) (about the last box_window detections); a move, or a
-  //! detection that does not overlap the mean, starts it again. 1: the latest detection's box.
+  //! detection centred beyond half a box diagonal from the mean, starts it again. 1: the latest
+  //! detection's box.
   int box_window = 8;
   //! ours: the node's box follows that mean once a face of the mean is farther than this from
   //! the box (metres); nearer, the node keeps its box and a sighting writes no version.

@@ -195,11 +195,24 @@ TEST_F(SceneUpdateTest, AJitteringDetectorNeitherMovesTheNodeNorWritesAVersionPe
 
 TEST_F(SceneUpdateTest, ABoxThatLeavesTheMeanStartsItAgain) {
   for (const Frame& f : jittered_mug_frames(8)) updater.apply(f);
-  const Eigen::Vector3d moved(1.15, 1, 0);  // disjoint from the mean: 15 cm, within the near gate
+  // 15 cm: beyond half the box diagonal (8.7 cm) from the mean, within the near gate.
+  const Eigen::Vector3d moved(1.15, 1, 0);
   updater.apply(frame(9, {detection("mug", moved, moved + Eigen::Vector3d(0.1, 0.1, 0.1))}));
   const std::vector<Node> live = load_live_nodes(store);
   ASSERT_EQ(live.size(), 1u);
   EXPECT_EQ(live[0].box.min, moved);
+}
+
+// A laptop's box is 2 cm tall: jitter of 2.4 cm in height makes boxes that do not even overlap,
+// and still is jitter, not a new place.
+TEST_F(SceneUpdateTest, AFlatObjectsJitterInHeightIsJitterToo) {
+  for (int i = 0; i < 12; ++i) {
+    const Eigen::Vector3d min(1, 1, i % 2 == 0 ? 0.75 : 0.774);
+    updater.apply(frame(i + 1, {detection("laptop", min, min + Eigen::Vector3d(0.3, 0.25, 0.02))}));
+  }
+  auto versions = store.db().prepare("SELECT count(*) FROM node_versions");
+  versions.step();
+  EXPECT_LE(versions.column_int(0), 4) << "12 sightings";
 }
 
 TEST(SceneUpdateRestart, TheMeanBoxContinuesAcrossARestart) {

@@ -123,6 +123,29 @@ Detection mug(Eigen::Vector3d center, const std::string& description = "white mu
   return object("mug", "white", "ceramic", description, center);
 }
 
+// A VLM words its description anew on every frame: ours keeps the text nearest the node's mean
+// embedding, so paraphrases are neither versions nor events; the paper takes the latest text.
+TEST_F(TrackingTest, AParaphrasedDescriptionIsNotAChange) {
+  const std::string texts[] = {"white ceramic mug with a blue logo",
+                               "a white mug of ceramic with a blue logo on it",
+                               "white ceramic mug, a blue logo on its side"};
+  auto run = [&](const std::string& profile) {
+    Scenario s(profile);
+    for (int i = 0; i < 6; ++i) s.frame(Mode::kExploration, camera_looking(1), {mug(kHere, texts[i % 3])});
+    const std::vector<Node> live = load_live_nodes(s.store());
+    EXPECT_EQ(live.size(), 1u) << profile;
+    auto versions = s.store().db().prepare("SELECT count(*) FROM node_versions");
+    versions.step();
+    return std::pair(live.empty() ? "" : live[0].description.value_or(""), versions.column_int(0));
+  };
+  const auto [ours_text, ours_versions] = run("default");
+  EXPECT_THAT(ours_text, ::testing::AnyOf(texts[0], texts[1], texts[2]));
+  EXPECT_LE(ours_versions, 3) << "the spawn and at most two texts nearer the mean";
+  const auto [paper_text, paper_versions] = run("paper");
+  EXPECT_EQ(paper_text, texts[2]) << "the latest";
+  EXPECT_EQ(paper_versions, 6);
+}
+
 TEST_F(TrackingTest, TwoLookAlikeMugsStayTwoNodes) {
   auto run = [](const std::string& profile) {
     Scenario s(profile);
