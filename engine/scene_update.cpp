@@ -469,9 +469,14 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     const double distance = (t.node.box.center() - e.detection.box.center()).norm();
     const double gate = near_gate(box_diagonal(t.node.box), box_diagonal(e.detection.box));
     const bool near = distance <= gate;
-    if (!c.total) {
-      // No semantic evidence (a failed VLM call): the place alone may match a persistent node;
-      // it never moves or brings back a node.
+    // No semantic evidence, or only labels on the node's box (a failed VLM call: a detector's
+    // labels of one object vary, "tea cup" for a mug, and word vectors rank them no better): the
+    // place alone may match a persistent node; it never moves or brings back a node.
+    const bool only_labels = !c[LsfPart::colour].similarity && !c[LsfPart::material].similarity &&
+                             !c[LsfPart::description].similarity;
+    const bool on_its_box = only_labels && config.label_only_place_iou > 0 &&
+                            iou(t.node.box, e.detection.box) >= config.label_only_place_iou;
+    if (!c.total || on_its_box) {
       if (near && t.node.state == NodeState::kPersistent)
         add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
       return;

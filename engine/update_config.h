@@ -64,6 +64,10 @@ struct UpdateConfig {
   double confirm_below_confidence = 0.75;
   std::int64_t confirm_within = 50;
   bool aggregate_attributes = true;   //!< ours: majority colour/material, mean embedding
+  //! ours: when a detection and a persistent node have nothing but labels to compare, the
+  //! detection matches on the place alone (whatever the labels' similarity, as one with no
+  //! attributes at all does) if their boxes' IoU is at least this. 0: off.
+  double label_only_place_iou = 0.25;
   //! ours: a node's box estimate is the running mean of its detections' boxes at its place, the
   //! n-th weighted max(1/n, 1/box_window) (about the last box_window detections); a move, or a
   //! detection centred beyond half a box diagonal from the mean, starts it again. 1: the latest

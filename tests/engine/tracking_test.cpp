@@ -67,16 +67,20 @@ Detection object(const std::string& label, const std::string& colour, const std:
 
 class Scenario {
  public:
-  explicit Scenario(const std::string& profile)
-      : profile_(profile), store_(Store::open(dir_ / "scene.db", OpenMode::kCreate)) {
+  //! `overrides`: config keys changed from the profile's values.
+  explicit Scenario(const std::string& profile, nlohmann::json overrides = nlohmann::json::object())
+      : profile_(profile),
+        overrides_(std::move(overrides)),
+        store_(Store::open(dir_ / "scene.db", OpenMode::kCreate)) {
     restart();
   }
 
   //! A new updater on the same database, as after a restart of the process.
   void restart() {
     updater_.reset();
-    updater_ = std::make_unique<SceneUpdater>(store_, UpdateConfig::builtin(profile_),
-                                              Models::get().similarity());
+    updater_ = std::make_unique<SceneUpdater>(
+        store_, UpdateConfig::with_overrides(UpdateConfig::builtin(profile_), overrides_),
+        Models::get().similarity());
   }
 
   void frame(Mode mode, std::optional<Camera> camera, std::vector<Detection> detections,
@@ -103,6 +107,7 @@ class Scenario {
 
  private:
   std::string profile_;
+  nlohmann::json overrides_;
   testing::TempDir dir_;
   Store store_;
   std::unique_ptr<SceneUpdater> updater_;
@@ -125,6 +130,24 @@ Detection mug(Eigen::Vector3d center, const std::string& description = "white mu
 
 // A VLM words its description anew on every frame: ours keeps the text nearest the node's mean
 // embedding, so paraphrases are neither versions nor events; the paper takes the latest text.
+// A failed VLM call leaves the detector's label alone, and a detector names one object in
+// several ways that word vectors do not rank as alike ("tea cup" for a mug): on the node's box,
+// the place decides, and the mug is not doubled.
+TEST_F(TrackingTest, ADetectionWithOnlyALabelOnANodesBoxIsThatNode) {
+  auto run = [](nlohmann::json overrides) {
+    Scenario s("default", std::move(overrides));
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const Eigen::Vector3d nudged = kHere + Eigen::Vector3d(0.02, 0, 0);
+    for (int i = 0; i < 2; ++i) {
+      s.frame(Mode::kTracking, camera_looking(1),
+              {object("tea cup", "unknown", "unknown", "unknown", nudged)});
+    }
+    return load_live_nodes(s.store()).size();
+  };
+  EXPECT_EQ(run(nlohmann::json::object()), 1u);
+  EXPECT_EQ(run({{"label_only_place_iou", 0}}), 2u) << "premise: the labels alone do not match";
+}
+
 TEST_F(TrackingTest, AParaphrasedDescriptionIsNotAChange) {
   const std::string texts[] = {"white ceramic mug with a blue logo",
                                "a white mug of ceramic with a blue logo on it",
