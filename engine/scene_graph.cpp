@@ -270,7 +270,7 @@ void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& mode
   stmt.bind(1, node_id).bind(2, model).bind(3, count).bind_blob(4, to_blob(unit_vector)).run();
 }
 
-void RevisionWriter::vote(std::int64_t node_id, const std::string& label,
+void RevisionWriter::vote(std::int64_t node_id, const std::optional<std::string>& label,
                           const std::optional<std::string>& color,
                           const std::optional<std::string>& material) {
   // One statement for the three: per detection, statements cost more than the rows they write.

@@ -36,7 +36,8 @@ struct Node {
   std::int64_t observations = 0;
 };
 
-//! Whether two nodes are in the same state: equal but for last_seen_seq and observations.
+//! Whether two nodes are in the same state: equal but for last_seen_seq and observations. It
+//! lists Node's fields: a field added to Node must be added there, or its changes write no version.
 bool same_state(const Node& a, const Node& b);
 
 enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent, kMap };
@@ -118,9 +119,9 @@ class RevisionWriter {
   //! Stores the node's aggregated description embedding (no new version).
   void set_embedding(std::int64_t node_id, const std::string& model, std::int64_t count,
                      std::span<const float> unit_vector);
-  //! Adds one vote for each value given of the node's label, colour and material.
-  void vote(std::int64_t node_id, const std::string& label, const std::optional<std::string>& color,
-            const std::optional<std::string>& material);
+  //! Adds one vote for each value given (not nullopt) of the node's label, colour and material.
+  void vote(std::int64_t node_id, const std::optional<std::string>& label,
+            const std::optional<std::string>& color, const std::optional<std::string>& material);
   //! Commits everything; without it, the destructor rolls back.
   void commit();
 

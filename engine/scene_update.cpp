@@ -168,8 +168,16 @@ struct Decision {
   std::optional<std::int64_t> best_other;  // spawn: the best node that did not match
   bool ambiguous_move = false;     // spawn beside a look-alike far away: mark `node` uncertain
   bool far = false;                // matched beyond the node's near gate (a move)
+  bool place_only = false;         // matched at the node's place on the place alone
   std::optional<std::size_t> link;  // spawn: the far node it may be, moved (its moved_to)
 };
+
+// The label a detection votes for: none when it matched on the place alone (another object
+// put there with a failed VLM call must not rename the node).
+std::optional<std::string> voted_label(const Encoded& e, const Decision* decision) {
+  if (decision && decision->place_only) return std::nullopt;
+  return e.detection.label;
+}
 
 }  // namespace
 
@@ -216,15 +224,17 @@ struct SceneUpdater::State {
   Layer layer_of(const Detection& detection) const;
   std::vector<Decision> associate_ours(std::vector<Encoded>& detections, Mode mode);
   std::vector<Decision> associate_paper(std::vector<Encoded>& detections, Mode mode);
-  //! `new_place`: the detection moved the node (a move, or a recovery far away).
+  //! `decision`: how the detection was matched to the node (none: it spawned the node).
   void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq, std::int64_t rev,
-               bool new_place);
+               const Decision* decision);
   //! The node's description text, given a detection with another: ours keeps the text whose
   //! embedding is nearer the node's mean embedding (a paraphrase is not a change of the node);
   //! the paper, or without embeddings, the latest text.
   void choose_description(Tracked& tracked, const Encoded& detection);
-  //! Stores what a detection added to the node's aggregates: votes, mean embedding, mean box.
-  void write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& detection);
+  //! Stores what a detection (matched by `decision`; none: a spawn) added to the node's
+  //! aggregates: votes, mean embedding, mean box.
+  void write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& detection,
+                        const Decision* decision);
   //! Adds a detection's box to the node's mean box (started again at a new place: a move, or a
   //! centre beyond half a box diagonal from the mean's) and moves the node's box to the mean when
   //! it drifted by more than box_tolerance.
@@ -442,6 +452,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     double distance;
     double closeness;  // 1 at the node's centre, 0 at the gate
     bool near;
+    bool place_only = false;  // admitted on the place alone, not on the LSF
   };
   std::vector<std::vector<Candidate>> candidates(detections.size());
   std::vector<Decision> decisions(detections.size());
@@ -474,11 +485,14 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     // place alone may match a persistent node; it never moves or brings back a node.
     const bool only_labels = !c[LsfPart::colour].similarity && !c[LsfPart::material].similarity &&
                              !c[LsfPart::description].similarity;
-    const bool on_its_box = only_labels && config.label_only_place_iou > 0 &&
+    const bool persistent = t.node.state == NodeState::kPersistent;
+    const bool on_its_box = persistent && only_labels && config.label_only_place_iou > 0 &&
                             iou(t.node.box, e.detection.box) >= config.label_only_place_iou;
     if (!c.total || on_its_box) {
-      if (near && t.node.state == NodeState::kPersistent)
-        add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true});
+      const bool place_only = !c.total || *c.total < config.tau_near;
+      if (near && persistent) {
+        add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true, place_only});
+      }
       return;
     }
     if (!best_total[d] || *c.total > *best_total[d]) {
@@ -565,6 +579,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     decision.distance = chosen.distance;
     decision.best_other.reset();
     decision.far = !chosen.near;
+    decision.place_only = chosen.place_only;
     const bool was_lost = nodes[n].node.state != NodeState::kPersistent;
     if (chosen.near) {
       decision.kind = was_lost ? Decision::Kind::kRecover : Decision::Kind::kUpdate;
@@ -654,14 +669,17 @@ void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new
 }
 
 void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64_t seq,
-                                  std::int64_t rev, bool new_place) {
+                                  std::int64_t rev, const Decision* decision) {
   const Detection& d = e.detection;
   Node& node = tracked.node;
+  // A move, or a recovery far away, puts the node at a new place.
+  const bool new_place = decision && (decision->kind == Decision::Kind::kMove ||
+                                      (decision->kind == Decision::Kind::kRecover && decision->far));
   if (!node.name) follow_box(tracked, d.box, new_place);  // the map's boxes are authoritative
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
   ++node.observations;
-  const std::optional<std::string> observed[3] = {d.label, d.color, d.material};
+  const std::optional<std::string> observed[3] = {voted_label(e, decision), d.color, d.material};
   for (int a = 0; a < 3; ++a) {
     if (!observed[a]) continue;
     Vote& vote = tracked.votes[a][*observed[a]];
@@ -715,9 +733,10 @@ void SceneUpdater::State::choose_description(Tracked& tracked, const Encoded& e)
   text = e.detection.description;
 }
 
-void SceneUpdater::State::write_aggregates(RevisionWriter& writer, Tracked& tracked, const Encoded& e) {
+void SceneUpdater::State::write_aggregates(RevisionWriter& writer, Tracked& tracked,
+                                           const Encoded& e, const Decision* decision) {
   const Detection& d = e.detection;
-  writer.vote(tracked.node.id, d.label, d.color, d.material);
+  writer.vote(tracked.node.id, voted_label(e, decision), d.color, d.material);
   if (tracked.box_samples > 0) {
     writer.set_box_mean(tracked.node.id, tracked.box_mean, tracked.box_samples);
   }
@@ -1030,17 +1049,17 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           Tracked tracked;
           tracked.node.layer = e.layer;
           if (confirmed) {
-            observe(tracked, confirmed->encoded, confirmed->seq, confirmed->rev, false);
+            observe(tracked, confirmed->encoded, confirmed->seq, confirmed->rev, nullptr);
           }
-          observe(tracked, e, frame.seq, rev, false);
+          observe(tracked, e, frame.seq, rev, nullptr);
           reparent(tracked);
           writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details});
           writer.resolve_observation(observation, tracked.node.id, "spawn");
           if (confirmed) {
             writer.resolve_observation(confirmed->observation, tracked.node.id, "spawn");
-            write_aggregates(writer, tracked, confirmed->encoded);
+            write_aggregates(writer, tracked, confirmed->encoded, nullptr);
           }
-          write_aggregates(writer, tracked, e);
+          write_aggregates(writer, tracked, e, nullptr);
           if (decision.link) link_move(writer, nodes[*decision.link], tracked.node.id);
           nodes.push_back(std::move(tracked));
           file(nodes.size() - 1);
@@ -1059,9 +1078,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                                                                          : "recover";
           std::int64_t observation =
               writer.add_observation(index, e.detection, tracked.node.id, decided, score);
-          observe(tracked, e, frame.seq, rev,
-                  decision.kind == Decision::Kind::kMove ||
-                      (decision.kind == Decision::Kind::kRecover && decision.far));
+          observe(tracked, e, frame.seq, rev, &decision);
           tracked.node.state = NodeState::kPersistent;
           reparent(tracked);
           if (decision.kind == Decision::Kind::kUpdate && same_state(before, tracked.node)) {
@@ -1089,7 +1106,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           clear_misses(writer, tracked);
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
-          write_aggregates(writer, tracked, e);
+          write_aggregates(writer, tracked, e, &decision);
           if (first_description && state.mode == Mode::kTracking && config.reidentify) {
             if (const auto old = same_object(decision.node, true)) {
               merge_moved(

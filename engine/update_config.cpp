@@ -12,9 +12,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     near_min_agreement, tau_move, tau_recover, tau_move_description, move_min_label_similarity,
     moves_in_exploration, move_ambiguity_margin, near_gate, near_gate_per_size, spatial_weight,
     spawn_min_confidence, confirm_below_confidence, confirm_within, aggregate_attributes,
-    label_only_place_iou,    box_window, box_tolerance,    visibility, paper_volume_near, paper_volume_far, occlusion, occlusion_margin,
-    remove_after_misses, uncertain_remove_after_misses, seen_through_misses, recover_removed,
-    reidentify, reidentify_description, support_height_tolerance, support_labels)
+    label_only_place_iou, box_window, box_tolerance, visibility, paper_volume_near,
+    paper_volume_far, occlusion, occlusion_margin, remove_after_misses,
+    uncertain_remove_after_misses, seen_through_misses, recover_removed, reidentify,
+    reidentify_description, support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
   UpdateConfig config;

@@ -148,6 +148,26 @@ TEST_F(TrackingTest, ADetectionWithOnlyALabelOnANodesBoxIsThatNode) {
   EXPECT_EQ(run({{"label_only_place_iou", 0}}), 2u) << "premise: the labels alone do not match";
 }
 
+// ... but the place alone never renames the node, nor stands in for the LSF that brings a node
+// back: a banana on the mug's box with a failed VLM call leaves the mug a mug, and a removed mug
+// seen again by a label-only detection at its place is recovered, not doubled.
+TEST_F(TrackingTest, APlaceOnlyMatchNeitherRenamesNorBlocksARecovery) {
+  Scenario s("default");
+  s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+  const std::vector<std::int64_t> mug_id = s.live("mug");
+  ASSERT_EQ(mug_id.size(), 1u);
+  for (int i = 0; i < 2; ++i) {
+    s.frame(Mode::kTracking, camera_looking(1),
+            {object("banana", "unknown", "unknown", "unknown", kHere)});
+  }
+  EXPECT_EQ(s.live("mug"), mug_id);
+  EXPECT_TRUE(s.live("banana").empty());
+  for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+  ASSERT_TRUE(s.live("mug").empty()) << "premise: removed after three misses";
+  s.frame(Mode::kTracking, camera_looking(1), {object("mug", "unknown", "unknown", "unknown", kHere)});
+  EXPECT_EQ(s.live("mug"), mug_id);
+}
+
 TEST_F(TrackingTest, AParaphrasedDescriptionIsNotAChange) {
   const std::string texts[] = {"white ceramic mug with a blue logo",
                                "a white mug of ceramic with a blue logo on it",
