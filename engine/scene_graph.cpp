@@ -28,12 +28,6 @@ NodeState parse_state(const std::string& text) {
   return NodeState::kPersistent;
 }
 
-// Reads min_x, min_y, min_z, max_x, max_y, max_z from columns first..first+5.
-Box read_box(const Statement& row, int first) {
-  return {{row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
-          {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
-}
-
 Node read_node(const Statement& row) {
   Node node;
   node.id = row.column_int(0);
@@ -100,10 +94,15 @@ const char* to_string(EventKind kind) {
 }
 
 bool same_state(const Node& a, const Node& b) {
-  return a.id == b.id && a.layer == b.layer && a.name == b.name && a.state == b.state &&
-         a.parent_id == b.parent_id && a.label == b.label && a.color == b.color &&
-         a.material == b.material && a.description == b.description && a.box == b.box &&
-         a.first_seen_seq == b.first_seen_seq;
+  Node b_counted_as_a = b;
+  b_counted_as_a.last_seen_seq = a.last_seen_seq;
+  b_counted_as_a.observations = a.observations;
+  return a == b_counted_as_a;
+}
+
+Box read_box(const Statement& row, int first) {
+  return {{row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
+          {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
 }
 
 std::vector<Node> load_live_nodes(Store& store) {

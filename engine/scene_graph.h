@@ -34,11 +34,15 @@ struct Node {
   Box box;
   std::optional<std::int64_t> first_seen_seq, last_seen_seq;
   std::int64_t observations = 0;
+
+  bool operator==(const Node&) const = default;
 };
 
-//! Whether two nodes are in the same state: equal but for last_seen_seq and observations. It
-//! lists Node's fields: a field added to Node must be added there, or its changes write no version.
+//! Whether two nodes are in the same state: equal but for last_seen_seq and observations.
 bool same_state(const Node& a, const Node& b);
+
+//! The box in columns first..first+5 of `row`: min_x, min_y, min_z, max_x, max_y, max_z.
+Box read_box(const Statement& row, int first);
 
 enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent, kMap };
 const char* to_string(EventKind kind);

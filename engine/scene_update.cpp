@@ -326,10 +326,7 @@ void SceneUpdater::State::load() {
     tracked.misses = static_cast<int>(stmt.column_int(1));
     tracked.moved_to = stmt.column_optional_int(2);
     if (stmt.column_optional_double(3)) {
-      for (int axis = 0; axis < 3; ++axis) {
-        tracked.box_mean.min[axis] = stmt.column_double(3 + axis);
-        tracked.box_mean.max[axis] = stmt.column_double(6 + axis);
-      }
+      tracked.box_mean = read_box(stmt, 3);
       tracked.box_samples = static_cast<int>(stmt.column_int(9));
     }
     nodes.push_back(std::move(tracked));
@@ -968,9 +965,13 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
       const Encoded& e = detections[d];
       Decision& decision = decisions[d];
       const int index = static_cast<int>(d);
-      json details = components_json(decision.components);
-      details["distance"] = decision.distance;
-      details["detection"] = box_json(e.detection.box);
+      // The figures behind an event; a sighting that changes nothing writes none.
+      auto details = [&] {
+        json figures = components_json(decision.components);
+        figures["distance"] = decision.distance;
+        figures["detection"] = box_json(e.detection.box);
+        return figures;
+      };
       const MatchScore score = match_score(decision.components);
       switch (decision.kind) {
         case Decision::Kind::kDrop: {
@@ -1009,9 +1010,9 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             seen[decision.node] = true;
             if (far) {
               old.node.state = NodeState::kUncertain;
-              writer.update(old.node, {EventKind::kUncertain, why, std::nullopt, details});
+              writer.update(old.node, {EventKind::kUncertain, why, std::nullopt, details()});
             } else {
-              remove(writer, decision.node, why + "; replaced by a new node", details);
+              remove(writer, decision.node, why + "; replaced by a new node", details());
             }
             reason = "paper: replaces #" + std::to_string(old.node.id);
           } else if (decision.ambiguous_move) {
@@ -1026,7 +1027,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                              "a look-alike was seen " + fixed(decision.distance) +
                                  " m away at seq " + std::to_string(frame.seq) +
                                  "; its place is doubtful",
-                             std::nullopt, details});
+                             std::nullopt, details()});
             }
           } else if (decision.best_other) {
             reason = "no node matched; the best, #" + std::to_string(*decision.best_other) + " " +
@@ -1053,7 +1054,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           }
           observe(tracked, e, frame.seq, rev, nullptr);
           reparent(tracked);
-          writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details});
+          writer.spawn(tracked.node, {EventKind::kSpawn, reason, observation, details()});
           writer.resolve_observation(observation, tracked.node.id, "spawn");
           if (confirmed) {
             writer.resolve_observation(confirmed->observation, tracked.node.id, "spawn");
@@ -1084,7 +1085,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           if (decision.kind == Decision::Kind::kUpdate && same_state(before, tracked.node)) {
             writer.sight(tracked.node);
           } else {
-            EventRecord event{EventKind::kUpdate, "", observation, details};
+            EventRecord event{EventKind::kUpdate, "", observation, details()};
             if (decision.kind == Decision::Kind::kUpdate) {
               event.reason = "seen at its place, " + fixed(decision.distance) +
                              " m from its box: " + describe(decision.components);
