@@ -432,8 +432,9 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
     if (p.rev == rev) return false;
     const bool lapsed =
         rev - p.rev > config.confirm_within ||
-        (frame.camera && in_view(visibility_of(p.encoded.detection.box, *frame.camera, depth,
-                                               config.occlusion_margin)));
+        (frame.camera &&
+         in_view(visibility_of(p.encoded.detection.box, *frame.camera, depth,
+                               config.occlusion_margin, config.min_visible_fraction)));
     if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
     return lapsed;
   });
@@ -881,8 +882,8 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
   for (std::size_t n : in_range) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name) continue;
-    const Visibility visibility =
-        visibility_of(t.node.box, *frame.camera, depth, config.occlusion_margin);
+    const Visibility visibility = visibility_of(
+        t.node.box, *frame.camera, depth, config.occlusion_margin, config.min_visible_fraction);
     if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
     // Depth that passes through its place says more than a missed detection alone.
     t.misses += visibility == Visibility::kSeenThrough ? config.seen_through_misses : 1;

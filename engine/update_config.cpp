@@ -13,7 +13,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     moves_in_exploration, move_ambiguity_margin, near_gate, near_gate_per_size, spatial_weight,
     spawn_min_confidence, confirm_below_confidence, confirm_within, aggregate_attributes,
     label_only_place_iou, box_window, box_tolerance, visibility, paper_volume_near,
-    paper_volume_far, occlusion, occlusion_margin, remove_after_misses,
+    paper_volume_far, occlusion, occlusion_margin, min_visible_fraction, remove_after_misses,
     uncertain_remove_after_misses, seen_through_misses, recover_removed, reidentify,
     reidentify_description, support_height_tolerance, support_labels)
 
@@ -118,6 +118,10 @@ void UpdateConfig::validate() const {
   if (!(box_tolerance >= 0)) {
     throw std::invalid_argument("config key \"box_tolerance\" must be at least 0 metres, not " +
                                 std::to_string(box_tolerance));
+  }
+  if (!(min_visible_fraction > 0 && min_visible_fraction <= 1)) {
+    throw std::invalid_argument("config key \"min_visible_fraction\" must be in (0, 1], not " +
+                                std::to_string(min_visible_fraction));
   }
   if (seen_through_misses < 1) {
     throw std::invalid_argument("config key \"seen_through_misses\" must be at least 1, not " +

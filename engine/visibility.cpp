@@ -43,36 +43,79 @@ Box core_of(const Box& box) {
 }  // namespace
 
 Visibility visibility_of(const Box& world_box, const Camera& camera, const DepthGrid* depth,
-                         double occlusion_margin) {
+                         double occlusion_margin, double min_visible) {
   const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
-  const Eigen::Vector3d camera_P_center = camera_T_world * world_box.center();
-  const double z = camera_P_center.z();
-  if (z < camera.near || z > camera.far) return Visibility::kOutOfView;
+  const Eigen::Vector3d eye = camera.world_T_camera.translation();
   const Intrinsics& k = camera.intrinsics;
-  const double u = k.fx * camera_P_center.x() / z + k.cx;
-  const double v = k.fy * camera_P_center.y() / z + k.cy;
-  if (u < kImageBorder * k.width || u > (1 - kImageBorder) * k.width ||
-      v < kImageBorder * k.height || v > (1 - kImageBorder) * k.height) {
-    return Visibility::kOutOfView;
+  const bool has_depth = depth != nullptr && depth->rows > 0 && depth->cols > 0;
+  // The cell of a pixel inside the image and what it measured (0: nothing).
+  auto cell = [&](double u, double v) {
+    const int col = std::clamp(static_cast<int>(u * depth->cols / k.width), 0, depth->cols - 1);
+    const int row = std::clamp(static_cast<int>(v * depth->rows / k.height), 0, depth->rows - 1);
+    return std::make_pair(col, row);
+  };
+  auto measured_at = [&](std::pair<int, int> c) {
+    return depth->data[static_cast<std::size_t>(c.second) * depth->cols + c.first];
+  };
+  // Pixel of a camera-frame point inside the image's detectable part and the range, or nothing.
+  auto pixel_of = [&](const Eigen::Vector3d& camera_P) -> std::optional<Eigen::Vector2d> {
+    const double z = camera_P.z();
+    if (z < camera.near || z > camera.far) return std::nullopt;
+    const double u = k.fx * camera_P.x() / z + k.cx;
+    const double v = k.fy * camera_P.y() / z + k.cy;
+    if (u < kImageBorder * k.width || u > (1 - kImageBorder) * k.width ||
+        v < kImageBorder * k.height || v > (1 - kImageBorder) * k.height) {
+      return std::nullopt;
+    }
+    return Eigen::Vector2d(u, v);
+  };
+
+  // The box's sample points: the centres of its 3 x 3 x 3 sub-boxes.
+  int in_frustum = 0, visible = 0, unmeasured = 0;
+  constexpr int kSamples = 27;
+  for (int i = 0; i < kSamples; ++i) {
+    const Eigen::Vector3d fraction((1 + 2 * (i % 3)) / 6.0, (1 + 2 * (i / 3 % 3)) / 6.0,
+                                   (1 + 2 * (i / 9)) / 6.0);
+    const Eigen::Vector3d world_P = world_box.min + fraction.cwiseProduct(world_box.size());
+    const Eigen::Vector3d camera_P = camera_T_world * world_P;
+    const std::optional<Eigen::Vector2d> pixel = pixel_of(camera_P);
+    if (!pixel) continue;
+    ++in_frustum;
+    if (!has_depth) {
+      ++visible;
+      continue;
+    }
+    const float measured = measured_at(cell(pixel->x(), pixel->y()));
+    if (measured <= 0) {
+      ++unmeasured;
+      continue;
+    }
+    // Where the ray to the point enters the box, as a depth (the ray's z is 1): a surface
+    // measured clearly nearer hides the point.
+    const Eigen::Vector3d ray = camera.world_T_camera.linear() * (camera_P / camera_P.z());
+    const auto crossing = ray_crossing(eye, ray, world_box);
+    const double entry = crossing ? crossing->first : camera_P.z();
+    if (measured >= entry - occlusion_margin) ++visible;
   }
-  if (depth == nullptr || depth->rows == 0 || depth->cols == 0) return Visibility::kInView;
-  const int col = std::clamp(static_cast<int>(u * depth->cols / k.width), 0, depth->cols - 1);
-  const int row = std::clamp(static_cast<int>(v * depth->rows / k.height), 0, depth->rows - 1);
-  const float measured = depth->data[static_cast<std::size_t>(row) * depth->cols + col];
-  if (measured <= 0) return Visibility::kOccluded;  // nothing measured: no evidence
-  double nearest = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& corner : corners(world_box)) {
-    nearest = std::min(nearest, (camera_T_world * corner).z());
-  }
-  if (measured < nearest - occlusion_margin) return Visibility::kOccluded;
+  if (in_frustum < min_visible * kSamples) return Visibility::kOutOfView;
+  const int judged = kSamples - unmeasured;
+  if (judged == 0 || visible < min_visible * judged) return Visibility::kOccluded;
+  if (!has_depth) return Visibility::kInView;
+
+  // Seen through: the cell of the centre measured past the box's core along its ray.
+  const std::optional<Eigen::Vector2d> centre = pixel_of(camera_T_world * world_box.center());
+  if (!centre) return Visibility::kInView;
+  const std::pair<int, int> c = cell(centre->x(), centre->y());
+  const float measured = measured_at(c);
   // The cell's ray, camera_P = z * ray: its z is 1, so the ray's parameter is the depth z along
   // the optical axis, as the cell measures it.
-  const Eigen::Vector3d ray =
-      back_project(k, (col + 0.5) * k.width / depth->cols, (row + 0.5) * k.height / depth->rows, 1);
+  const Eigen::Vector3d ray = back_project(k, (c.first + 0.5) * k.width / depth->cols,
+                                           (c.second + 0.5) * k.height / depth->rows, 1);
   const std::optional<std::pair<double, double>> crossing =
-      ray_crossing(camera.world_T_camera.translation(), camera.world_T_camera.linear() * ray,
-                   core_of(world_box));
-  if (crossing && measured > crossing->second + occlusion_margin) return Visibility::kSeenThrough;
+      ray_crossing(eye, camera.world_T_camera.linear() * ray, core_of(world_box));
+  if (measured > 0 && crossing && measured > crossing->second + occlusion_margin) {
+    return Visibility::kSeenThrough;
+  }
   return Visibility::kInView;
 }
 

@@ -8,8 +8,8 @@
 namespace lost3dsg {
 
 enum class Visibility {
-  kOutOfView,    //!< outside the frustum or its range: no evidence either way
-  kOccluded,     //!< in the frustum, but depth shows a nearer surface (or nothing) at that cell
+  kOutOfView,    //!< mostly outside the frustum or its range: no evidence either way
+  kOccluded,     //!< in the frustum, but mostly behind nearer surfaces (or unmeasured)
   kInView,       //!< should have been seen: evidence of absence when not detected
   kSeenThrough,  //!< in view, and depth measured past the box's core: its space is empty
 };
@@ -19,14 +19,18 @@ inline bool in_view(Visibility visibility) {
   return visibility == Visibility::kInView || visibility == Visibility::kSeenThrough;
 }
 
-//! The box's visibility in one frame: its centre must project inside the image (a 5% border
-//! excluded) at a depth within [near, far]. With `depth`, the cell of the centre must measure a
-//! surface no nearer than the box's nearest corner minus `occlusion_margin`; a cell that measured
-//! nothing gives no evidence (kOccluded). kSeenThrough: the cell's ray crosses the box's core (the
-//! box shrunk to half its size about its centre, so that a box a little off its object does not
-//! count) and measured a surface more than `occlusion_margin` behind where it leaves the box.
+//! The box's visibility in one frame, judged at its 27 sample points (the centres of its
+//! 3 x 3 x 3 sub-boxes), as a detector sees a part of an object. kOutOfView: fewer than
+//! `min_visible` of them project inside the image (a 5% border excluded) at a depth within
+//! [near, far]. With `depth`, a point is hidden when its cell measured a surface more than
+//! `occlusion_margin` nearer than where the point's ray enters the box; a cell that measured
+//! nothing gives no evidence either way. kOccluded: fewer than `min_visible` of the points whose
+//! cell measured something are in the frustum and not hidden. kSeenThrough: the ray of the
+//! centre's cell crosses the box's core (the box shrunk to half its size about its centre, so
+//! that a box a little off its object does not count) and measured a surface more than
+//! `occlusion_margin` behind where it leaves the core.
 Visibility visibility_of(const Box& world_box, const Camera& camera, const DepthGrid* depth,
-                         double occlusion_margin);
+                         double occlusion_margin, double min_visible);
 
 //! The paper's visible volume: the camera-frame box of the points the depth camera sees between
 //! `near` and `far` (without depth: of the frustum cut at `far`), its 8 corners moved to the world

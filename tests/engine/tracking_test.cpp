@@ -464,14 +464,52 @@ TEST(Visibility, DepthAtTheBoxIsInViewBeyondItIsSeenThroughNearerIsOccluded) {
   const Box box = mug(kHere).box;  // 1.45 to 1.55 m in front of the camera
   const Camera camera = camera_looking(1);
   const double margin = UpdateConfig{}.occlusion_margin;
+  const double kMinVisible = UpdateConfig{}.min_visible_fraction;
   const DepthGrid at_box = flat_depth(1.46f), behind = flat_depth(2.5f), nearer = flat_depth(0.8f);
-  EXPECT_EQ(visibility_of(box, camera, &at_box, margin), Visibility::kInView);
-  EXPECT_EQ(visibility_of(box, camera, &behind, margin), Visibility::kSeenThrough);
-  EXPECT_EQ(visibility_of(box, camera, &nearer, margin), Visibility::kOccluded);
-  EXPECT_EQ(visibility_of(box, camera, nullptr, margin), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &at_box, margin, kMinVisible), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &behind, margin, kMinVisible), Visibility::kSeenThrough);
+  EXPECT_EQ(visibility_of(box, camera, &nearer, margin, kMinVisible), Visibility::kOccluded);
+  EXPECT_EQ(visibility_of(box, camera, nullptr, margin, kMinVisible), Visibility::kInView);
   // A coarse grid whose cell ray passes beside the box proves nothing about its space.
   const DepthGrid coarse{4, 4, std::vector<float>(16, 2.5f)};
-  EXPECT_EQ(visibility_of(box, camera, &coarse, margin), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &coarse, margin, kMinVisible), Visibility::kInView);
+}
+
+// A box 0.6 m wide (y) at 1.5 m; its sample points lie at y = centre - 0.2, centre, centre + 0.2.
+Box wide_box(double centre_y) {
+  return {Eigen::Vector3d(1.45, centre_y - 0.3, 0.45), Eigen::Vector3d(1.55, centre_y + 0.3, 0.55)};
+}
+
+TEST(Visibility, AThirdOfABoxInsideTheImageIsInViewThoughItsCentreIsOutside) {
+  const Camera camera = camera_looking(1);  // the image's detectable part ends at y = 0.82 m
+  const double margin = UpdateConfig{}.occlusion_margin;
+  const double min_visible = UpdateConfig{}.min_visible_fraction;
+  ASSERT_LE(min_visible, 1.0 / 3);
+  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, margin, min_visible),
+            Visibility::kInView);
+  EXPECT_EQ(visibility_of(wide_box(1.3), camera, nullptr, margin, min_visible),
+            Visibility::kOutOfView);
+  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, margin, 0.5), Visibility::kOutOfView);
+}
+
+TEST(Visibility, ABoxBehindAPoleIsInViewBehindAWallOrUnmeasuredItIsNot) {
+  const Camera camera = camera_looking(1);
+  const double margin = UpdateConfig{}.occlusion_margin;
+  const double min_visible = UpdateConfig{}.min_visible_fraction;
+  // Columns of a 33 x 33 grid: the box's sample points fall in columns 12, 16 and 20.
+  auto grid_with_nearer_columns = [](int first, int last) {
+    DepthGrid grid = flat_depth(1.46f);
+    for (int row = 0; row < grid.rows; ++row) {
+      for (int col = first; col <= last; ++col) grid.data[row * grid.cols + col] = 0.8f;
+    }
+    return grid;
+  };
+  const DepthGrid pole = grid_with_nearer_columns(16, 16), wall = grid_with_nearer_columns(11, 21);
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &pole, margin, min_visible), Visibility::kInView);
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &wall, margin, min_visible), Visibility::kOccluded);
+  const DepthGrid unmeasured{33, 33, std::vector<float>(33 * 33, 0.0f)};
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &unmeasured, margin, min_visible),
+            Visibility::kOccluded);
 }
 
 TEST_F(TrackingTest, DepthThroughAnUndetectedObjectsPlaceRemovesItAtOnce) {
