@@ -551,12 +551,39 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     for (std::size_t n : near_candidates(detections[d])) consider(d, n);
   }
   pair_up([](const Candidate& c) { return c.near; });
+  auto candidate_of = [&](std::size_t d, std::size_t n) -> const Candidate& {
+    return *std::find_if(candidates[d].begin(), candidates[d].end(),
+                         [&](const Candidate& c) { return c.node == n; });
+  };
+  // Paired at a node's place, but weakly and disagreeing on what the object is: a node elsewhere
+  // may be it (an object put where another one was, whose removal is not seen yet).
+  auto doubtful = [&](std::size_t d) {
+    if (!config.weak_near_yields || !paired[d]) return false;
+    const LsfComponents& c = candidate_of(d, *paired[d]).components;
+    const std::optional<double> named = c[LsfPart::label].similarity;
+    return *c.total < config.tau_move && named && *named < config.near_min_agreement;
+  };
   if (far_too) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
-      if (paired[d]) continue;
+      const bool yields = doubtful(d);
+      if (paired[d] && !yields) continue;
       for (std::size_t n : far_candidates(detections[d].layer, detections[d].attributes)) {
         consider(d, n);
       }
+      if (!yields) continue;
+      // It yields to the free far candidate most like it, if that one leads by the margin that
+      // makes a move unambiguous.
+      const Candidate* better = nullptr;
+      const double bar =
+          *candidate_of(d, *paired[d]).components.total + config.move_ambiguity_margin;
+      for (const Candidate& c : candidates[d]) {
+        if (c.near || taken[c.node] || *c.components.total < bar) continue;
+        if (!better || *c.components.total > *better->components.total) better = &c;
+      }
+      if (!better) continue;
+      taken[*paired[d]] = false;
+      paired[d] = better->node;
+      taken[better->node] = true;
     }
     pair_up([](const Candidate&) { return true; });
   }
@@ -570,8 +597,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       continue;
     }
     const std::size_t n = *paired[d];
-    const Candidate& chosen = *std::find_if(candidates[d].begin(), candidates[d].end(),
-                                            [&](const Candidate& c) { return c.node == n; });
+    const Candidate& chosen = candidate_of(d, n);
     decision.node = n;
     decision.components = chosen.components;
     decision.distance = chosen.distance;

@@ -10,12 +10,12 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     lsf_semantics, colour_metric, embedding_url, embedding_model, embedding_api_key_env,
     association, tau, paper_exploration_iou, paper_tracking_iou, paper_uncertain_distance, tau_near,
     near_min_agreement, tau_move, tau_recover, tau_move_description, move_min_label_similarity,
-    moves_in_exploration, move_ambiguity_margin, near_gate, near_gate_per_size, spatial_weight,
-    spawn_min_confidence, confirm_below_confidence, confirm_within, aggregate_attributes,
-    label_only_place_iou, box_window, box_tolerance, visibility, paper_volume_near,
-    paper_volume_far, occlusion, occlusion_margin, min_visible_fraction, remove_after_misses,
-    uncertain_remove_after_misses, seen_through_misses, recover_removed, reidentify,
-    reidentify_description, support_height_tolerance, support_labels)
+    moves_in_exploration, move_ambiguity_margin, weak_near_yields, near_gate, near_gate_per_size,
+    spatial_weight, spawn_min_confidence, confirm_below_confidence, confirm_within,
+    aggregate_attributes, label_only_place_iou, box_window, box_tolerance, visibility,
+    paper_volume_near, paper_volume_far, occlusion, occlusion_margin, min_visible_fraction,
+    remove_after_misses, uncertain_remove_after_misses, seen_through_misses, recover_removed,
+    reidentify, reidentify_description, support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
   UpdateConfig config;

@@ -362,6 +362,46 @@ TEST_F(TrackingTest, AnotherObjectPutAtAnObjectsPlaceDoesNotTakeItsNode) {
       << "the premise: LSF alone would match";
 }
 
+// A lunch box was moved, unobserved, to where a glass of its colour stood, and the glass was
+// taken away. There, the detection is like the glass just enough to match at its place, and far
+// more like the lunch box: the lunch box moved, the glass is not renamed.
+TEST_F(TrackingTest, AnObjectPutWhereAnotherWasIsTheObjectMovedNotTheOther) {
+  struct Outcome {
+    bool to_lunch_box = false, to_glass = false, glass_kept = false;
+    double s_label = 0, score = 0;  // of the detection against the node that took it
+  };
+  auto run = [](const nlohmann::json& overrides) {
+    Scenario s("default", overrides);
+    s.frame(Mode::kExploration, camera_looking(1),
+            {object("glass", "blue", "glass",
+                    "blue glass with water left inside and a small brand logo", kHere)});
+    s.frame(
+        Mode::kExploration, camera_looking(-1),
+        {object("lunch box", "blue", "plastic",
+                "blue plastic lunch box with a superhero print and a dent near the top", kThere)});
+    const std::int64_t glass_id = s.live("glass").at(0), lunch_box_id = s.live("lunch box").at(0);
+    s.frame(
+        Mode::kTracking, camera_looking(1),
+        {object("lunch box", "blue", "plastic",
+                "a plastic lunch box, blue, with a superhero on the lid and a dent near the top",
+                kHere + Eigen::Vector3d(0, 0.1, 0))});
+    auto last = s.store().db().prepare(
+        "SELECT node_id, s_label, score FROM observations ORDER BY id DESC LIMIT 1");
+    EXPECT_TRUE(last.step());
+    return Outcome{last.column_int(0) == lunch_box_id, last.column_int(0) == glass_id,
+                   s.live("glass") == std::vector<std::int64_t>{glass_id}, last.column_double(1),
+                   last.column_double(2)};
+  };
+  const Outcome ours = run(nlohmann::json::object());
+  EXPECT_TRUE(ours.to_lunch_box) << "the lunch box moved where the glass was";
+  EXPECT_TRUE(ours.glass_kept) << "the glass is not seen gone yet, nor renamed";
+  const Outcome without = run({{"weak_near_yields", false}});
+  ASSERT_TRUE(without.to_glass) << "the premise: at the glass's place, it matches the glass";
+  EXPECT_FALSE(without.glass_kept) << "the glass node is renamed a lunch box";
+  EXPECT_LT(without.s_label, UpdateConfig{}.near_min_agreement) << "the premise: labels disagree";
+  EXPECT_LT(without.score, UpdateConfig{}.tau_move) << "the premise: a weak match";
+}
+
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
   Scenario s("default");
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
