@@ -12,6 +12,9 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxValueChars = 80;
 constexpr double kQuaternionTolerance = 1e-2;  // |q| outside 1 +- this is "far from 1"
+// No map is 2,000 km across: a coordinate beyond this is an error, and near the double range it
+// would overflow box arithmetic (sizes, volumes, running means) into infinities.
+constexpr double kMaxCoordinate = 1e6;  // metres
 
 std::string shorten(const json& value) {
   std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
@@ -85,8 +88,17 @@ class Reader {
     return result;
   }
 
+  //! A world position: within kMaxCoordinate of the origin on every axis.
+  Eigen::Vector3d point(const std::string& name) const {
+    const Eigen::Vector3d p = vector<3>(name);
+    if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
+      reject(field(name), object_[name], "coordinates must be within 1e6 m of the origin");
+    }
+    return p;
+  }
+
   Box box() const {
-    Box box{vector<3>("min"), vector<3>("max")};
+    Box box{point("min"), point("max")};
     for (int axis = 0; axis < 3; ++axis) {
       if (box.max[axis] < box.min[axis]) {
         reject(field("max"), object_["max"], "max is below min on axis " + std::string(1, "xyz"[axis]));
@@ -138,7 +150,7 @@ Mode parse_mode(const Reader& reader, const std::string& name) {
 Camera parse_camera(const json& value) {
   Reader camera(require_object(value, "camera"), "camera");
   Camera result;
-  Eigen::Vector3d position = camera.vector<3>("position");
+  Eigen::Vector3d position = camera.point("position");
   Eigen::Vector4d q = camera.vector<4>("orientation");  // [qx, qy, qz, qw]
   if (std::abs(q.norm() - 1.0) > kQuaternionTolerance) {
     reject(camera.field("orientation"), value["orientation"],

@@ -113,6 +113,8 @@ TEST_P(FrameParserRejects, NamesLineFieldAndValue) {
   }
 }
 
+// One rule per line: a table to read down, not to wrap.
+// clang-format off
 INSTANTIATE_TEST_SUITE_P(
     EveryRule, FrameParserRejects,
     ::testing::Values(
@@ -148,12 +150,17 @@ INSTANTIATE_TEST_SUITE_P(
         RejectionCase{"NoMin", frame_with(R"(, "detections": [{"label": "a", "max": [1,1,1]}])"), "detections[0].min", "required"},
         RejectionCase{"MaxBelowMin", frame_with(R"(, "detections": [)" + kDetection + R"(, {"label": "a", "min": [0,0,1], "max": [1,1,0]}])"), "detections[1].max", "below min on axis z"},
         RejectionCase{"BoxOverflows", frame_with(R"(, "detections": [{"label": "a", "min": [0,-1e400,0], "max": [1,1,1]}])"), "", "-1e400"},
+        // Finite, but no map is that large, and box arithmetic would overflow.
+        RejectionCase{"BoxFarAway", frame_with(R"(, "detections": [{"label": "a", "min": [-1e308,0,0], "max": [1,1,1]}])"), "detections[0].min", "within 1e6 m"},
+        RejectionCase{"CameraFarAway", frame_with(R"(, "camera": {"position": [0,2e6,0], "orientation": [0,0,0,1]})"), "camera.position", "within 1e6 m"},
+        RejectionCase{"RoomFarAway", R"({"type": "map", "rooms": [{"name": "k", "min": [0,0,0], "max": [1,1,1e7]}]})", "rooms[0].max", "within 1e6 m"},
         RejectionCase{"ConfidenceRange", frame_with(R"(, "detections": [{"label": "a", "min": [0,0,0], "max": [1,1,1], "confidence": 1.5}])"), "detections[0].confidence", "[0, 1]"},
         RejectionCase{"BadLayer", frame_with(R"(, "detections": [{"label": "a", "min": [0,0,0], "max": [1,1,1], "layer": "room"}])"), "detections[0].layer", "support"},
         RejectionCase{"RoomWithoutName", R"({"type": "map", "rooms": [{"min": [0,0,0], "max": [1,1,1]}]})", "rooms[0].name", "required"},
         RejectionCase{"RoomBadBox", R"({"type": "map", "rooms": [{"name": "k", "min": [0,0,0], "max": [1,-1,1]}]})", "rooms[0].max", "below min"},
         RejectionCase{"ModeLineBad", R"({"type": "mode", "mode": 1})", "mode", "string"}),
     [](const auto& info) { return info.param.name; });
+// clang-format on
 
 TEST(FrameParser, ValueIsShownAndShortened) {
   InputError error = rejected(R"({"type": "frame", "stamp": 1, "seq": ")" + std::string(500, 'x') + R"("})");
