@@ -124,6 +124,18 @@ TEST_F(SceneUpdateTest, ObjectsHangUnderTheSurfaceTheyRestOn) {
   EXPECT_EQ(s["unplaced"][0]["label"], "kite");
 }
 
+// Ingest accepts a box of no extent (max == min); a point on the table rests on it.
+TEST_F(SceneUpdateTest, APointOnASurfaceRestsOnIt) {
+  updater.apply(frame(1, {detection("table", {1, 1, 0}, {2, 2, 0.75}),
+                          detection("pen", {1.5, 1.5, 0.75}, {1.5, 1.5, 0.75}),
+                          detection("dart", {2.5, 1.5, 0.75}, {2.5, 1.5, 0.75})}));
+  nlohmann::json s = scene(1);
+  ASSERT_EQ(s["surfaces"].size(), 1u);
+  ASSERT_EQ(s["surfaces"][0]["objects"].size(), 1u);
+  EXPECT_EQ(s["surfaces"][0]["objects"][0]["label"], "pen");
+  EXPECT_EQ(s["unplaced"][0]["label"], "dart") << "beside the table, not on it";
+}
+
 // A sighting that changes the node is an event and a version; one that changes nothing (the same
 // box and attributes) is only its observation, and the history stays the node's changes.
 TEST_F(SceneUpdateTest, EveryChangeHasAnEventAndEveryDetectionAnObservation) {
