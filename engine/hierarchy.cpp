@@ -7,13 +7,21 @@ namespace lost3dsg {
 
 namespace {
 
-// The area the footprints share; nullopt when they are apart. A footprint of no area (a box
-// that is a point or a line, which ingest accepts) inside the other's shares 0, and still rests.
-std::optional<double> footprint_overlap(const Box& a, const Box& b) {
-  double dx = std::min(a.max.x(), b.max.x()) - std::max(a.min.x(), b.min.x());
-  double dy = std::min(a.max.y(), b.max.y()) - std::max(a.min.y(), b.min.y());
-  if (dx < 0 || dy < 0) return std::nullopt;
-  return dx * dy;
+// The area the footprint of `object` shares with the surface's, when it can rest on it: a
+// positive area, or, for a footprint of no area (a box that is a point or a line, which ingest
+// accepts), 0 when its centre is within the surface's footprint.
+std::optional<double> footprint_overlap(const Box& object, const Box& surface) {
+  const double dx =
+      std::min(object.max.x(), surface.max.x()) - std::max(object.min.x(), surface.min.x());
+  const double dy =
+      std::min(object.max.y(), surface.max.y()) - std::max(object.min.y(), surface.min.y());
+  if (dx > 0 && dy > 0) return dx * dy;
+  const Eigen::Vector3d size = object.size(), centre = object.center();
+  const bool no_area = size.x() <= 0 || size.y() <= 0;
+  const bool within = centre.x() >= surface.min.x() && centre.x() <= surface.max.x() &&
+                      centre.y() >= surface.min.y() && centre.y() <= surface.max.y();
+  if (no_area && within) return 0.0;
+  return std::nullopt;
 }
 
 }  // namespace

@@ -12,8 +12,8 @@ namespace lost3dsg {
 
 //! The parent a node should have among `live` nodes: for an object, the supporting surface it
 //! rests on (its bottom within support_height_tolerance of the surface's top, footprints
-//! overlapping; the largest overlap wins), else the room containing its box centre; for a
-//! surface, the room containing its centre; rooms have none.
+//! overlapping, or a footprint of no area within the surface's; the largest overlap wins), else the
+//! room containing its box centre; for a surface, the room containing its centre; rooms have none.
 std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>& live,
                                        const UpdateConfig& config);
 

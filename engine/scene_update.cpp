@@ -525,6 +525,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   // detections not yet paired and the nodes not yet taken.
   std::vector<std::optional<std::size_t>> paired(detections.size());  // node index
   std::vector<bool> taken(nodes.size(), false);
+  // Per detection, the node of a near pair that was undone (weak_near_yields): in the second
+  // round it counts as far, with a lead of move_ambiguity_margin.
+  std::vector<std::optional<std::size_t>> yielded(detections.size());
   auto pair_up = [&](auto allowed) {
     std::vector<std::vector<std::optional<double>>> utility(
         detections.size(), std::vector<std::optional<double>>(columns.size()));
@@ -534,7 +537,9 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
         if (!allowed(c) || taken[c.node]) continue;
         const double semantic = c.components.total.value_or(0.0);
         utility[d][column_of[c.node]] =
-            c.near ? 1.0 + semantic + config.spatial_weight * c.closeness : semantic;
+            c.node == yielded[d] ? semantic + config.move_ambiguity_margin
+            : c.near             ? 1.0 + semantic + config.spatial_weight * c.closeness
+                                 : semantic;
       }
     }
     const std::vector<std::optional<std::size_t>> assigned = assign_one_to_one(utility);
@@ -544,6 +549,10 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
       taken[*paired[d]] = true;
     }
   };
+  auto candidate_of = [&](std::size_t d, std::size_t n) -> const Candidate& {
+    return *std::find_if(candidates[d].begin(), candidates[d].end(),
+                         [&](const Candidate& c) { return c.node == n; });
+  };
   // A detection is paired at its place when it can be; only the detections left over look far
   // (a move): in a tracking frame that is few of them, and the far search reads every
   // description embedding of the layer.
@@ -551,39 +560,23 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     for (std::size_t n : near_candidates(detections[d])) consider(d, n);
   }
   pair_up([](const Candidate& c) { return c.near; });
-  auto candidate_of = [&](std::size_t d, std::size_t n) -> const Candidate& {
-    return *std::find_if(candidates[d].begin(), candidates[d].end(),
-                         [&](const Candidate& c) { return c.node == n; });
-  };
-  // Paired at a node's place, but weakly and disagreeing on what the object is: a node elsewhere
-  // may be it (an object put where another one was, whose removal is not seen yet).
-  auto doubtful = [&](std::size_t d) {
-    if (!config.weak_near_yields || !paired[d]) return false;
-    const LsfComponents& c = candidate_of(d, *paired[d]).components;
-    const std::optional<double> named = c[LsfPart::label].similarity;
-    return *c.total < config.tau_move && named && *named < config.near_min_agreement;
-  };
   if (far_too) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
-      const bool yields = doubtful(d);
-      if (paired[d] && !yields) continue;
+      if (config.weak_near_yields && paired[d]) {
+        // Paired at a node's place, but weakly and disagreeing on what the object is: a node
+        // elsewhere may be it (an object put where another one was, not yet seen gone).
+        const LsfComponents& c = candidate_of(d, *paired[d]).components;
+        const std::optional<double> named = c[LsfPart::label].similarity;
+        if (c.total && *c.total < config.tau_move && named && *named < config.near_min_agreement) {
+          yielded[d] = paired[d];
+          taken[*paired[d]] = false;
+          paired[d].reset();
+        }
+      }
+      if (paired[d]) continue;
       for (std::size_t n : far_candidates(detections[d].layer, detections[d].attributes)) {
         consider(d, n);
       }
-      if (!yields) continue;
-      // It yields to the free far candidate most like it, if that one leads by the margin that
-      // makes a move unambiguous.
-      const Candidate* better = nullptr;
-      const double bar =
-          *candidate_of(d, *paired[d]).components.total + config.move_ambiguity_margin;
-      for (const Candidate& c : candidates[d]) {
-        if (c.near || taken[c.node] || *c.components.total < bar) continue;
-        if (!better || *c.components.total > *better->components.total) better = &c;
-      }
-      if (!better) continue;
-      taken[*paired[d]] = false;
-      paired[d] = better->node;
-      taken[better->node] = true;
     }
     pair_up([](const Candidate&) { return true; });
   }

@@ -56,8 +56,9 @@ struct UpdateConfig {
   bool moves_in_exploration = false;  //!< ours: far matches count in exploration mode too
   double move_ambiguity_margin = 0.05;  //!< ours: a move needs this lead over the second candidate
   //! ours: a detection matched at a node's place below tau_move, whose label disagrees (below
-  //! near_min_agreement), moves or brings back a node elsewhere that is move_ambiguity_margin
-  //! more like it (an object put where another one was, before that one is seen gone).
+  //! near_min_agreement), goes to a node elsewhere (a move or a recovery) that is
+  //! move_ambiguity_margin more like it: an object put where another one was, before that one
+  //! is seen gone.
   bool weak_near_yields = true;
   double near_gate = 0.3;             //!< ours: "at the node's place": centres within this, metres
   double near_gate_per_size = 0.3;    //!< ... plus this times the larger box diagonal

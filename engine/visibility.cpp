@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <limits>
 #include <optional>
 #include <utility>
 
@@ -60,7 +59,7 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
   // Pixel of a camera-frame point inside the image's detectable part and the range, or nothing.
   auto pixel_of = [&](const Eigen::Vector3d& camera_P) -> std::optional<Eigen::Vector2d> {
     const double z = camera_P.z();
-    if (z < camera.near || z > camera.far) return std::nullopt;
+    if (!(z > 0) || z < camera.near || z > camera.far) return std::nullopt;
     const double u = k.fx * camera_P.x() / z + k.cx;
     const double v = k.fy * camera_P.y() / z + k.cy;
     if (u < kImageBorder * k.width || u > (1 - kImageBorder) * k.width ||
@@ -71,7 +70,7 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
   };
 
   // The box's sample points: the centres of its 3 x 3 x 3 sub-boxes.
-  int in_frustum = 0, visible = 0, unmeasured = 0;
+  int in_frustum = 0, visible = 0;
   constexpr int kSamples = 27;
   for (int i = 0; i < kSamples; ++i) {
     const Eigen::Vector3d fraction((1 + 2 * (i % 3)) / 6.0, (1 + 2 * (i / 3 % 3)) / 6.0,
@@ -86,10 +85,7 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
       continue;
     }
     const float measured = measured_at(cell(pixel->x(), pixel->y()));
-    if (measured <= 0) {
-      ++unmeasured;
-      continue;
-    }
+    if (measured <= 0) continue;  // nothing measured: not seen, nor hidden
     // Where the ray to the point enters the box, as a depth (the ray's z is 1): a surface
     // measured clearly nearer hides the point.
     const Eigen::Vector3d ray = camera.world_T_camera.linear() * (camera_P / camera_P.z());
@@ -98,8 +94,7 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
     if (measured >= entry - occlusion_margin) ++visible;
   }
   if (in_frustum < min_visible * kSamples) return Visibility::kOutOfView;
-  const int judged = kSamples - unmeasured;
-  if (judged == 0 || visible < min_visible * judged) return Visibility::kOccluded;
+  if (visible < min_visible * kSamples) return Visibility::kOccluded;
   if (!has_depth) return Visibility::kInView;
 
   // Seen through: the cell of the centre measured past the box's core along its ray.

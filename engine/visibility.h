@@ -22,13 +22,12 @@ inline bool in_view(Visibility visibility) {
 //! The box's visibility in one frame, judged at its 27 sample points (the centres of its
 //! 3 x 3 x 3 sub-boxes), as a detector sees a part of an object. kOutOfView: fewer than
 //! `min_visible` of them project inside the image (a 5% border excluded) at a depth within
-//! [near, far]. With `depth`, a point is hidden when its cell measured a surface more than
-//! `occlusion_margin` nearer than where the point's ray enters the box; a cell that measured
-//! nothing gives no evidence either way. kOccluded: fewer than `min_visible` of the points whose
-//! cell measured something are in the frustum and not hidden. kSeenThrough: the ray of the
-//! centre's cell crosses the box's core (the box shrunk to half its size about its centre, so
-//! that a box a little off its object does not count) and measured a surface more than
-//! `occlusion_margin` behind where it leaves the core.
+//! [near, far]. With `depth`, a point is seen when its cell measured a surface no more than
+//! `occlusion_margin` nearer than where the point's ray enters the box (a cell that measured
+//! nothing sees nothing). kOccluded: fewer than `min_visible` of the points seen. kInView
+//! otherwise, or kSeenThrough: the ray of the centre's cell crosses the box's core (the box shrunk
+//! to half its size about its centre, so that a box a little off its object does not count) and
+//! measured a surface more than `occlusion_margin` behind where it leaves the core.
 Visibility visibility_of(const Box& world_box, const Camera& camera, const DepthGrid* depth,
                          double occlusion_margin, double min_visible);
 

@@ -92,7 +92,8 @@ class Reader {
   Eigen::Vector3d point(const std::string& name) const {
     const Eigen::Vector3d p = vector<3>(name);
     if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
-      reject(field(name), object_[name], "coordinates must be within 1e6 m of the origin");
+      reject(field(name), object_[name],
+             "coordinates must be within 1e6 m of the origin on every axis");
     }
     return p;
   }

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "engine/scene_export.h"
 #include "engine/scene_graph.h"
 #include "tests/support/test_support.h"
@@ -124,16 +126,20 @@ TEST_F(SceneUpdateTest, ObjectsHangUnderTheSurfaceTheyRestOn) {
   EXPECT_EQ(s["unplaced"][0]["label"], "kite");
 }
 
-// Ingest accepts a box of no extent (max == min); a point on the table rests on it.
-TEST_F(SceneUpdateTest, APointOnASurfaceRestsOnIt) {
+// Ingest accepts a box of no extent (max == min); a point on the table rests on it. A box that
+// only touches the table's edge does not.
+TEST_F(SceneUpdateTest, APointOnASurfaceRestsOnItABoxAtItsEdgeDoesNot) {
   updater.apply(frame(1, {detection("table", {1, 1, 0}, {2, 2, 0.75}),
                           detection("pen", {1.5, 1.5, 0.75}, {1.5, 1.5, 0.75}),
-                          detection("dart", {2.5, 1.5, 0.75}, {2.5, 1.5, 0.75})}));
+                          detection("dart", {2.5, 1.5, 0.75}, {2.5, 1.5, 0.75}),
+                          detection("crate", {2, 1.2, 0.75}, {2.4, 1.6, 1.0})}));
   nlohmann::json s = scene(1);
   ASSERT_EQ(s["surfaces"].size(), 1u);
   ASSERT_EQ(s["surfaces"][0]["objects"].size(), 1u);
   EXPECT_EQ(s["surfaces"][0]["objects"][0]["label"], "pen");
-  EXPECT_EQ(s["unplaced"][0]["label"], "dart") << "beside the table, not on it";
+  std::set<std::string> unplaced;
+  for (const auto& node : s["unplaced"]) unplaced.insert(node["label"].get<std::string>());
+  EXPECT_EQ(unplaced, (std::set<std::string>{"dart", "crate"})) << "beside the table, not on it";
 }
 
 // A sighting that changes the node is an event and a version; one that changes nothing (the same

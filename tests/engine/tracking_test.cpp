@@ -552,6 +552,19 @@ TEST(Visibility, ABoxBehindAPoleIsInViewBehindAWallOrUnmeasuredItIsNot) {
             Visibility::kOccluded);
 }
 
+// Depth measures an object's near face: its far parts are not hidden behind it.
+TEST(Visibility, ALongBoxSeenEndOnIsInViewWhereDepthMeetsItsNearFace) {
+  const Camera camera = camera_looking(1);
+  const Box long_box{Eigen::Vector3d(1.0, -0.1, 0.45), Eigen::Vector3d(3.0, 0.1, 0.55)};
+  const double margin = UpdateConfig{}.occlusion_margin;
+  const DepthGrid near_face = flat_depth(1.05f), wall = flat_depth(0.5f);
+  for (double min_visible : {UpdateConfig{}.min_visible_fraction, 1.0}) {
+    EXPECT_EQ(visibility_of(long_box, camera, &near_face, margin, min_visible),
+              Visibility::kInView);
+    EXPECT_EQ(visibility_of(long_box, camera, &wall, margin, min_visible), Visibility::kOccluded);
+  }
+}
+
 TEST_F(TrackingTest, DepthThroughAnUndetectedObjectsPlaceRemovesItAtOnce) {
   auto live_after = [](float depth_metres) {
     Scenario s("default");
