@@ -261,6 +261,12 @@ struct SceneUpdater::State {
   double near_gate(double diagonal, double other_diagonal) const {
     return config.near_gate + config.near_gate_per_size * std::max(diagonal, other_diagonal);
   }
+  //! The box's visibility in a frame with a camera, by the config's occlusion options.
+  Visibility visibility_in(const Box& box, const Frame& frame) const {
+    const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
+    return visibility_of(box, *frame.camera, depth, config.occlusion_margin,
+                         config.min_visible_fraction);
+  }
 };
 
 void SceneUpdater::State::reload() {
@@ -427,14 +433,10 @@ std::optional<std::size_t> SceneUpdater::State::confirming(const Encoded& e) {
 // not a node yet), or after confirm_within revisions.
 void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& frame,
                                          std::int64_t rev) {
-  const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
   std::erase_if(pending, [&](const Pending& p) {
     if (p.rev == rev) return false;
-    const bool lapsed =
-        rev - p.rev > config.confirm_within ||
-        (frame.camera &&
-         in_view(visibility_of(p.encoded.detection.box, *frame.camera, depth,
-                               config.occlusion_margin, config.min_visible_fraction)));
+    const bool lapsed = rev - p.rev > config.confirm_within ||
+                        (frame.camera && in_view(visibility_in(p.encoded.detection.box, frame)));
     if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
     return lapsed;
   });
@@ -888,7 +890,6 @@ void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
 
 void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
                                      const std::vector<bool>& seen) {
-  const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
   // Only nodes within the camera's range can be in view.
   const Eigen::Vector3d camera_at = frame.camera->world_T_camera.translation();
   std::vector<std::size_t> in_range;
@@ -901,8 +902,7 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
   for (std::size_t n : in_range) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name) continue;
-    const Visibility visibility = visibility_of(
-        t.node.box, *frame.camera, depth, config.occlusion_margin, config.min_visible_fraction);
+    const Visibility visibility = visibility_in(t.node.box, frame);
     if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
     // Depth that passes through its place says more than a missed detection alone.
     t.misses += visibility == Visibility::kSeenThrough ? config.seen_through_misses : 1;

@@ -47,7 +47,8 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
   const Intrinsics& k = camera.intrinsics;
   const bool has_depth = depth != nullptr && depth->rows > 0 && depth->cols > 0;
-  // The cell of a pixel inside the image and what it measured (0: nothing).
+  // The depth cell (column, row) of a pixel inside the image, and what a cell measured (0:
+  // nothing).
   auto cell = [&](double u, double v) {
     const int col = std::clamp(static_cast<int>(u * depth->cols / k.width), 0, depth->cols - 1);
     const int row = std::clamp(static_cast<int>(v * depth->rows / k.height), 0, depth->rows - 1);
