@@ -90,8 +90,9 @@ struct UpdateConfig {
   double paper_volume_far = 1.8;
   bool occlusion = true;              //!< ours: a box behind a nearer surface is not evidence
   double occlusion_margin = 0.15;     //!< metres in front of the box that still count as "it"
-  //! ours: a box is in view when at least this fraction of it is inside the frustum and, of
-  //! what depth measured, not hidden; detectors miss what is mostly out of the image or hidden.
+  //! ours: a box is in view when at least this fraction of its sample points is inside the
+  //! frustum and, with depth, measured and not hidden; detectors miss what is mostly out of the
+  //! image or hidden.
   double min_visible_fraction = 0.3;
   int remove_after_misses = 3;        //!< ours: frames in view and not detected before removal
   int uncertain_remove_after_misses = 2;  //!< ours: the same for uncertain nodes
