@@ -264,8 +264,7 @@ struct SceneUpdater::State {
   //! The box's visibility in a frame with a camera, by the config's occlusion options.
   Visibility visibility_in(const Box& box, const Frame& frame) const {
     const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
-    return visibility_of(box, *frame.camera, depth, config.occlusion_margin,
-                         config.min_visible_fraction);
+    return visibility_of(box, *frame.camera, depth, visibility_rule(config));
   }
 };
 

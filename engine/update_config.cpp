@@ -14,8 +14,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     spatial_weight, spawn_min_confidence, confirm_below_confidence, confirm_within,
     aggregate_attributes, label_only_place_iou, box_window, box_tolerance, visibility,
     paper_volume_near, paper_volume_far, occlusion, occlusion_margin, min_visible_fraction,
-    remove_after_misses, uncertain_remove_after_misses, seen_through_misses, recover_removed,
-    reidentify, reidentify_description, support_height_tolerance, support_labels)
+    depth_noise, seen_through_evidence, remove_after_misses, uncertain_remove_after_misses,
+    seen_through_misses, recover_removed, reidentify, reidentify_description,
+    support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
   UpdateConfig config;
@@ -123,6 +124,14 @@ void UpdateConfig::validate() const {
     throw std::invalid_argument("config key \"min_visible_fraction\" must be in (0, 1], not " +
                                 std::to_string(min_visible_fraction));
   }
+  if (!(depth_noise > 0)) {
+    throw std::invalid_argument("config key \"depth_noise\" must be above 0, not " +
+                                std::to_string(depth_noise));
+  }
+  if (!(seen_through_evidence >= 0)) {
+    throw std::invalid_argument("config key \"seen_through_evidence\" must be at least 0, not " +
+                                std::to_string(seen_through_evidence));
+  }
   if (seen_through_misses < 1) {
     throw std::invalid_argument("config key \"seen_through_misses\" must be at least 1, not " +
                                 std::to_string(seen_through_misses));
@@ -136,6 +145,11 @@ LsfOptions lsf_options(const UpdateConfig& config) {
   options.colour_metric =
       config.colour_metric == "cielab" ? ColourMetric::ciede2000 : ColourMetric::rgb_euclidean;
   return options;
+}
+
+VisibilityRule visibility_rule(const UpdateConfig& config) {
+  return {config.occlusion_margin, config.min_visible_fraction, config.depth_noise,
+          config.seen_through_evidence};
 }
 
 }  // namespace lost3dsg

@@ -11,6 +11,7 @@
 
 #include "engine/embedding/http_encoder.h"
 #include "engine/similarity/lsf.h"
+#include "engine/visibility.h"
 
 namespace lost3dsg {
 
@@ -94,6 +95,12 @@ struct UpdateConfig {
   //! frustum and, with depth, measured and not hidden; detectors miss what is mostly out of the
   //! image or hidden.
   double min_visible_fraction = 0.3;
+  //! ours: sd of a depth cell, relative to the depth it measured (the depth sensor's noise).
+  double depth_noise = 0.01;
+  //! ours: depth tells that a box in view is empty (seen through: seen_through_misses) when the
+  //! log-likelihood ratio of "empty" over "there", summed over the cells through it, reaches this
+  //! (4.6: odds of 100 to 1).
+  double seen_through_evidence = 4.6;
   int remove_after_misses = 3;        //!< ours: frames in view and not detected before removal
   int uncertain_remove_after_misses = 2;  //!< ours: the same for uncertain nodes
   //! ours: misses a frame counts when its depth passes through the node's place (kSeenThrough:
@@ -132,5 +139,8 @@ struct UpdateConfig {
 
 //! The LSF options of `config`: its semantics (lsf_semantics), weights and colour metric.
 LsfOptions lsf_options(const UpdateConfig& config);
+
+//! The config's thresholds for visibility_of.
+VisibilityRule visibility_rule(const UpdateConfig& config);
 
 }  // namespace lost3dsg

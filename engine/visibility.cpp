@@ -33,16 +33,16 @@ Eigen::Vector3d back_project(const Intrinsics& k, double u, double v, double dep
   return {(u - k.cx) / k.fx * depth, (v - k.cy) / k.fy * depth, depth};
 }
 
-// The box shrunk to half its size about its centre.
-Box core_of(const Box& box) {
-  const Eigen::Vector3d quarter = (box.max - box.min) / 4;
-  return {box.center() - quarter, box.center() + quarter};
+// The box shrunk to `fraction` of its size about its centre.
+Box shrunk(const Box& box, double fraction) {
+  const Eigen::Vector3d half = (box.max - box.min) * fraction / 2;
+  return {box.center() - half, box.center() + half};
 }
 
 }  // namespace
 
 Visibility visibility_of(const Box& world_box, const Camera& camera, const DepthGrid* depth,
-                         double occlusion_margin, double min_visible) {
+                         const VisibilityRule& rule) {
   const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
   const Intrinsics& k = camera.intrinsics;
@@ -92,26 +92,48 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
     const Eigen::Vector3d ray = camera.world_T_camera.linear() * (camera_P / camera_P.z());
     const auto crossing = ray_crossing(eye, ray, world_box);
     const double entry = crossing ? crossing->first : camera_P.z();
-    if (measured >= entry - occlusion_margin) ++visible;
+    if (measured >= entry - rule.occlusion_margin) ++visible;
   }
-  if (in_frustum < min_visible * kSamples) return Visibility::kOutOfView;
-  if (visible < min_visible * kSamples) return Visibility::kOccluded;
+  if (in_frustum < rule.min_visible * kSamples) return Visibility::kOutOfView;
+  if (visible < rule.min_visible * kSamples) return Visibility::kOccluded;
   if (!has_depth) return Visibility::kInView;
 
-  // Seen through: the cell of the centre measured past the box's core along its ray.
-  const std::optional<Eigen::Vector2d> centre = pixel_of(camera_T_world * world_box.center());
-  if (!centre) return Visibility::kInView;
-  const std::pair<int, int> c = cell(centre->x(), centre->y());
-  const float measured = measured_at(c);
-  // The cell's ray, camera_P = z * ray: its z is 1, so the ray's parameter is the depth z along
-  // the optical axis, as the cell measures it.
-  const Eigen::Vector3d ray = back_project(k, (c.first + 0.5) * k.width / depth->cols,
-                                           (c.second + 0.5) * k.height / depth->rows, 1);
-  const std::optional<std::pair<double, double>> crossing =
-      ray_crossing(eye, camera.world_T_camera.linear() * ray, core_of(world_box));
-  if (measured > 0 && crossing && measured > crossing->second + occlusion_margin) {
-    return Visibility::kSeenThrough;
+  // Seen through: the cells in the image rectangle of the shrunk box whose ray crosses it.
+  const Box inner = shrunk(world_box, 0.75);
+  double u_min = k.width, u_max = 0, v_min = k.height, v_max = 0;
+  for (const Eigen::Vector3d& corner : corners(inner)) {
+    const Eigen::Vector3d camera_P = camera_T_world * corner;
+    if (!(camera_P.z() > 0)) return Visibility::kInView;  // partly behind the eye: no test
+    const double u = k.fx * camera_P.x() / camera_P.z() + k.cx;
+    const double v = k.fy * camera_P.y() / camera_P.z() + k.cy;
+    u_min = std::min(u_min, u), u_max = std::max(u_max, u);
+    v_min = std::min(v_min, v), v_max = std::max(v_max, v);
   }
+  if (u_max < 0 || v_max < 0 || u_min >= k.width || v_min >= k.height) return Visibility::kInView;
+  const auto [col_min, row_min] = cell(std::max(u_min, 0.0), std::max(v_min, 0.0));
+  const auto [col_max, row_max] = cell(u_max, v_max);
+  double evidence = 0;  // log-likelihood ratio, empty over there
+  for (int row = row_min; row <= row_max; ++row) {
+    for (int col = col_min; col <= col_max; ++col) {
+      const float measured = measured_at({col, row});
+      if (measured <= 0) continue;
+      // The cell's ray, camera_P = z * ray: its z is 1, so the ray's parameter is the depth z
+      // along the optical axis, as the cell measures it.
+      const Eigen::Vector3d ray =
+          camera.world_T_camera.linear() * back_project(k, (col + 0.5) * k.width / depth->cols,
+                                                        (row + 0.5) * k.height / depth->rows, 1);
+      if (!ray_crossing(eye, ray, inner)) continue;
+      const auto through = ray_crossing(eye, ray, world_box);
+      if (!through || measured < through->first - rule.occlusion_margin) continue;  // hidden
+      // Past the box's far side is as empty as at it: what lies beyond is not the question.
+      const double span = through->second - through->first;
+      const double past_entry = std::min(measured - through->first, span);
+      const double sd = rule.depth_noise * through->first;
+      evidence +=
+          (past_entry * past_entry - (past_entry - span) * (past_entry - span)) / (2 * sd * sd);
+    }
+  }
+  if (evidence >= rule.seen_through_evidence) return Visibility::kSeenThrough;
   return Visibility::kInView;
 }
 

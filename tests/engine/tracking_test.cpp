@@ -503,16 +503,15 @@ DepthGrid flat_depth(float metres) {
 TEST(Visibility, DepthAtTheBoxIsInViewBeyondItIsSeenThroughNearerIsOccluded) {
   const Box box = mug(kHere).box;  // 1.45 to 1.55 m in front of the camera
   const Camera camera = camera_looking(1);
-  const double margin = UpdateConfig{}.occlusion_margin;
-  const double kMinVisible = UpdateConfig{}.min_visible_fraction;
+  const VisibilityRule rule = visibility_rule(UpdateConfig{});
   const DepthGrid at_box = flat_depth(1.46f), behind = flat_depth(2.5f), nearer = flat_depth(0.8f);
-  EXPECT_EQ(visibility_of(box, camera, &at_box, margin, kMinVisible), Visibility::kInView);
-  EXPECT_EQ(visibility_of(box, camera, &behind, margin, kMinVisible), Visibility::kSeenThrough);
-  EXPECT_EQ(visibility_of(box, camera, &nearer, margin, kMinVisible), Visibility::kOccluded);
-  EXPECT_EQ(visibility_of(box, camera, nullptr, margin, kMinVisible), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &at_box, rule), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &behind, rule), Visibility::kSeenThrough);
+  EXPECT_EQ(visibility_of(box, camera, &nearer, rule), Visibility::kOccluded);
+  EXPECT_EQ(visibility_of(box, camera, nullptr, rule), Visibility::kInView);
   // A coarse grid whose cell ray passes beside the box proves nothing about its space.
   const DepthGrid coarse{4, 4, std::vector<float>(16, 2.5f)};
-  EXPECT_EQ(visibility_of(box, camera, &coarse, margin, kMinVisible), Visibility::kInView);
+  EXPECT_EQ(visibility_of(box, camera, &coarse, rule), Visibility::kInView);
 }
 
 // A box 0.6 m wide (y) at 1.5 m; its sample points lie at y = centre - 0.2, centre, centre + 0.2.
@@ -522,20 +521,17 @@ Box wide_box(double centre_y) {
 
 TEST(Visibility, AThirdOfABoxInsideTheImageIsInViewThoughItsCentreIsOutside) {
   const Camera camera = camera_looking(1);  // the image's detectable part ends at y = 0.82 m
-  const double margin = UpdateConfig{}.occlusion_margin;
-  const double min_visible = UpdateConfig{}.min_visible_fraction;
-  ASSERT_LE(min_visible, 1.0 / 3);
-  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, margin, min_visible),
-            Visibility::kInView);
-  EXPECT_EQ(visibility_of(wide_box(1.3), camera, nullptr, margin, min_visible),
-            Visibility::kOutOfView);
-  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, margin, 0.5), Visibility::kOutOfView);
+  VisibilityRule rule = visibility_rule(UpdateConfig{});
+  ASSERT_LE(rule.min_visible, 1.0 / 3);
+  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, rule), Visibility::kInView);
+  EXPECT_EQ(visibility_of(wide_box(1.3), camera, nullptr, rule), Visibility::kOutOfView);
+  rule.min_visible = 0.5;
+  EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, rule), Visibility::kOutOfView);
 }
 
 TEST(Visibility, ABoxBehindAPoleIsInViewBehindAWallOrUnmeasuredItIsNot) {
   const Camera camera = camera_looking(1);
-  const double margin = UpdateConfig{}.occlusion_margin;
-  const double min_visible = UpdateConfig{}.min_visible_fraction;
+  const VisibilityRule rule = visibility_rule(UpdateConfig{});
   // Columns of a 33 x 33 grid: the box's sample points fall in columns 12, 16 and 20.
   auto grid_with_nearer_columns = [](int first, int last) {
     DepthGrid grid = flat_depth(1.46f);
@@ -545,24 +541,58 @@ TEST(Visibility, ABoxBehindAPoleIsInViewBehindAWallOrUnmeasuredItIsNot) {
     return grid;
   };
   const DepthGrid pole = grid_with_nearer_columns(16, 16), wall = grid_with_nearer_columns(11, 21);
-  EXPECT_EQ(visibility_of(wide_box(0), camera, &pole, margin, min_visible), Visibility::kInView);
-  EXPECT_EQ(visibility_of(wide_box(0), camera, &wall, margin, min_visible), Visibility::kOccluded);
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &pole, rule), Visibility::kInView);
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &wall, rule), Visibility::kOccluded);
   const DepthGrid unmeasured{33, 33, std::vector<float>(33 * 33, 0.0f)};
-  EXPECT_EQ(visibility_of(wide_box(0), camera, &unmeasured, margin, min_visible),
-            Visibility::kOccluded);
+  EXPECT_EQ(visibility_of(wide_box(0), camera, &unmeasured, rule), Visibility::kOccluded);
 }
 
 // Depth measures an object's near face: its far parts are not hidden behind it.
 TEST(Visibility, ALongBoxSeenEndOnIsInViewWhereDepthMeetsItsNearFace) {
   const Camera camera = camera_looking(1);
   const Box long_box{Eigen::Vector3d(1.0, -0.1, 0.45), Eigen::Vector3d(3.0, 0.1, 0.55)};
-  const double margin = UpdateConfig{}.occlusion_margin;
   const DepthGrid near_face = flat_depth(1.05f), wall = flat_depth(0.5f);
   for (double min_visible : {UpdateConfig{}.min_visible_fraction, 1.0}) {
-    EXPECT_EQ(visibility_of(long_box, camera, &near_face, margin, min_visible),
-              Visibility::kInView);
-    EXPECT_EQ(visibility_of(long_box, camera, &wall, margin, min_visible), Visibility::kOccluded);
+    VisibilityRule rule = visibility_rule(UpdateConfig{});
+    rule.min_visible = min_visible;
+    EXPECT_EQ(visibility_of(long_box, camera, &near_face, rule), Visibility::kInView);
+    EXPECT_EQ(visibility_of(long_box, camera, &wall, rule), Visibility::kOccluded);
   }
+}
+
+// What a 33 x 33 depth grid measures of a table top at z = 0.3 m (nothing above the eye's
+// horizon) with, or without, a box on it.
+DepthGrid table_depth(const Camera& camera, const std::optional<Box>& on_table) {
+  DepthGrid grid = flat_depth(0.0f);
+  const Intrinsics& k = camera.intrinsics;
+  const Eigen::Vector3d eye = camera.world_T_camera.translation();
+  for (int row = 0; row < grid.rows; ++row) {
+    for (int col = 0; col < grid.cols; ++col) {
+      // Along this ray the parameter is the depth z in the optical frame.
+      const Eigen::Vector3d ray =
+          camera.world_T_camera.linear() *
+          Eigen::Vector3d(((col + 0.5) * k.width / grid.cols - k.cx) / k.fx,
+                          ((row + 0.5) * k.height / grid.rows - k.cy) / k.fy, 1);
+      float& cell = grid.data[row * grid.cols + col];
+      if (ray.z() < 0) cell = static_cast<float>((0.3 - eye.z()) / ray.z());
+      if (!on_table) continue;
+      if (const auto hit = ray_crossing(eye, ray, *on_table)) cell = static_cast<float>(hit->first);
+    }
+  }
+  return grid;
+}
+
+// An object lying on a table leaves, when taken away, only the table just below its box: depth
+// tells it is gone when the box is tall enough against the depth noise.
+TEST(Visibility, AFlatObjectTakenFromATableIsSeenGoneWhenDepthIsPreciseEnough) {
+  const Camera camera = camera_looking(1);
+  const Box book{Eigen::Vector3d(1.3, -0.15, 0.3), Eigen::Vector3d(1.6, 0.15, 0.34)};
+  VisibilityRule rule = visibility_rule(UpdateConfig{});
+  const DepthGrid bare = table_depth(camera, std::nullopt), with_book = table_depth(camera, book);
+  EXPECT_EQ(visibility_of(book, camera, &bare, rule), Visibility::kSeenThrough);
+  EXPECT_EQ(visibility_of(book, camera, &with_book, rule), Visibility::kInView);
+  rule.depth_noise = 0.2;  // 30 cm at 1.5 m: the book's 4 cm tell nothing
+  EXPECT_EQ(visibility_of(book, camera, &bare, rule), Visibility::kInView);
 }
 
 TEST_F(TrackingTest, DepthThroughAnUndetectedObjectsPlaceRemovesItAtOnce) {
