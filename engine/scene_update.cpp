@@ -250,7 +250,10 @@ struct SceneUpdater::State {
     std::size_t node;
     LsfComponents components;
   };
-  std::optional<SameObject> same_object(std::size_t index, bool among_removed);
+  //! `within`: the later node was first seen at most this many frames after the earlier one
+  //! was last seen.
+  std::optional<SameObject> same_object(std::size_t index, bool among_removed,
+                                        std::optional<std::int64_t> within);
   void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
               const json& details);
   void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
@@ -835,10 +838,13 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
 // (removed or live, as asked) described alike (reidentify_description, LSF >= tau_recover),
 // never seen together with nodes[index], with none as close behind it (move_ambiguity_margin). A
 // node described for the first time asks among the removed (an object moved while unobserved, first
-// seen again by a failed VLM call, which cannot claim a move); a node being removed asks among the
-// live (its object seen elsewhere by a detection too noisy to claim a move: its place now tells).
+// seen again by a failed VLM call, which cannot claim a move); so does a node in its first
+// reidentify_within frames, among the nodes last seen at most that long before it (an object
+// moved in sight, its old place seen empty before its new one, first seen there by a detection
+// too noisy to bring its node back); a node being removed asks among the live (its object seen
+// elsewhere by a detection too noisy to claim a move: its place now tells).
 std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
-    std::size_t index, bool among_removed) {
+    std::size_t index, bool among_removed, std::optional<std::int64_t> within) {
   Tracked& self = nodes[index];
   const LsfAttributes& attributes = self.lsf_view();
   std::optional<SameObject> best;
@@ -849,7 +855,8 @@ std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
     const Node& older = among_removed ? t.node : self.node;
     const Node& newer = among_removed ? self.node : t.node;
     if (!older.last_seen_seq || !newer.first_seen_seq ||
-        *older.last_seen_seq >= *newer.first_seen_seq) {
+        *older.last_seen_seq >= *newer.first_seen_seq ||
+        (within && *newer.first_seen_seq - *older.last_seen_seq > *within)) {
       continue;
     }
     const LsfComponents c = lsf(attributes, t.lsf_view(), options);
@@ -921,7 +928,8 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
     });
     if (twin != nodes.end()) {
       found = static_cast<std::size_t>(twin - nodes.begin());
-    } else if (const auto alike = config.reidentify ? same_object(n, false) : std::nullopt) {
+    } else if (const auto alike =
+                   config.reidentify ? same_object(n, false, std::nullopt) : std::nullopt) {
       found = alike->node;
       why += "; a node first seen since is like it: " + describe(alike->components);
     }
@@ -1127,12 +1135,22 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
           write_aggregates(writer, tracked, e, &decision);
-          if (first_description && state.mode == Mode::kTracking && config.reidentify) {
-            if (const auto old = same_object(decision.node, true)) {
-              merge_moved(
-                  writer, old->node, decision.node,
-                  "removed when its place was seen empty; #" + std::to_string(tracked.node.id) +
-                      ", described for the first time, is like it: " + describe(old->components));
+          const bool young = tracked.node.first_seen_seq &&
+                             frame.seq - *tracked.node.first_seen_seq <= config.reidentify_within;
+          if ((first_description || young) && state.mode == Mode::kTracking && config.reidentify) {
+            const auto within =
+                first_description ? std::nullopt : std::optional(config.reidentify_within);
+            if (const auto old = same_object(decision.node, true, within)) {
+              const std::string how =
+                  first_description ? "described for the first time"
+                                    : "first seen " +
+                                          std::to_string(*tracked.node.first_seen_seq -
+                                                         *nodes[old->node].node.last_seen_seq) +
+                                          " frames after it";
+              merge_moved(writer, old->node, decision.node,
+                          "removed when its place was seen empty; #" +
+                              std::to_string(tracked.node.id) + ", " + how +
+                              ", is like it: " + describe(old->components));
             }
           }
           break;

@@ -15,7 +15,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(
     aggregate_attributes, label_only_place_iou, box_window, box_tolerance, visibility,
     paper_volume_near, paper_volume_far, occlusion, occlusion_margin, min_visible_fraction,
     depth_noise, seen_through_evidence, remove_after_misses, uncertain_remove_after_misses,
-    seen_through_misses, recover_removed, reidentify, reidentify_description,
+    seen_through_misses, recover_removed, reidentify, reidentify_description, reidentify_within,
     support_height_tolerance, support_labels)
 
 UpdateConfig UpdateConfig::builtin(const std::string& profile) {
@@ -131,6 +131,10 @@ void UpdateConfig::validate() const {
   if (!(seen_through_evidence >= 0)) {
     throw std::invalid_argument("config key \"seen_through_evidence\" must be at least 0, not " +
                                 std::to_string(seen_through_evidence));
+  }
+  if (reidentify_within < 0) {
+    throw std::invalid_argument("config key \"reidentify_within\" must be at least 0, not " +
+                                std::to_string(reidentify_within));
   }
   if (seen_through_misses < 1) {
     throw std::invalid_argument("config key \"seen_through_misses\" must be at least 1, not " +

@@ -114,6 +114,10 @@ struct UpdateConfig {
   //! (its object seen elsewhere by a detection too noisy to claim a move).
   bool reidentify = true;
   double reidentify_description = 0.75;  //!< ours: ... with at least this description similarity
+  //! ours: ... and a node in its first this many frames takes the id of the one removed node
+  //! last seen at most this many frames before it and described alike (an object moved in sight:
+  //! its old place seen empty before its new one, where a noisy detection spawned a node).
+  std::int64_t reidentify_within = 5;
 
   // --- Hierarchy
   //! An object rests on a surface when its bottom is within this height of the surface's top

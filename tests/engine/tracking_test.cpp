@@ -606,6 +606,27 @@ TEST_F(TrackingTest, DepthThroughAnUndetectedObjectsPlaceRemovesItAtOnce) {
   EXPECT_EQ(live_after(2.5f), 0u) << "depth passes through its place: it is gone";
 }
 
+// A mug moved in sight: its old place is seen empty (removed at once), then the first detection
+// at its new place is too noisy to bring it back (wrong colour and material), the next are not.
+TEST_F(TrackingTest, AnObjectMovedInSightKeepsItsIdThoughItsFirstDetectionThereIsNoisy) {
+  auto ids_after_move = [](std::int64_t reidentify_within) {
+    Scenario s("default", {{"reidentify_within", reidentify_within}});
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::vector<std::int64_t> before = s.live("mug");
+    s.frame(Mode::kTracking, camera_looking(1), {}, flat_depth(2.5f));
+    EXPECT_TRUE(s.live("mug").empty()) << "premise: its place seen empty removes it";
+    s.frame(Mode::kTracking, camera_looking(-1),
+            {object("mug", "black", "metal", "white mug with a blue logo", kThere)});
+    EXPECT_NE(s.live("mug"), before) << "premise: the noisy detection spawns a node";
+    for (int i = 0; i < 2; ++i) s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    return std::make_pair(before, s.live("mug"));
+  };
+  const auto [before, after] = ids_after_move(UpdateConfig{}.reidentify_within);
+  EXPECT_EQ(after, before);
+  const auto [before_off, after_off] = ids_after_move(0);
+  EXPECT_NE(after_off, before_off) << "premise: without the window the new node stays";
+}
+
 TEST_F(TrackingTest, OutOfViewIsNoEvidenceAndNoCameraNeverPrunes) {
   Scenario s("default");
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
