@@ -124,7 +124,9 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
                                                         (row + 0.5) * k.height / depth->rows, 1);
       if (!ray_crossing(eye, ray, inner)) continue;
       const auto through = ray_crossing(eye, ray, world_box);
-      if (!through || measured < through->first - rule.occlusion_margin) continue;  // hidden
+      // Hidden in front of the box, or the eye inside it: no evidence either way.
+      if (!through || !(through->first > 0) || measured < through->first - rule.occlusion_margin)
+        continue;
       // Past the box's far side is as empty as at it: what lies beyond is not the question.
       const double span = through->second - through->first;
       const double past_entry = std::min(measured - through->first, span);

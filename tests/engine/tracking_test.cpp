@@ -560,6 +560,15 @@ TEST(Visibility, ALongBoxSeenEndOnIsInViewWhereDepthMeetsItsNearFace) {
   }
 }
 
+// Depth from inside a box says nothing about whether it is empty (and must not divide by 0).
+TEST(Visibility, ABoxAroundTheEyeIsNotSeenThrough) {
+  const Camera camera = camera_looking(1);  // the eye at (0, 0, 0.5)
+  const Box around{Eigen::Vector3d(-0.2, -0.5, 0), Eigen::Vector3d(3, 0.5, 1)};
+  const DepthGrid far_wall = flat_depth(2.5f);
+  EXPECT_EQ(visibility_of(around, camera, &far_wall, visibility_rule(UpdateConfig{})),
+            Visibility::kInView);
+}
+
 // What a 33 x 33 depth grid measures of a table top at z = 0.3 m (nothing above the eye's
 // horizon) with, or without, a box on it.
 DepthGrid table_depth(const Camera& camera, const std::optional<Box>& on_table) {
