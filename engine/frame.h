@@ -35,6 +35,19 @@ struct Camera {
   double far = 4.0;
 };
 
+//! The pixel (u, v) where a camera-frame point in front of the camera (z > 0) projects.
+inline Eigen::Vector2d pixel_of(const Intrinsics& k, const Eigen::Vector3d& camera_P) {
+  return {k.fx * camera_P.x() / camera_P.z() + k.cx, k.fy * camera_P.y() / camera_P.z() + k.cy};
+}
+
+//! The world direction of the ray through pixel (u, v), scaled so that its optical-axis component
+//! is 1: the ray's parameter is then the depth a depth camera measures.
+inline Eigen::Vector3d ray_through(const Camera& camera, double u, double v) {
+  const Intrinsics& k = camera.intrinsics;
+  return camera.world_T_camera.linear() *
+         Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+}
+
 //! A coarse depth image: rows x cols distances along the optical axis, row-major, top row first;
 //! 0 where nothing was measured.
 struct DepthGrid {

@@ -58,16 +58,15 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
     return depth->data[static_cast<std::size_t>(c.second) * depth->cols + c.first];
   };
   // Pixel of a camera-frame point inside the image's detectable part and the range, or nothing.
-  auto pixel_of = [&](const Eigen::Vector3d& camera_P) -> std::optional<Eigen::Vector2d> {
+  auto detectable_pixel = [&](const Eigen::Vector3d& camera_P) -> std::optional<Eigen::Vector2d> {
     const double z = camera_P.z();
     if (!(z > 0) || z < camera.near || z > camera.far) return std::nullopt;
-    const double u = k.fx * camera_P.x() / z + k.cx;
-    const double v = k.fy * camera_P.y() / z + k.cy;
-    if (u < kImageBorder * k.width || u > (1 - kImageBorder) * k.width ||
-        v < kImageBorder * k.height || v > (1 - kImageBorder) * k.height) {
+    const Eigen::Vector2d pixel = pixel_of(k, camera_P);
+    if (pixel.x() < kImageBorder * k.width || pixel.x() > (1 - kImageBorder) * k.width ||
+        pixel.y() < kImageBorder * k.height || pixel.y() > (1 - kImageBorder) * k.height) {
       return std::nullopt;
     }
-    return Eigen::Vector2d(u, v);
+    return pixel;
   };
 
   // The box's sample points: the centres of its 3 x 3 x 3 sub-boxes.
@@ -78,7 +77,7 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
                                    (1 + 2 * (i / 9)) / 6.0);
     const Eigen::Vector3d world_P = world_box.min + fraction.cwiseProduct(world_box.size());
     const Eigen::Vector3d camera_P = camera_T_world * world_P;
-    const std::optional<Eigen::Vector2d> pixel = pixel_of(camera_P);
+    const std::optional<Eigen::Vector2d> pixel = detectable_pixel(camera_P);
     if (!pixel) continue;
     ++in_frustum;
     if (!has_depth) {
@@ -104,10 +103,9 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
   for (const Eigen::Vector3d& corner : corners(inner)) {
     const Eigen::Vector3d camera_P = camera_T_world * corner;
     if (!(camera_P.z() > 0)) return Visibility::kInView;  // partly behind the eye: no test
-    const double u = k.fx * camera_P.x() / camera_P.z() + k.cx;
-    const double v = k.fy * camera_P.y() / camera_P.z() + k.cy;
-    u_min = std::min(u_min, u), u_max = std::max(u_max, u);
-    v_min = std::min(v_min, v), v_max = std::max(v_max, v);
+    const Eigen::Vector2d pixel = pixel_of(k, camera_P);
+    u_min = std::min(u_min, pixel.x()), u_max = std::max(u_max, pixel.x());
+    v_min = std::min(v_min, pixel.y()), v_max = std::max(v_max, pixel.y());
   }
   if (u_max < 0 || v_max < 0 || u_min >= k.width || v_min >= k.height) return Visibility::kInView;
   const auto [col_min, row_min] = cell(std::max(u_min, 0.0), std::max(v_min, 0.0));
@@ -117,11 +115,9 @@ Visibility visibility_of(const Box& world_box, const Camera& camera, const Depth
     for (int col = col_min; col <= col_max; ++col) {
       const float measured = measured_at({col, row});
       if (measured <= 0) continue;
-      // The cell's ray, camera_P = z * ray: its z is 1, so the ray's parameter is the depth z
-      // along the optical axis, as the cell measures it.
-      const Eigen::Vector3d ray =
-          camera.world_T_camera.linear() * back_project(k, (col + 0.5) * k.width / depth->cols,
-                                                        (row + 0.5) * k.height / depth->rows, 1);
+      // The cell's ray: its parameter is the depth, as the cell measures it.
+      const Eigen::Vector3d ray = ray_through(camera, (col + 0.5) * k.width / depth->cols,
+                                              (row + 0.5) * k.height / depth->rows);
       if (!ray_crossing(eye, ray, inner)) continue;
       const auto through = ray_crossing(eye, ray, world_box);
       // Hidden in front of the box, or the eye inside it: no evidence either way.

@@ -11,7 +11,7 @@ enum class Visibility {
   kOutOfView,    //!< mostly outside the frustum or its range: no evidence either way
   kOccluded,     //!< in the frustum, but mostly behind nearer surfaces (or unmeasured)
   kInView,       //!< should have been seen: evidence of absence when not detected
-  kSeenThrough,  //!< in view, and depth measured past the box's core: its space is empty
+  kSeenThrough,  //!< in view, and depth measured through the box: its space is empty
 };
 
 //! Whether the camera should have seen the box (kInView or kSeenThrough).

@@ -8,14 +8,6 @@ namespace lost3dsg::sim {
 
 namespace {
 
-// A world ray through pixel (u, v), scaled so that its optical-axis component is 1: the ray
-// parameter is then the depth.
-Eigen::Vector3d pixel_ray(const Camera& camera, double u, double v) {
-  const Intrinsics& k = camera.intrinsics;
-  const Eigen::Vector3d camera_ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-  return camera.world_T_camera.linear() * camera_ray;
-}
-
 // Nearest entry of a ray into any opaque thing except entity `self`.
 double nearest_hit(const World& world, const Eigen::Vector3d& origin,
                    const Eigen::Vector3d& direction, int self) {
@@ -63,10 +55,11 @@ std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector
   const double depth = camera_P.z();
   if (depth < camera.near || depth > camera.far) return std::nullopt;
   const Intrinsics& k = camera.intrinsics;
-  const double u = k.fx * camera_P.x() / depth + k.cx;
-  const double v = k.fy * camera_P.y() / depth + k.cy;
-  if (u < 0 || v < 0 || u >= k.width || v >= k.height) return std::nullopt;
-  return Eigen::Vector3d(u, v, depth);
+  const Eigen::Vector2d pixel = pixel_of(k, camera_P);
+  if (pixel.x() < 0 || pixel.y() < 0 || pixel.x() >= k.width || pixel.y() >= k.height) {
+    return std::nullopt;
+  }
+  return Eigen::Vector3d(pixel.x(), pixel.y(), depth);
 }
 
 double visible_fraction(const World& world, const Camera& camera, const Box& target, int self) {
@@ -100,7 +93,7 @@ DepthGrid render_depth(const World& world, const Camera& camera, int cols, int r
     for (int c = 0; c < cols; ++c) {
       const double u = (c + 0.5) * k.width / cols;
       const double v = (r + 0.5) * k.height / rows;
-      const Eigen::Vector3d direction = pixel_ray(camera, u, v);
+      const Eigen::Vector3d direction = ray_through(camera, u, v);
       const double depth =
           std::min(nearest_hit(world, eye, direction, -1), exit_of(eye, direction, shell));
       grid.data[static_cast<std::size_t>(r) * cols + c] =
