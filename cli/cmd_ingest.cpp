@@ -17,6 +17,7 @@ struct IngestArgs {
   std::vector<std::string> files;
   bool verbose = false;
   bool quiet = false;
+  double wait = 0;
   ProfileOptions profile;
 };
 
@@ -49,7 +50,11 @@ void print_revision(Store& store, std::int64_t revision) {
 
 int run_ingest(const IngestArgs& args) {
   UpdateConfig config = args.profile.load();
-  Store store = Store::open(args.db, OpenMode::kCreate);
+  WriterWait wait{args.wait, [&](pid_t holder) {
+                    std::fprintf(stderr, "ingest: %s: waiting for the writer pid %lld\n",
+                                 args.db.c_str(), static_cast<long long>(holder));
+                  }};
+  Store store = Store::open(args.db, OpenMode::kCreate, wait);
   SceneUpdater updater(store, config);
   std::int64_t rejected = 0;
   for (const std::string& file : args.files) {
@@ -69,6 +74,11 @@ int run_ingest(const IngestArgs& args) {
     };
     if (args.verbose) {
       callbacks.on_applied = [&](const ApplyResult& result) { print_revision(store, result.revision); };
+      callbacks.on_mode_switch = [&](const ModeSwitch& change, std::int64_t line_no) {
+        std::printf("line %lld: mode of %s: %s -> %s\n", static_cast<long long>(line_no),
+                    change.source ? ("source " + *change.source).c_str() : "sources not seen yet",
+                    to_string(change.from), to_string(change.to));
+      };
     }
     IngestSummary summary = ingest_stream(*in, store, updater, options, callbacks);
     std::fflush(stdout);  // the summary follows the events it summarises
@@ -85,6 +95,12 @@ int run_ingest(const IngestArgs& args) {
                  static_cast<long long>(summary.duplicates),
                  static_cast<long long>(summary.unchanged),
                  static_cast<long long>(summary.rejected), summary.seconds);
+    // Frames per source and mode: a stream that never tracks shows here (docs/ingest-format.md).
+    for (const auto& [source, frames] : summary.frames_by_mode) {
+      std::fprintf(stderr, "ingest: %s: %s: %lld exploration, %lld tracking\n", file.c_str(),
+                   source.c_str(), static_cast<long long>(frames[0]),
+                   static_cast<long long>(frames[1]));
+    }
   }
   return rejected > 0 ? 1 : 0;
 }
@@ -98,6 +114,9 @@ void add_ingest_command(CLI::App& app, int& exit_status) {
       ->required();
   command->add_flag("-v,--verbose", args->verbose, "print every change (event) as it is made");
   command->add_flag("-q,--quiet", args->quiet, "no progress line");
+  command->add_option("--wait", args->wait,
+                      "seconds to wait for another writer of DB to finish (default 0: refuse)")
+      ->check(CLI::NonNegativeNumber);
   args->profile.add_to(*command);
   command->callback([args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });
 }

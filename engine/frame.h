@@ -94,9 +94,11 @@ struct MapUpdate {
   std::vector<MapSurface> surfaces;        //!< replace surfaces of the same name
 };
 
+//! A `mode` line: switches one source, or (no source) every source, including those first seen
+//! after it.
 struct ModeChange {
   Mode mode;
-  std::string source = "default";
+  std::optional<std::string> source;  //!< nullopt: every source (the database's mode)
 };
 
 //! One line of the stream.

@@ -20,8 +20,12 @@ const std::vector<Migration>& embedded_migrations();
 //! The schema version this build writes: the last migration's version.
 int latest_schema_version();
 
-//! Brings `db` to latest_schema_version(), each migration in its own transaction.
-//! Throws std::runtime_error (naming both versions) if the database is newer than this build.
+//! Returns the schema version of `db`; throws std::runtime_error (naming both versions) if the
+//! database is newer than this build.
+int check_not_newer(Database& db);
+
+//! Brings `db` to latest_schema_version(), all migrations in one write transaction (all or none).
+//! Throws like check_not_newer().
 void migrate(Database& db);
 
 }  // namespace lost3dsg

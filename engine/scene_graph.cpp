@@ -120,13 +120,12 @@ std::optional<Node> find_node(Store& store, std::int64_t id) {
   return read_node(stmt);
 }
 
-std::vector<StoredObservation> load_pending_observations(Store& store, std::int64_t after_rev) {
+std::vector<StoredObservation> load_pending_observations(Store& store) {
   auto stmt = store.db().prepare(
       "SELECT o.id, o.rev, r.seq, o.label, o.color, o.material, o.description, o.min_x, o.min_y, "
       "o.min_z, o.max_x, o.max_y, o.max_z, o.confidence, o.layer, o.truth FROM observations o "
       "JOIN revisions r ON r.rev = o.rev "
-      "WHERE o.decision = 'pending' AND o.node_id IS NULL AND o.rev > ?1 ORDER BY o.id");
-  stmt.bind(1, after_rev);
+      "WHERE o.decision = 'pending' AND o.node_id IS NULL ORDER BY o.id");
   std::vector<StoredObservation> pending;
   while (stmt.step()) {
     StoredObservation o{stmt.column_int(0), stmt.column_int(1), stmt.column_int(2), {}};

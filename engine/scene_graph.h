@@ -83,9 +83,9 @@ struct StoredObservation {
   std::int64_t seq = 0;
   Detection detection;
 };
-//! Observations with decision "pending" and no node, recorded after revision `after_rev`,
-//! ordered by id: the detections waiting for a second sighting before they become a node.
-std::vector<StoredObservation> load_pending_observations(Store& store, std::int64_t after_rev);
+//! Observations with decision "pending" and no node, ordered by id: the detections waiting for a
+//! second sighting before they become a node (each is resolved when it lapses).
+std::vector<StoredObservation> load_pending_observations(Store& store);
 
 class RevisionWriter {
  public:

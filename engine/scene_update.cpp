@@ -25,18 +25,25 @@ using nlohmann::json;
 
 struct SourceState {
   std::optional<std::int64_t> last_seq;
-  Mode mode = Mode::kExploration;  // a new database starts in exploration
+  Mode mode = Mode::kExploration;
 };
 
+Mode parse_stored_mode(const std::string& text) {
+  return text == "tracking" ? Mode::kTracking : Mode::kExploration;
+}
+
+//! The mode of sources not seen yet: set by the last `mode` line without a source.
+Mode load_database_mode(Store& store) {
+  auto stmt = store.db().prepare_cached("SELECT mode FROM database_mode WHERE id = 1");
+  return stmt.step() ? parse_stored_mode(stmt.column_text(0)) : Mode::kExploration;
+}
+
+//! A source never seen starts in the database's mode.
 SourceState load_source(Store& store, const std::string& source) {
   auto stmt = store.db().prepare_cached("SELECT last_seq, mode FROM sources WHERE source = ?1");
   stmt.bind(1, source);
-  SourceState state;
-  if (stmt.step()) {
-    state.last_seq = stmt.column_optional_int(0);
-    state.mode = stmt.column_text(1) == "tracking" ? Mode::kTracking : Mode::kExploration;
-  }
-  return state;
+  if (!stmt.step()) return {std::nullopt, load_database_mode(store)};
+  return {stmt.column_optional_int(0), parse_stored_mode(stmt.column_text(1))};
 }
 
 void save_source(Store& store, const std::string& source, const SourceState& state) {
@@ -44,6 +51,27 @@ void save_source(Store& store, const std::string& source, const SourceState& sta
       "INSERT INTO sources (source, last_seq, mode) VALUES (?1, ?2, ?3) "
       "ON CONFLICT (source) DO UPDATE SET last_seq = excluded.last_seq, mode = excluded.mode");
   stmt.bind(1, source).bind(2, state.last_seq).bind(3, to_string(state.mode)).run();
+}
+
+//! Every source, and those first seen later, switch to `mode`; returns the switches it made.
+std::vector<ModeSwitch> switch_every_source(Store& store, Mode mode) {
+  std::vector<ModeSwitch> switched;
+  auto sources = store.db().prepare("SELECT source, mode FROM sources ORDER BY source");
+  while (sources.step()) {
+    const Mode from = parse_stored_mode(sources.column_text(1));
+    if (from != mode) switched.push_back({sources.column_text(0), from, mode});
+  }
+  const Mode database_from = load_database_mode(store);
+  if (database_from != mode) switched.push_back({std::nullopt, database_from, mode});
+  store.db()
+      .prepare("UPDATE sources SET mode = ?1 WHERE mode != ?1")
+      .bind(1, to_string(mode))
+      .run();
+  store.db()
+      .prepare("UPDATE database_mode SET mode = ?1 WHERE id = 1")
+      .bind(1, to_string(mode))
+      .run();
+  return switched;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -321,13 +349,13 @@ std::vector<std::size_t> SceneUpdater::State::far_candidates(Layer layer,
   return pool;
 }
 
+// Everything a running updater holds is read back, so that a restarted one continues exactly as an
+// uninterrupted one would: every node, removed ones included (a running updater keeps them all:
+// they may be recovered or re-identified however long ago they went), and every pending detection.
 void SceneUpdater::State::load() {
-  const std::int64_t head = store.head_revision();
   auto stmt = store.db().prepare(
       "SELECT id, misses, moved_to, mean_min_x, mean_min_y, mean_min_z, mean_max_x, mean_max_y, "
-      "mean_max_z, mean_samples FROM nodes "
-      "WHERE state != 'removed' OR (?1 AND updated_rev >= ?2) ORDER BY id");
-  stmt.bind(1, config.recover_removed ? 1 : 0).bind(2, head - 1000);
+      "mean_max_z, mean_samples FROM nodes ORDER BY id");
   while (stmt.step()) {
     Tracked tracked;
     tracked.node = *find_node(store, stmt.column_int(0));
@@ -367,7 +395,7 @@ void SceneUpdater::State::load() {
     file(n);
   }
 
-  std::vector<StoredObservation> stored = load_pending_observations(store, head - config.confirm_within);
+  std::vector<StoredObservation> stored = load_pending_observations(store);
   std::vector<Detection> detections;
   for (const StoredObservation& o : stored) detections.push_back(o.detection);
   std::vector<Encoded> encoded = encode(std::move(detections));
@@ -957,24 +985,36 @@ void SceneUpdater::State::prune_paper(RevisionWriter& writer, const Frame& frame
 }
 
 ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
-  SourceState state = load_source(store, change.source);
-  state.mode = change.mode;
-  save_source(store, change.source, state);
-  return {ApplyResult::Outcome::kUnchanged, 0};
+  ApplyResult result;
+  Transaction transaction(store.db());
+  if (change.source) {
+    SourceState state = load_source(store, *change.source);
+    if (state.mode != change.mode) result.switched.push_back({change.source, state.mode, change.mode});
+    state.mode = change.mode;
+    save_source(store, *change.source, state);
+  } else {
+    result.switched = switch_every_source(store, change.mode);
+  }
+  transaction.commit();
+  return result;
 }
 
 ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
   SourceState state = load_source(store, frame.source);
+  ApplyResult result;
+  result.source = frame.source;
+  if (frame.mode && *frame.mode != state.mode) {
+    result.switched.push_back({frame.source, state.mode, *frame.mode});
+    state.mode = *frame.mode;
+  }
+  result.mode = state.mode;
   if (state.last_seq && frame.seq <= *state.last_seq) {
     // A replayed frame is skipped, but its mode field still states the stream's mode, so that
     // replaying a file ends in the mode the first pass ended in.
-    if (frame.mode) {
-      state.mode = *frame.mode;
-      save_source(store, frame.source, state);
-    }
-    return {ApplyResult::Outcome::kDuplicate, 0};
+    if (!result.switched.empty()) save_source(store, frame.source, state);
+    result.outcome = ApplyResult::Outcome::kDuplicate;
+    return result;
   }
-  state.mode = frame.mode.value_or(state.mode);
   state.last_seq = frame.seq;
 
   RevisionInfo info{"frame", frame.source, frame.seq, frame.stamp, state.mode,
@@ -1167,7 +1207,9 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
     }
     save_source(store, frame.source, state);
     writer.commit();
-    return {ApplyResult::Outcome::kApplied, rev};
+    result.outcome = ApplyResult::Outcome::kApplied;
+    result.revision = rev;
+    return result;
   } catch (...) {
     reload();  // a failed frame leaves the in-memory state as the database has it
     throw;
@@ -1202,7 +1244,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
   for (const MapSurface& surface : map.surfaces) {
     consider(Layer::kSupport, surface.name, surface.label, surface.box);
   }
-  if (changes.empty()) return {ApplyResult::Outcome::kUnchanged, 0};
+  if (changes.empty()) return {};  // kUnchanged
 
   try {
     RevisionInfo info;
@@ -1239,7 +1281,10 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
                              {{"parent", parent ? json(*parent) : json()}}});
     }
     writer.commit();
-    return {ApplyResult::Outcome::kApplied, writer.revision()};
+    ApplyResult result;
+    result.outcome = ApplyResult::Outcome::kApplied;
+    result.revision = writer.revision();
+    return result;
   } catch (...) {
     reload();
     throw;

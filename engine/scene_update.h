@@ -8,6 +8,9 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "engine/frame.h"
 #include "engine/similarity_models.h"
@@ -16,10 +19,20 @@
 
 namespace lost3dsg {
 
+//! A change of mode made by a line: a source's, or the database's (the mode of sources not seen
+//! yet, set by a `mode` line without `source`).
+struct ModeSwitch {
+  std::optional<std::string> source;  //!< nullopt: the database's mode
+  Mode from, to;
+};
+
 struct ApplyResult {
   enum class Outcome { kApplied, kDuplicate, kUnchanged };
   Outcome outcome = Outcome::kUnchanged;
-  std::int64_t revision = 0;  //!< the committed revision when kApplied
+  std::int64_t revision = 0;        //!< the committed revision when kApplied
+  std::string source;               //!< a frame's source (empty for map and mode lines)
+  std::optional<Mode> mode;         //!< a frame: the mode it ran in (or would have, if duplicate)
+  std::vector<ModeSwitch> switched;  //!< the modes this line changed, in order
 };
 
 class SceneUpdater {

@@ -28,11 +28,13 @@ FileKind classify(Database& db) {
 
 }  // namespace
 
-Store Store::open(const std::filesystem::path& path, OpenMode mode) {
+Store Store::open(const std::filesystem::path& path, OpenMode mode, const WriterWait& wait) {
   const std::string name = path.string();
   if (mode != OpenMode::kCreate && !std::filesystem::exists(path)) {
     throw std::runtime_error(name + ": no such database");
   }
+  std::optional<WriterLock> lock;
+  if (mode != OpenMode::kReadOnly && name != ":memory:") lock = WriterLock::acquire(path, wait);
   Database::Mode db_mode = mode == OpenMode::kCreate     ? Database::Mode::kReadWriteCreate
                            : mode == OpenMode::kExisting ? Database::Mode::kReadWrite
                                                          : Database::Mode::kReadOnly;
@@ -50,7 +52,7 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
   if (mode == OpenMode::kReadOnly) {
     if (kind == FileKind::kNew) throw std::runtime_error(name + ": empty, not a lost3dsg database");
     std::int64_t version = db.pragma_int("user_version");
-    if (version > latest_schema_version()) migrate(db);  // throws: newer than this build
+    check_not_newer(db);
     if (version < latest_schema_version()) {
       throw std::runtime_error(name + ": schema version " + std::to_string(version) +
                                " is older than this lost3dsg's; open it once for writing "
@@ -68,7 +70,7 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode) {
   db.exec("PRAGMA foreign_keys = ON");
   // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
   register_similarity_functions(db.handle(), {});
-  return Store(std::move(db), path);
+  return Store(std::move(lock), std::move(db), path);
 }
 
 std::int64_t Store::head_revision() {

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "engine/sqlite.h"
+#include "engine/writer_lock.h"
 
 namespace lost3dsg {
 
@@ -32,8 +33,10 @@ class Store {
  public:
   //! Opens `path` and brings its schema up to date (except read-only). Throws std::runtime_error
   //! naming the file when it is not a lost3dsg database (a foreign SQLite or non-SQLite file is
-  //! left unmodified), or when it comes from a newer lost3dsg.
-  static Store open(const std::filesystem::path& path, OpenMode mode);
+  //! left unmodified), or when it comes from a newer lost3dsg. Opened for writing, the Store holds
+  //! the database's writer lock (engine/writer_lock.h) until it is destroyed, waiting for another
+  //! writer as `wait` says; WriterBusy when it cannot. ":memory:" takes no lock.
+  static Store open(const std::filesystem::path& path, OpenMode mode, const WriterWait& wait = {});
 
   Database& db() { return db_; }
   const std::filesystem::path& path() const { return path_; }
@@ -64,7 +67,9 @@ class Store {
   static std::string versions_alive_at(VersionsAccess access, std::string_view revision_param);
 
  private:
-  Store(Database db, std::filesystem::path path) : db_(std::move(db)), path_(std::move(path)) {}
+  Store(std::optional<WriterLock> lock, Database db, std::filesystem::path path)
+      : lock_(std::move(lock)), db_(std::move(db)), path_(std::move(path)) {}
+  std::optional<WriterLock> lock_;  //!< held while writable; declared first: released last
   Database db_;
   std::filesystem::path path_;
 };

@@ -332,9 +332,7 @@ std::variant<InputLine, InputError> parse_line(std::string_view text, const Pars
     if (type == "frame") return InputLine{parse_frame(line, object, context)};
     if (type == "map") return InputLine{parse_map(line)};
     if (type == "mode") {
-      ModeChange change{parse_mode(line, "mode")};
-      if (std::optional<std::string> source = line.optional_string("source")) change.source = *source;
-      return InputLine{change};
+      return InputLine{ModeChange{parse_mode(line, "mode"), line.optional_string("source")}};
     }
     reject("type", type, "unknown type (expected \"map\", \"frame\" or \"mode\")");
   } catch (const Rejection& rejection) {

@@ -96,9 +96,13 @@ IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& update
       if (callbacks.on_reject) callbacks.on_reject(*error);
     } else {
       ApplyResult result = updater.apply(std::get<InputLine>(parsed));
+      if (callbacks.on_mode_switch) {
+        for (const ModeSwitch& change : result.switched) callbacks.on_mode_switch(change, line_no);
+      }
       switch (result.outcome) {
         case ApplyResult::Outcome::kApplied:
           ++summary.applied;
+          if (result.mode) ++summary.frames_by_mode[result.source][static_cast<int>(*result.mode)];
           if (summary.first_revision == 0) summary.first_revision = result.revision;
           summary.last_revision = result.revision;
           if (callbacks.on_applied) callbacks.on_applied(result);

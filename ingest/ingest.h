@@ -5,10 +5,12 @@
 // throwing: they are not the input's fault.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <istream>
+#include <map>
 #include <string>
 
 #include "engine/scene_update.h"
@@ -31,12 +33,16 @@ struct IngestSummary {
   std::int64_t unchanged = 0;   //!< valid lines that changed nothing (mode lines, same map)
   std::int64_t rejected = 0;
   std::int64_t first_revision = 0, last_revision = 0;  //!< 0 when nothing was applied
+  //! Applied frames per source, in exploration ([0]) and tracking ([1]).
+  std::map<std::string, std::array<std::int64_t, 2>> frames_by_mode;
   double seconds = 0;
 };
 
 struct IngestCallbacks {
   std::function<void(const InputError&)> on_reject;       //!< may be empty
   std::function<void(const ApplyResult&)> on_applied;     //!< may be empty
+  //! Each change of a mode, with the line that made it; may be empty.
+  std::function<void(const ModeSwitch&, std::int64_t line_no)> on_mode_switch;
 };
 
 //! Lines longer than this are rejected without being parsed.

@@ -56,7 +56,7 @@ TEST_F(SceneUpdateTest, ModeLinesAndUnchangedMapsMakeNoRevision) {
   MapUpdate map{{{"kitchen", {{0, 0, 0}, {5, 4, 3}}}}, {}};
   EXPECT_EQ(updater.apply(map).outcome, ApplyResult::Outcome::kApplied);
   EXPECT_EQ(updater.apply(map).outcome, ApplyResult::Outcome::kUnchanged);
-  EXPECT_EQ(updater.apply(ModeChange{Mode::kTracking}).outcome, ApplyResult::Outcome::kUnchanged);
+  EXPECT_EQ(updater.apply(ModeChange{Mode::kTracking, std::nullopt}).outcome, ApplyResult::Outcome::kUnchanged);
   EXPECT_EQ(store.head_revision(), 1);
   updater.apply(frame(1, {}));
   auto mode = store.db().prepare("SELECT mode FROM revisions WHERE rev = 2");

@@ -446,6 +446,27 @@ TEST_F(TrackingTest, ASecondSightingConfirmsADoubtfulDetectionEvenAfterARestart)
   EXPECT_EQ(seen, (std::vector<std::string>{"spawn", "spawn"}));
 }
 
+// A restarted updater remembers what a running one does: an object removed long ago (here 1,001
+// revisions, beyond the window a restart once read back) and put back is recovered with its id
+// whether or not the process restarted in between.
+TEST_F(TrackingTest, AnObjectRemovedLongAgoIsRecoveredAfterARestartAsWithoutOne) {
+  auto run = [](bool restart) {
+    Scenario s("default");
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::int64_t id = s.live("mug").at(0);
+    for (int i = 0; i < 4; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    EXPECT_TRUE(s.live("mug").empty()) << "premise: seen empty for 4 frames, removed";
+    for (int i = 0; i < 1001; ++i) s.frame(Mode::kTracking, camera_looking(-1), {});
+    if (restart) s.restart();
+    s.frame(Mode::kTracking, camera_looking(1), {mug(kHere)});
+    return std::pair(id, s.live("mug"));
+  };
+  const auto [id, back] = run(false);
+  EXPECT_EQ(back, std::vector<std::int64_t>{id}) << "premise: a running updater recovers it";
+  const auto [restarted_id, restarted_back] = run(true);
+  EXPECT_EQ(restarted_back, std::vector<std::int64_t>{restarted_id});
+}
+
 TEST_F(TrackingTest, AnObjectRemovedAndPutBackIsRecovered) {
   auto run = [](const std::string& profile) {
     Scenario s(profile);
