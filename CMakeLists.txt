@@ -1,6 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-# C is enabled because Debian's VTK (pulled in by PCL) exports targets that need MPI::MPI_C.
-project(lost3dsg VERSION 0.1.0 LANGUAGES C CXX)
+project(lost3dsg VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -10,7 +9,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
-# Link only the shared libraries actually used: PCL and OpenCV pull in ~140 libraries whose
+# Link only the shared libraries actually used: OpenCV (and PCL) pull in ~140 libraries whose
 # loading alone took 0.25 s at every start of the CLI.
 add_link_options(-Wl,--as-needed)
 
@@ -19,8 +18,6 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(MPI COMPONENTS C)
-find_package(PCL 1.13 REQUIRED COMPONENTS common filters)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
@@ -38,24 +35,26 @@ add_custom_command(
   COMMENT "Embedding schema migrations"
   VERBATIM)
 
-# engine: the one library, built from small modules so that each builds and tests on its own.
-# engine/<module>/*.cpp becomes engine_<module>; engine/*.cpp (store, scene update, export) is the
-# core, which links every module. Modules list the modules they use.
+# engine: the one library, built from rooms (engine/<room>/, docs/architecture.md) so that each
+# builds and tests on its own and links only what it uses. engine/<room>/*.cpp becomes
+# engine_<room>; a room lists the rooms and libraries it uses. `engine` is all of them.
 function(lost3dsg_module name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/${name}/*.cpp)
-  if(sources)
-    add_library(engine_${name} STATIC ${sources})
-    target_include_directories(engine_${name} PUBLIC ${CMAKE_SOURCE_DIR})
-    target_link_libraries(engine_${name} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${ARGN})
-  else()
-    add_library(engine_${name} INTERFACE)
-    target_include_directories(engine_${name} INTERFACE ${CMAKE_SOURCE_DIR})
-  endif()
+  add_library(engine_${name} STATIC ${sources} ${LOST3DSG_MODULE_EXTRA_SOURCES})
+  target_include_directories(engine_${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(engine_${name} PUBLIC ${ARGN})
   set_property(GLOBAL APPEND PROPERTY LOST3DSG_MODULES engine_${name})
 endfunction()
-lost3dsg_module(embedding CURL::libcurl Threads::Threads)
+lost3dsg_module(base Eigen3::Eigen)
+lost3dsg_module(embedding engine_base CURL::libcurl Threads::Threads)
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
-lost3dsg_module(sim ${OpenCV_LIBS})
+set(LOST3DSG_MODULE_EXTRA_SOURCES ${LOST3DSG_MIGRATIONS_CPP})
+lost3dsg_module(store engine_similarity nlohmann_json::nlohmann_json)
+set(LOST3DSG_MODULE_EXTRA_SOURCES)
+lost3dsg_module(tracking engine_store)
+lost3dsg_module(export engine_store)
+# Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
+target_compile_definitions(engine_base PUBLIC LOST3DSG_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3
 # shell: `.load build/liblost3dsg`). Its own build of sqlite_functions.cpp calls SQLite through the
 # host's sqlite3_api table; --as-needed leaves out libsqlite3, --exclude-libs hides our symbols.
@@ -66,24 +65,10 @@ target_link_libraries(lost3dsg_extension PRIVATE engine_similarity)
 target_link_options(lost3dsg_extension PRIVATE -Wl,--as-needed -Wl,--exclude-libs,ALL)
 set_target_properties(lost3dsg_extension PROPERTIES OUTPUT_NAME lost3dsg
                                                     CXX_VISIBILITY_PRESET hidden)
-# Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
-get_target_property(embedding_type engine_embedding TYPE)
-if(embedding_type STREQUAL INTERFACE_LIBRARY)
-  set(embedding_scope INTERFACE)
-else()
-  set(embedding_scope PUBLIC)
-endif()
-target_compile_definitions(engine_embedding ${embedding_scope}
-  LOST3DSG_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 
-file(GLOB ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)
-add_library(engine STATIC ${ENGINE_SOURCES} ${LOST3DSG_MIGRATIONS_CPP})
-target_include_directories(engine PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(engine
-  PUBLIC SQLite::SQLite3 Eigen3::Eigen nlohmann_json::nlohmann_json engine_similarity
-         engine_embedding
-  PRIVATE ${PCL_LIBRARIES} ${OpenCV_LIBS} Threads::Threads)
-target_include_directories(engine SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
+get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
+add_library(engine INTERFACE)
+target_link_libraries(engine INTERFACE ${modules})
 
 # ingest and query sit on top of the engine.
 foreach(layer ingest query)
@@ -96,21 +81,26 @@ foreach(layer ingest query)
     target_link_libraries(${layer} INTERFACE engine)
   endif()
 endforeach()
+# eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine
+# links none of it. Its charts are drawn with OpenCV.
+file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS eval/*.cpp)
+add_library(eval STATIC ${EVAL_SOURCES})
+target_link_libraries(eval PUBLIC engine PRIVATE ${OpenCV_LIBS})
+target_include_directories(eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # RGB-D ingest reads depth images with OpenCV.
 target_link_libraries(ingest PRIVATE ${OpenCV_LIBS})
 target_include_directories(ingest SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})
-get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
-target_link_libraries(lost3dsg PRIVATE engine ingest query ${modules} CLI11::CLI11)
+target_link_libraries(lost3dsg PRIVATE engine ingest query eval CLI11::CLI11)
 # The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
 find_library(READLINE_LIBRARY readline REQUIRED)
 target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 
 # Benchmarks (Google Benchmark): build/bench/<name>; never run by the tests.
 find_package(benchmark REQUIRED)
-foreach(bench embedding:engine_embedding similarity:engine_similarity scene_update:engine query:query)
+foreach(bench embedding:engine_embedding similarity:engine_similarity scene_update:engine_tracking query:query)
   string(REPLACE ":" ";" parts ${bench})
   list(GET parts 0 name)
   list(GET parts 1 library)

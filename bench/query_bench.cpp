@@ -3,7 +3,7 @@
 // versions, `where is the red hammer` <= 20 ms with the phrase embedded, one node as of a past
 // revision <= 2 ms, the whole scene at a past revision (`lost3dsg export --at-revision`) <= 100 ms.
 //
-// The database is written through the engine's own RevisionWriter (engine/scene_graph.h), as the
+// The database is written through the engine's own RevisionWriter (engine/store/scene_graph.h), as the
 // scene update writes it, once: about 27 minutes on the 2-core development machine, 317 MB, kept
 // as /tmp/lost3dsg-query-bench-<kSceneVersion>-schema<N>.db and reused by later runs (a new
 // schema migration writes a new one; change kSceneVersion with the generator).
@@ -33,11 +33,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/migrations.h"
-#include "engine/scene_export.h"
-#include "engine/scene_graph.h"
-#include "engine/similarity_models.h"
-#include "engine/store.h"
+#include "engine/store/migrations.h"
+#include "engine/export/scene_export.h"
+#include "engine/store/scene_graph.h"
+#include "engine/tracking/similarity_models.h"
+#include "engine/store/store.h"
 #include "query/executor.h"
 #include "query/phrase_scorer.h"
 

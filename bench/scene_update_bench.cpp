@@ -16,8 +16,8 @@
 #include <random>
 #include <string>
 
-#include "engine/scene_update.h"
-#include "engine/similarity_models.h"
+#include "engine/tracking/scene_update.h"
+#include "engine/tracking/similarity_models.h"
 
 namespace lost3dsg {
 namespace {

@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "cli/commands.h"
-#include "engine/similarity_models.h"
+#include "engine/tracking/similarity_models.h"
 
 namespace lost3dsg::cli {
 

@@ -1,10 +1,10 @@
 // lost3dsg eval --frames FILE --truth FILE [--profile P] [--config C] [--json]
 // lost3dsg eval --suite paper|noise [--seeds N] ...
-// Scores the engine on a scenario (spec/eval.md): the frames go through the real ingest and
+// Scores the engine on a scenario (docs/evaluation.md): the frames go through the real ingest and
 // scene update into a fresh database in a temporary folder (removed afterwards unless --db
 // names a file to keep); the scene is exported with provenance after every frame and, at the
-// end, back in time at sampled seqs; engine/sim/metrics computes the scores. --suite generates
-// the scenarios itself (engine/sim/scenario) and prints the paper's tables side by side with
+// end, back in time at sampled seqs; eval/metrics computes the scores. --suite generates
+// the scenarios itself (eval/scenario) and prints the paper's tables side by side with
 // the paper's numbers, or sweeps noise levels and draws plots.
 #include <sqlite3.h>
 #include <stdlib.h>
@@ -22,13 +22,13 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "engine/scene_export.h"
-#include "engine/scene_update.h"
-#include "engine/sim/metrics.h"
-#include "engine/sim/plot.h"
-#include "engine/sim/scenario.h"
-#include "engine/sim/visibility.h"
-#include "engine/similarity_models.h"
+#include "engine/export/scene_export.h"
+#include "engine/tracking/scene_update.h"
+#include "eval/metrics.h"
+#include "eval/plot.h"
+#include "eval/scenario.h"
+#include "eval/sim_visibility.h"
+#include "engine/tracking/similarity_models.h"
 #include "ingest/frame_parser.h"
 
 namespace lost3dsg::cli {
@@ -694,7 +694,7 @@ struct EvalArgs {
 void add_eval_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* command = app.add_subcommand(
-      "eval", "Score the engine on a scenario (frames + ground truth) with spec/eval.md's metrics");
+      "eval", "Score the engine on a scenario (frames + ground truth) with docs/evaluation.md's metrics");
   command->footer(
       "The frames are ingested into a fresh database in a temporary folder, removed afterwards\n"
       "(--db keeps it). Metrics: detections, deletions, updates, updates_same_id, final P/R/F1\n"
@@ -708,9 +708,9 @@ void add_eval_command(CLI::App& app, int& exit_status) {
       "          lost3dsg eval --suite paper --seeds 5");
   auto* frames =
       command
-          ->add_option("--frames", args->frames, "frames.jsonl (spec/frames.md, with truth tags)")
+          ->add_option("--frames", args->frames, "frames.jsonl (docs/ingest-format.md, with truth tags)")
           ->check(CLI::ExistingFile);
-  auto* truth = command->add_option("--truth", args->truth, "truth.json (spec/eval.md)")
+  auto* truth = command->add_option("--truth", args->truth, "truth.json (docs/evaluation.md)")
                     ->check(CLI::ExistingFile);
   args->profile.add_to(*command);
   command->add_flag("--json", args->json, "print the report as JSON");

@@ -3,7 +3,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "engine/scene_export.h"
+#include "engine/export/scene_export.h"
 
 namespace lost3dsg::cli {
 

@@ -1,11 +1,11 @@
-// lost3dsg ingest DB FILE... : apply JSON Lines streams (spec/frames.md) to a database.
+// lost3dsg ingest DB FILE... : apply JSON Lines streams (docs/ingest-format.md) to a database.
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "engine/scene_update.h"
+#include "engine/tracking/scene_update.h"
 #include "ingest/ingest.h"
 
 namespace lost3dsg::cli {
@@ -108,7 +108,7 @@ int run_ingest(const IngestArgs& args) {
 void add_ingest_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<IngestArgs>();
   CLI::App* command = app.add_subcommand(
-      "ingest", "Apply JSON Lines frames (spec/frames.md) to DB, creating it if missing");
+      "ingest", "Apply JSON Lines frames (docs/ingest-format.md) to DB, creating it if missing");
   command->add_option("DB", args->db, "database file")->required();
   command->add_option("FILE", args->files, "JSON Lines files; '-' reads standard input")
       ->required();

@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "cli/commands.h"
-#include "engine/embedding/data_dir.h"
+#include "engine/base/data_dir.h"
 #include "engine/embedding/minilm.h"
 #include "engine/similarity/word_vectors.h"
 #include "engine/similarity/wordnet.h"

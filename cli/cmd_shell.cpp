@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "query/phrase_scorer.h"
 #include "query/shell.h"
 

@@ -1,10 +1,10 @@
 // lost3dsg sim --level {1,2,3} --seed N --out DIR [noise options]
-// Writes DIR/frames.jsonl (spec/frames.md) and DIR/truth.json (spec/eval.md).
+// Writes DIR/frames.jsonl (docs/ingest-format.md) and DIR/truth.json (docs/evaluation.md).
 #include <iostream>
 #include <memory>
 
 #include "cli/commands.h"
-#include "engine/sim/scenario.h"
+#include "eval/scenario.h"
 
 namespace lost3dsg::cli {
 
@@ -26,7 +26,7 @@ void add_sim_command(CLI::App& app, int& exit_status) {
   CLI::App* command = app.add_subcommand(
       "sim", "Generate a scenario with ground truth: DIR/frames.jsonl and DIR/truth.json");
   command->footer(
-      "Levels (spec/eval.md): 1 three objects that move and finally disappear; 2 about 21\n"
+      "Levels (docs/evaluation.md): 1 three objects that move and finally disappear; 2 about 21\n"
       "objects on five surfaces in two rooms; 3 a small, highly dynamic room (9 objects,\n"
       "14 moves, many unobserved). The same level, seed and options give the same files.\n"
       "Noise presets: none, low, default, high; the rate options override the preset.\n"

@@ -13,7 +13,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
-#include "engine/similarity_models.h"
+#include "engine/tracking/similarity_models.h"
 
 namespace lost3dsg::cli {
 

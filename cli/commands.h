@@ -1,5 +1,5 @@
 // cli/commands.h: every cli/cmd_*.cpp registers its subcommand here; main() builds the app.
-// Contract: a command's run function returns the process exit status (spec/cli-and-export.md):
+// Contract: a command's run function returns the process exit status (docs/export-format.md):
 // 0 success, 1 rejected input or failed query, 2 usage error. An exception escaping it is
 // printed as "lost3dsg: error: <what>" and exits 1.
 #pragma once

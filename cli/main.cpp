@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
-    // CLI11 reports --help as a "success" parse error; usage errors exit 2 (spec).
+    // CLI11 reports --help as a "success" parse error; usage errors exit 2 (docs/export-format.md).
     int status = app.exit(error);
     return status == 0 ? 0 : 2;
   }

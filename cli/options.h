@@ -7,8 +7,8 @@
 #include <optional>
 #include <string>
 
-#include "engine/store.h"
-#include "engine/update_config.h"
+#include "engine/store/store.h"
+#include "engine/tracking/update_config.h"
 
 namespace lost3dsg::cli {
 

@@ -1,5 +1,5 @@
-// ingest/frame_parser.h: one JSON Lines line of spec/frames.md -> a validated, typed InputLine.
-// Contract: every rule of the spec's Errors section is checked; the first violation is returned
+// ingest/frame_parser.h: one JSON Lines line of docs/ingest-format.md -> a validated, typed InputLine.
+// Contract: every rule of docs/ingest-format.md's rejection rules is checked; the first violation is returned
 // as an InputError naming the line, the field (a path such as "detections[2].max") and the value.
 // Unknown fields are ignored. Never throws on any input.
 #pragma once
@@ -10,7 +10,7 @@
 #include <string_view>
 #include <variant>
 
-#include "engine/frame.h"
+#include "engine/base/frame.h"
 
 namespace lost3dsg {
 

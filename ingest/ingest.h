@@ -1,4 +1,4 @@
-// ingest/ingest.h: a JSON Lines stream (spec/frames.md) -> the store, line by line.
+// ingest/ingest.h: a JSON Lines stream (docs/ingest-format.md) -> the store, line by line.
 // Contract: each valid line is applied (one revision when it changes the scene); each invalid line
 // is reported, recorded in dead_letters with its error, and changes no scene data; the rest of
 // the stream is still applied. Errors of the store itself (disk full, I/O) end the ingest by
@@ -13,8 +13,8 @@
 #include <map>
 #include <string>
 
-#include "engine/scene_update.h"
-#include "engine/store.h"
+#include "engine/tracking/scene_update.h"
+#include "engine/store/store.h"
 #include "ingest/frame_parser.h"
 
 namespace lost3dsg {

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/geometry.h"
+#include "engine/base/geometry.h"
 #include "query/ast.h"
 #include "query/phrase_scorer.h"
 

@@ -1,6 +1,6 @@
 #include "query/command.h"
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "query/executor.h"
 #include "query/format.h"
 #include "query/parser.h"

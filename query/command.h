@@ -1,6 +1,6 @@
 // query/command.h: one query from the command line (`lost3dsg query`, `lost3dsg history`):
 // open the database read-only, answer, print the table or the JSON, map the outcome to the exit
-// status of spec/cli-and-export.md. Kept out of cli/ so that both commands share it.
+// status of docs/export-format.md. Kept out of cli/ so that both commands share it.
 #pragma once
 
 #include <cstdint>

@@ -7,7 +7,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "engine/embedding_cache.h"
+#include "engine/store/embedding_cache.h"
 #include "query/parser.h"
 #include "query/planner.h"
 

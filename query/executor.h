@@ -16,7 +16,7 @@
 #include <string>
 #include <string_view>
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "query/answer.h"
 #include "query/ast.h"
 #include "query/phrase_scorer.h"

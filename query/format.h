@@ -1,4 +1,4 @@
-// query/format.h: an Answer as JSON (for programs; spec/cli-and-export.md "Query results", the
+// query/format.h: an Answer as JSON (for programs; docs/export-format.md "Query results", the
 // other forms in docs/query-language.md) or as an aligned table (for people). Both are pure
 // functions of the Answer: deterministic, no wall-clock values.
 #pragma once

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/geometry.h"
-#include "engine/store.h"
+#include "engine/base/geometry.h"
+#include "engine/store/store.h"
 #include "query/ast.h"
 
 namespace lost3dsg::query {

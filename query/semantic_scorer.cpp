@@ -16,7 +16,7 @@ namespace {
 // WordNet's two steps 0.7), so term similarities are mapped linearly from [kTermUnrelated, 1] to
 // [0, 1]: WordNet synonyms (0.95) and direct hypernyms (0.85: steel is a metal) stay high.
 // MiniLM puts unrelated short texts at cosine 0.25 to 0.35 and paraphrases at 0.6 to 0.9
-// (spec/embeddings.md): description cosines are mapped from [kUnrelated, kRelated] to [0, 1].
+// (docs/embeddings.md): description cosines are mapped from [kUnrelated, kRelated] to [0, 1].
 constexpr double kTermUnrelated = 0.5;
 constexpr double kUnrelated = 0.3;
 constexpr double kRelated = 0.85;

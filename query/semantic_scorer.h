@@ -9,7 +9,7 @@
 // Thread safety: as the sentence encoder it uses (MiniLM: one thread at a time).
 #pragma once
 
-#include "engine/similarity_models.h"
+#include "engine/tracking/similarity_models.h"
 #include "query/phrase_scorer.h"
 
 namespace lost3dsg::query {

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "query/executor.h"
 #include "query/phrase_scorer.h"
 

@@ -1,6 +1,7 @@
 # One GoogleTest binary per test file, so that modules build and fail independently:
-#   tests/<dir>/*_test.cpp links only the library of that folder: engine_<dir> (an engine module),
-#   else <dir> (engine, ingest, query); tests/*_test.cpp link everything.
+#   tests/<dir>/*_test.cpp links only the library of that folder: engine_<dir> (an engine room),
+#   else <dir> (ingest, query, eval), plus what LOST3DSG_TEST_ALSO_<dir> names; tests/*_test.cpp
+#   link everything.
 # End-to-end tests drive the real `lost3dsg` binary, whose path is passed in.
 include(GoogleTest)
 
@@ -10,11 +11,13 @@ function(lost3dsg_test source)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     LOST3DSG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    LOST3DSG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    LOST3DSG_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
 )
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endfunction()
 
+# The scene update's tests read what it wrote through the export.
+set(LOST3DSG_TEST_ALSO_tracking engine_export)
 file(GLOB module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir IN LISTS module_dirs)
   if(IS_DIRECTORY ${dir})
@@ -28,15 +31,14 @@ foreach(dir IN LISTS module_dirs)
     endif()
     file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
     foreach(source IN LISTS sources)
-      lost3dsg_test(${source} ${library})
+      lost3dsg_test(${source} ${library} ${LOST3DSG_TEST_ALSO_${module}})
     endforeach()
   endif()
 endforeach()
 
-get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(source IN LISTS sources)
-  lost3dsg_test(${source} engine ingest query ${modules})
+  lost3dsg_test(${source} engine ingest query eval)
   get_filename_component(name ${source} NAME_WE)
   target_compile_definitions(${name} PRIVATE LOST3DSG_BINARY="$<TARGET_FILE:lost3dsg>")
   add_dependencies(${name} lost3dsg)

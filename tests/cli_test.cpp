@@ -11,7 +11,7 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {

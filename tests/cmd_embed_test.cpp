@@ -9,7 +9,7 @@
 #include <sstream>
 #include <thread>
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
@@ -58,7 +58,7 @@ TEST(CmdEmbed, PrintsTheUnitMiniLmVectorOfEachText) {
     EXPECT_NEAR(dot(embedding(lines[i]), embedding(lines[i])), 1.0, 1e-4) << texts[i];
   }
   const double mug_cup = dot(embedding(lines[0]), embedding(lines[1]));
-  EXPECT_NEAR(mug_cup, 0.725, 0.01);  // spec/embeddings.md
+  EXPECT_NEAR(mug_cup, 0.725, 0.01);  // docs/embeddings.md
   EXPECT_GT(mug_cup, dot(embedding(lines[0]), embedding(lines[2])));
 }
 

@@ -84,7 +84,7 @@ TEST(CmdSimilarity, JsonAndPairFormsAgree) {
       "--material porcelain --description 'red ceramic coffee mug' "
       "--description 'crimson porcelain cup'");
   EXPECT_EQ(from_json, from_pairs);
-  // The description goes through the sentence model (spec/embeddings.md: 0.673 for MiniLM).
+  // The description goes through the sentence model (docs/embeddings.md: 0.673 for MiniLM).
   EXPECT_NEAR(component(from_json, "description"), 0.673, 0.02);
   double weights = 0;
   for (const auto& [name, part] : from_json["components"].items())

@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/sim/metrics.h"
-#include "engine/sim/scenario.h"
+#include "eval/metrics.h"
+#include "eval/scenario.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {

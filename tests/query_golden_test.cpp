@@ -17,8 +17,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/scene_update.h"
-#include "engine/store.h"
+#include "engine/tracking/scene_update.h"
+#include "engine/store/store.h"
 #include "ingest/ingest.h"
 #include "query/executor.h"
 #include "query/format.h"

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "engine/store.h"
+#include "engine/store/store.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {

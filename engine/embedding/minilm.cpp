@@ -1,10 +1,6 @@
 // engine/embedding/minilm.cpp: .lmm model file (conversion, mapping) and the BERT forward pass.
 #include "engine/embedding/minilm.h"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -18,7 +14,8 @@
 #include <stdexcept>
 #include <unsupported/Eigen/SpecialFunctions>
 
-#include "engine/embedding/data_dir.h"
+#include "engine/base/data_dir.h"
+#include "engine/base/mapped_file.h"
 #include "engine/embedding/onnx_weights.h"
 #include "engine/embedding/q4_kernel.h"
 
@@ -241,46 +238,6 @@ class Converter {
 
   OnnxWeights onnx_;
   std::vector<PendingTensor> tensors_;
-};
-
-// ---- The mapped file ----
-
-class MappedFile {
- public:
-  explicit MappedFile(const std::filesystem::path& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-      throw std::runtime_error(path.string() + ": " + std::strerror(errno) + "; " + kHowToCreate);
-    }
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-      ::close(fd);
-      throw std::runtime_error(path.string() + ": not a regular file; " + kHowToCreate);
-    }
-    size_ = static_cast<size_t>(st.st_size);
-    if (size_ > 0) {
-      void* data = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
-      if (data == MAP_FAILED) {
-        const int error = errno;
-        ::close(fd);
-        throw std::runtime_error(path.string() + ": cannot map: " + std::strerror(error));
-      }
-      data_ = static_cast<const char*>(data);
-    }
-    ::close(fd);
-  }
-  ~MappedFile() {
-    if (data_ != nullptr) ::munmap(const_cast<char*>(data_), size_);
-  }
-  MappedFile(const MappedFile&) = delete;
-  MappedFile& operator=(const MappedFile&) = delete;
-
-  const char* data() const { return data_; }
-  size_t size() const { return size_; }
-
- private:
-  const char* data_ = nullptr;
-  size_t size_ = 0;
 };
 
 // ---- The forward pass ----
@@ -521,10 +478,10 @@ namespace {
 // Checks the header, table and vocabulary of a mapped .lmm file; returns the header.
 FileHeader check_file(const std::filesystem::path& path, const MappedFile& file) {
   FileHeader header;
-  if (file.size() < sizeof header) {
-    refuse(path, "truncated or not a model file (" + std::to_string(file.size()) + " bytes)");
+  if (file.bytes().size() < sizeof header) {
+    refuse(path, "truncated or not a model file (" + std::to_string(file.bytes().size()) + " bytes)");
   }
-  std::memcpy(&header, file.data(), sizeof header);
+  std::memcpy(&header, file.bytes().data(), sizeof header);
   if (std::memcmp(header.magic, kMagic, sizeof kMagic) != 0) {
     refuse(path, "not a lost3dsg sentence model file (.lmm)");
   }
@@ -532,8 +489,8 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
     refuse(path, "format version " + std::to_string(header.version) + ", this build reads " +
                      std::to_string(kVersion));
   }
-  if (header.file_bytes != file.size()) {
-    refuse(path, "truncated or damaged: " + std::to_string(file.size()) + " bytes, expected " +
+  if (header.file_bytes != file.bytes().size()) {
+    refuse(path, "truncated or damaged: " + std::to_string(file.bytes().size()) + " bytes, expected " +
                      std::to_string(header.file_bytes));
   }
   // Each region starts after the previous one and ends inside the file (no sum can overflow).
@@ -546,8 +503,8 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
       header.payload_offset >= header.vocab_offset + header.vocab_bytes &&
       header.payload_offset <= size;
   if (!layout_ok) refuse(path, "damaged layout");
-  if (metadata_checksum(header, file.data() + header.table_offset,
-                        file.data() + header.vocab_offset) != header.metadata_checksum) {
+  if (metadata_checksum(header, file.bytes().data() + header.table_offset,
+                        file.bytes().data() + header.vocab_offset) != header.metadata_checksum) {
     refuse(path, "damaged (metadata checksum mismatch)");
   }
   // Bounded so that no size computed from them overflows.
@@ -571,11 +528,16 @@ MiniLm::MiniLm(std::unique_ptr<Model> model) : model_(std::move(model)) {}
 MiniLm::~MiniLm() = default;
 
 std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
-  auto file = std::make_unique<MappedFile>(model_file);
+  std::unique_ptr<MappedFile> file;
+  try {
+    file = std::make_unique<MappedFile>(MappedFile::open(model_file, MappedFile::Use::random_access));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(e.what()) + "; " + kHowToCreate);
+  }
   const FileHeader header = check_file(model_file, *file);
 
   std::vector<std::string> vocab;
-  const std::string_view vocab_text(file->data() + header.vocab_offset, header.vocab_bytes);
+  const std::string_view vocab_text(file->bytes().data() + header.vocab_offset, header.vocab_bytes);
   for (size_t start = 0;;) {
     const size_t end = std::min(vocab_text.find('\n', start), vocab_text.size());
     vocab.emplace_back(vocab_text.substr(start, end - start));
@@ -593,7 +555,7 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
   std::map<std::string, TensorEntry, std::less<>> entries;
   for (uint32_t i = 0; i < header.tensor_count; ++i) {
     TensorEntry entry;
-    std::memcpy(&entry, m->file->data() + header.table_offset + i * sizeof entry, sizeof entry);
+    std::memcpy(&entry, m->file->bytes().data() + header.table_offset + i * sizeof entry, sizeof entry);
     entries.emplace(fixed_string(entry.name, sizeof entry.name), entry);
   }
   // The payload of `name`, checked against the expected type and shape.
@@ -609,7 +571,7 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
         e.bytes > header.file_bytes - e.offset) {
       refuse(model_file, "tensor '" + name + "' has a wrong type, shape or location");
     }
-    return m->file->data() + e.offset;
+    return m->file->bytes().data() + e.offset;
   };
   const auto f32 = [&](const std::string& name, uint32_t rows, uint32_t cols) {
     return reinterpret_cast<const float*>(payload(name, TensorType::kF32, rows, cols));
@@ -651,8 +613,8 @@ void MiniLm::verify(const std::filesystem::path& model_file) {
   const std::unique_ptr<MiniLm> model = load(model_file);
   const MappedFile& file = *model->model_->file;
   FileHeader header;
-  std::memcpy(&header, file.data(), sizeof header);
-  if (fnv1a(file.data() + header.payload_offset, header.file_bytes - header.payload_offset) !=
+  std::memcpy(&header, file.bytes().data(), sizeof header);
+  if (fnv1a(file.bytes().data() + header.payload_offset, header.file_bytes - header.payload_offset) !=
       header.payload_checksum) {
     refuse(model_file, "damaged (payload checksum mismatch)");
   }

@@ -7,7 +7,7 @@
 #include <iterator>
 #include <numbers>
 
-#include "engine/similarity/text.h"
+#include "engine/base/text.h"
 
 namespace lost3dsg {
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "engine/similarity/text.h"
+#include "engine/base/text.h"
 #include "engine/similarity/word_vectors.h"
 
 namespace lost3dsg {

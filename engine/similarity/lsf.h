@@ -1,5 +1,5 @@
 // engine/similarity/lsf.h: the Lost Similarity Function between a detection and a stored object.
-//   LSF = a s_label + b s_colour + c s_material + d s_description        (DESIGN.md section 3)
+//   LSF = a s_label + b s_colour + c s_material + d s_description        (docs/similarity.md)
 // A component whose attribute is missing on either side ("unknown", empty, absent) or, by option,
 // out of vocabulary drops out, and the weights of the others are renormalised: a missing attribute
 // never counts as agreement. When every component drops out the result is "no evidence" (no
@@ -64,7 +64,7 @@ struct LsfOptions {
 
   //! Our default.
   static LsfOptions ours() { return {}; }
-  //! The method as published (DESIGN.md, the `paper` profile).
+  //! The method as published (docs/scene-update.md, "The paper").
   static LsfOptions paper();
 };
 

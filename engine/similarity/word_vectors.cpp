@@ -16,9 +16,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include "engine/embedding/data_dir.h"
-#include "engine/similarity/mapped_file.h"
-#include "engine/similarity/text.h"
+#include "engine/base/data_dir.h"
+#include "engine/base/mapped_file.h"
+#include "engine/base/text.h"
 
 namespace lost3dsg {
 

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <unordered_map>
 
-#include "engine/similarity/mapped_file.h"
-#include "engine/similarity/text.h"
+#include "engine/base/mapped_file.h"
+#include "engine/base/text.h"
 
 namespace lost3dsg {
 

@@ -64,7 +64,7 @@ struct Reference {
 };
 
 std::vector<Reference> read_references() {
-  const fs::path file = fs::path(LOST3DSG_SHARED_DIR) / "testdata" / "minilm-q4-reference.jsonl";
+  const fs::path file = fs::path(LOST3DSG_TEST_DATA_DIR) / "minilm-q4-reference.jsonl";
   std::ifstream in(file);
   EXPECT_TRUE(in) << file;
   std::vector<Reference> references;

@@ -5,8 +5,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "engine/scene_graph.h"
-#include "engine/store.h"
+#include "engine/store/scene_graph.h"
+#include "engine/store/store.h"
 #include "query/executor.h"
 #include "query/format.h"
 #include "query/parser.h"

@@ -5,8 +5,8 @@
 
 #include <sstream>
 
-#include "engine/scene_graph.h"
-#include "engine/store.h"
+#include "engine/store/scene_graph.h"
+#include "engine/store/store.h"
 #include "query/shell.h"
 #include "tests/support/test_support.h"
 

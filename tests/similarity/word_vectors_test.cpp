@@ -340,7 +340,7 @@ TEST_F(RealWordVectorsTest, RelatedLabelsRankAboveUnrelated) {
   EXPECT_GT(cosine("mug", "cup"), cosine("mug", "hammer"));
   EXPECT_GT(cosine("sofa", "couch"), cosine("sofa", "hammer"));
   EXPECT_GT(cosine("steel", "metal"), cosine("steel", "cotton"));
-  // The values spec/embeddings.md measured on the same vectors.
+  // The values docs/embeddings.md measured on the same vectors.
   EXPECT_NEAR(cosine("mug", "cup"), 0.185, 0.005);
   EXPECT_NEAR(cosine("sofa", "couch"), 0.679, 0.005);
   EXPECT_NEAR(cosine("metal", "steel"), 0.762, 0.005);

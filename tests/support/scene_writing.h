@@ -1,10 +1,10 @@
 // tests/support/scene_writing.h: small builders for scenes written revision by revision through
-// RevisionWriter (engine/scene_graph.h), for tests that link the engine.
+// RevisionWriter (engine/store/scene_graph.h), for tests that link the engine.
 #pragma once
 
 #include <cstdint>
 
-#include "engine/scene_graph.h"
+#include "engine/store/scene_graph.h"
 
 namespace lost3dsg::testing {
 

@@ -1,0 +1,68 @@
+// engine/base/text.cpp: word splitting and case folding for attribute text.
+#include "engine/base/text.h"
+
+#include <cstring>
+
+namespace lost3dsg::text {
+
+namespace {
+
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+}
+
+bool is_separator(char c) {
+  return is_space(c) || c == '_' || (c != '\0' && std::strchr(",;:/\\|()[]{}<>\"!?&+*#=~`^@$%", c));
+}
+
+bool is_trimmed_edge(char c) { return c == '-' || c == '\'' || c == '.'; }
+
+}  // namespace
+
+std::string ascii_lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return out;
+}
+
+bool has_ascii_upper(std::string_view s) {
+  for (char c : s) {
+    if (c >= 'A' && c <= 'Z') return true;
+  }
+  return false;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> words(std::string_view s) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && is_separator(s[i])) ++i;
+    std::size_t end = i;
+    while (end < s.size() && !is_separator(s[end])) ++end;
+    std::string_view word = s.substr(i, end - i);
+    while (!word.empty() && is_trimmed_edge(word.front())) word.remove_prefix(1);
+    while (!word.empty() && is_trimmed_edge(word.back())) word.remove_suffix(1);
+    if (!word.empty()) out.push_back(word);
+    i = end;
+  }
+  return out;
+}
+
+std::string canonical(std::string_view s) {
+  std::string out;
+  for (std::string_view word : words(s)) {
+    if (!out.empty()) out += ' ';
+    out += word;
+  }
+  return ascii_lower(out);
+}
+
+}  // namespace lost3dsg::text

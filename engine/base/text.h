@@ -1,0 +1,25 @@
+// engine/base/text.h: the one definition of how attribute text is cut into words (internal).
+// Words are runs of bytes between separators: white space, '_' and the punctuation
+// , ; : / \ | ( ) [ ] { } < > " ! ? & + * # = ~ ` ^ @ $ %. '-', '\'' and '.' stay inside words
+// ("t-shirt", "robin's") but are trimmed from their ends. Bytes >= 0x80 (UTF-8) are word bytes.
+// Only ASCII letters change case. All functions are pure and thread-safe.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lost3dsg::text {
+
+//! `s` with ASCII letters lower-cased; other bytes unchanged.
+std::string ascii_lower(std::string_view s);
+//! True when `s` has an ASCII upper-case letter.
+bool has_ascii_upper(std::string_view s);
+//! `s` without leading and trailing white space.
+std::string_view trim(std::string_view s);
+//! The words of `s`, in order, as views into `s`.
+std::vector<std::string_view> words(std::string_view s);
+//! The words of `s`, lower-cased, joined by single spaces: the canonical form of an attribute.
+std::string canonical(std::string_view s);
+
+}  // namespace lost3dsg::text

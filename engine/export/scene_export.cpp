@@ -1,0 +1,434 @@
+#include "engine/export/scene_export.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lost3dsg {
+
+namespace {
+
+// ---- JSON text. The scene is written as text directly: a tree of 10,000 nlohmann objects cost
+// more than reading them (bench/query_bench.cpp). Members are written in alphabetical order, as
+// nlohmann::json (a std::map) prints them.
+
+//! Length of the UTF-8 sequence starting at text[at], or 0 if it is not a valid one.
+std::size_t utf8_length(std::string_view text, std::size_t at) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char lead = byte(at);
+  std::size_t length = lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
+  if (length == 0 || at + length > text.size()) return 0;
+  for (std::size_t i = 1; i < length; ++i)
+    if ((byte(at + i) & 0xC0) != 0x80) return 0;
+  const unsigned char second = byte(at + 1);
+  if ((lead == 0xE0 && second < 0xA0) || (lead == 0xED && second > 0x9F) ||  // overlong, surrogate
+      (lead == 0xF0 && second < 0x90) || (lead == 0xF4 && second > 0x8F))    // overlong, > U+10FFFF
+    return 0;
+  return length;
+}
+
+bool is_plain(unsigned char c) { return c >= 0x20 && c < 0x80 && c != '"' && c != '\\'; }
+
+//! Appends `text` as a JSON string: quote, backslash and control characters escaped as
+//! nlohmann::json escapes them; a byte that is not valid UTF-8 becomes U+FFFD.
+void append_string(std::string& out, std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  out += '"';
+  for (std::size_t i = 0; i < text.size();) {
+    std::size_t plain = i;  // a run of printable ASCII that needs no escape goes in at once
+    while (plain < text.size() && is_plain(static_cast<unsigned char>(text[plain]))) ++plain;
+    out.append(text, i, plain - i);
+    if (plain == text.size()) break;
+    i = plain;
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x80) {
+      const std::size_t length = utf8_length(text, i);
+      if (length == 0) {
+        out += "\xEF\xBF\xBD";
+        ++i;
+      } else {
+        out.append(text, i, length);
+        i += length;
+      }
+      continue;
+    }
+    switch (c) {
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\b':
+        out += "\\b";
+        break;
+      case '\f':
+        out += "\\f";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
+      default:  // the other control characters
+        out += "\\u00";
+        out += kHex[c >> 4];
+        out += kHex[c & 0xF];
+    }
+    ++i;
+  }
+  out += '"';
+}
+
+void append_int(std::string& out, std::int64_t value) {
+  char buffer[24];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
+  out.append(buffer, end);
+}
+
+//! The shortest text that reads back as `value`, with ".0" when it looks like an integer (a
+//! double stays a double for JSON readers that tell them apart); null when not finite.
+void append_double(std::string& out, double value) {
+  if (!std::isfinite(value)) {
+    out += "null";
+    return;
+  }
+  char buffer[32];
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, value).ptr;
+  out.append(buffer, end);
+  if (std::find_if(buffer, end, [](char c) { return c == '.' || c == 'e'; }) == end) out += ".0";
+}
+
+//! "key": before each member, a comma before all but the first of an object.
+class Members {
+ public:
+  explicit Members(std::string& out) : out_(out) {}
+  std::string& operator()(std::string_view key) {
+    if (!first_) out_ += ',';
+    first_ = false;
+    out_ += '"';
+    out_ += key;
+    out_ += "\":";
+    return out_;
+  }
+
+ private:
+  std::string& out_;
+  bool first_ = true;
+};
+
+void append_optional_text(std::string& out, const std::optional<std::string_view>& text) {
+  if (text) {
+    append_string(out, *text);
+  } else {
+    out += "null";
+  }
+}
+
+void append_optional_int(std::string& out, const Statement& row, int column) {
+  if (row.is_null(column)) {
+    out += "null";
+  } else {
+    append_int(out, row.column_int(column));
+  }
+}
+
+void append_point(std::string& out, const Statement& row, int first) {
+  out += '[';
+  for (int axis = 0; axis < 3; ++axis) {
+    if (axis > 0) out += ',';
+    append_double(out, row.column_double(first + axis));
+  }
+  out += ']';
+}
+
+// ---- reading the scene
+
+//! [seq, detection index] of every detection associated with each node up to `revision`, as the
+//! JSON text of the list without its closing bracket.
+std::map<std::int64_t, std::string> load_provenance(Store& store, std::int64_t revision) {
+  auto stmt = store.db().prepare(
+      "SELECT o.node_id, r.seq, o.det_index FROM observations o JOIN revisions r ON r.rev = o.rev "
+      "WHERE o.rev <= ?1 AND o.node_id IS NOT NULL ORDER BY o.rev, o.det_index");
+  stmt.bind(1, revision);
+  std::map<std::int64_t, std::string> provenance;
+  while (stmt.step()) {
+    std::string& list = provenance[stmt.column_int(0)];
+    list += list.empty() ? "[[" : ",[";
+    append_int(list, stmt.column_int(1));
+    list += ',';
+    append_int(list, stmt.column_int(2));
+    list += ']';
+  }
+  return provenance;
+}
+
+//! Where a piece of JSON text lies in Rows::text.
+struct Piece {
+  std::size_t begin = 0, end = 0;
+};
+
+//! A node alive at the revision, its members already written into Rows::text. An OBJECT is
+//! '{' before ',' after '}'; a surface puts its "name" and "objects" in between (alphabetical).
+struct Row {
+  std::int64_t id = 0;
+  std::string layer, state;
+  std::optional<std::int64_t> parent_id;
+  bool named = false;
+  Piece name;    //!< the map name as a JSON string, or null
+  Piece before;  //!< rooms: id, max, min; others: color .. min
+  Piece after;   //!< observations, provenance (if asked), state; empty for rooms
+};
+
+//! The nodes alive at a revision, ordered by id, and the text of their members: one buffer
+//! rather than a string per member or node (allocations were most of the cost).
+struct Rows {
+  std::vector<Row> rows;
+  std::string text;
+  void append(std::string& out, Piece piece) const {
+    out.append(text, piece.begin, piece.end - piece.begin);
+  }
+};
+
+//! The select of the state columns Row reads: from `nodes` (aliased `n`, the current state), or
+//! from `node_versions` (aliased `v`) as of the revision bound as ?1. A version holds the sighting
+//! counters as of its start; the sightings after it that changed nothing are `observations`
+//! rows of the node (docs/schema.md), added here.
+std::string state_columns(bool from_versions) {
+  const std::string state = from_versions ? "v" : "n";
+  std::string sql = "SELECT n.id, n.layer, n.name";
+  for (const char* column : {"state", "parent_id", "label", "color", "material", "description",
+                             "min_x", "min_y", "min_z", "max_x", "max_y", "max_z", "first_seen_seq"})
+    sql += ", " + state + "." + column;
+  if (!from_versions) return sql + ", n.last_seen_seq, n.observations ";
+  const std::string later_sightings =
+      "o.node_id = v.node_id AND o.rev > v.rev_from AND o.rev <= ?1";
+  return sql +
+         ", coalesce((SELECT r.seq FROM observations o JOIN revisions r ON r.rev = o.rev WHERE " +
+         later_sightings + " ORDER BY o.rev DESC LIMIT 1), v.last_seen_seq), " +
+         "v.observations + (SELECT count(*) FROM observations o WHERE " + later_sightings + ") ";
+}
+
+Row read_row(const Statement& stmt, const std::map<std::int64_t, std::string>* provenance,
+             std::string& text) {
+  Row row;
+  row.id = stmt.column_int(0);
+  row.layer = stmt.column_text(1);
+  row.state = stmt.column_text(3);
+  row.parent_id = stmt.column_optional_int(4);
+  const std::optional<std::string_view> name = stmt.column_text_view(2);
+  row.named = name.has_value();
+  row.name.begin = text.size();
+  append_optional_text(text, name);
+  row.name.end = row.before.begin = text.size();
+  Members member(text);
+  if (row.layer == "room") {
+    append_int(member("id"), row.id);
+    append_point(member("max"), stmt, 12);
+    append_point(member("min"), stmt, 9);
+    row.before.end = row.after.begin = row.after.end = text.size();
+    return row;
+  }
+  append_optional_text(member("color"), stmt.column_text_view(6));
+  append_optional_text(member("description"), stmt.column_text_view(8));
+  append_optional_int(member("first_seen_seq"), stmt, 15);
+  append_int(member("id"), row.id);
+  append_string(member("label"), stmt.column_text_view(5).value_or(""));
+  append_optional_int(member("last_seen_seq"), stmt, 16);
+  append_optional_text(member("material"), stmt.column_text_view(7));
+  append_point(member("max"), stmt, 12);
+  append_point(member("min"), stmt, 9);
+  row.before.end = row.after.begin = text.size();
+  Members later(text);
+  append_int(later("observations"), stmt.column_int(17));
+  if (provenance != nullptr) {
+    auto it = provenance->find(row.id);
+    if (it == provenance->end()) {
+      later("provenance") += "[]";
+    } else {
+      later("provenance") += it->second;
+      text += ']';
+    }
+  }
+  append_string(later("state"), row.state);
+  row.after.end = text.size();
+  return row;
+}
+
+//! The nodes alive right after `revision`, ordered by id: at the head from `nodes` (their current
+//! state), else from node_versions by the faster access path (Store::versions_access).
+Rows load_rows(Store& store, std::int64_t revision,
+               const std::map<std::int64_t, std::string>* provenance) {
+  const bool head = revision == store.head_revision();
+  const std::string sql =
+      head ? state_columns(false) + "FROM nodes n WHERE n.state != 'removed'"
+           : state_columns(true) + Store::versions_alive_at(store.versions_access(revision), "?1");
+  auto stmt = store.db().prepare(sql);
+  if (!head) stmt.bind(1, revision);
+  Rows rows;
+  // Room for about 400 bytes of every node ever created: address space, touched only as used,
+  // so that the text never moves (copying and faulting in pages was most of the time).
+  auto nodes = store.db().prepare("SELECT coalesce(max(id), 0) FROM nodes");
+  nodes.step();
+  rows.text.reserve(static_cast<std::size_t>(nodes.column_int(0)) * 400);
+  while (stmt.step()) rows.rows.push_back(read_row(stmt, provenance, rows.text));
+  std::sort(rows.rows.begin(), rows.rows.end(),
+            [](const Row& a, const Row& b) { return a.id < b.id; });
+  return rows;
+}
+
+// ---- the hierarchy
+
+struct SurfacePlace {
+  const Row* row;
+  std::vector<const Row*> objects;
+};
+struct RoomPlace {
+  const Row* row;
+  std::vector<SurfacePlace*> surfaces;
+  std::vector<const Row*> objects;
+};
+
+//! Writes the scene's lists: rooms -> surfaces -> objects, each ordered by node id.
+class Writer {
+ public:
+  Writer(const Rows& rows, std::string& out) : rows_(rows), out_(out) {}
+
+  void object(const Row& row) {
+    out_ += '{';
+    rows_.append(out_, row.before);
+    out_ += ',';
+    rows_.append(out_, row.after);
+    out_ += '}';
+  }
+
+  void objects(const std::vector<const Row*>& list) {
+    out_ += '[';
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (i > 0) out_ += ',';
+      object(*list[i]);
+    }
+    out_ += ']';
+  }
+
+  void surfaces(const std::vector<SurfacePlace*>& list) {
+    out_ += '[';
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      if (i > 0) out_ += ',';
+      const SurfacePlace& surface = *list[i];
+      out_ += '{';
+      rows_.append(out_, surface.row->before);
+      if (surface.row->named) {
+        out_ += ",\"name\":";
+        rows_.append(out_, surface.row->name);
+      }
+      out_ += ",\"objects\":";
+      objects(surface.objects);
+      out_ += ',';
+      rows_.append(out_, surface.row->after);
+      out_ += '}';
+    }
+    out_ += ']';
+  }
+
+  void rooms(const std::map<std::int64_t, RoomPlace>& list) {
+    out_ += '[';
+    for (auto it = list.begin(); it != list.end(); ++it) {
+      if (it != list.begin()) out_ += ',';
+      const RoomPlace& room = it->second;
+      out_ += '{';
+      rows_.append(out_, room.row->before);
+      out_ += ",\"name\":";
+      rows_.append(out_, room.row->name);
+      out_ += ",\"objects\":";
+      objects(room.objects);
+      out_ += ",\"surfaces\":";
+      surfaces(room.surfaces);
+      out_ += '}';
+    }
+    out_ += ']';
+  }
+
+ private:
+  const Rows& rows_;
+  std::string& out_;
+};
+
+}  // namespace
+
+std::string export_scene_json(Store& store, const ExportOptions& options) {
+  ReadTransaction snapshot(store.db());  // the revision and every node read from one commit
+  const std::int64_t revision = options.revision;
+  std::map<std::int64_t, std::string> provenance;
+  if (options.provenance) provenance = load_provenance(store, revision);
+  const Rows rows = load_rows(store, revision, options.provenance ? &provenance : nullptr);
+
+  // Index the rooms and persistent surfaces, then hang every node under its parent; lists stay
+  // ordered by node id.
+  std::map<std::int64_t, RoomPlace> rooms;
+  std::map<std::int64_t, SurfacePlace> surfaces;
+  for (const Row& row : rows.rows) {
+    if (row.layer == "room") rooms[row.id] = {&row, {}, {}};
+    if (row.layer == "support" && row.state == "persistent") surfaces[row.id] = {&row, {}};
+  }
+  std::vector<const Row*> uncertain, unplaced;
+  std::vector<SurfacePlace*> loose_surfaces;
+  for (const Row& row : rows.rows) {
+    if (row.layer == "room") continue;
+    auto surface = row.parent_id ? surfaces.find(*row.parent_id) : surfaces.end();
+    auto room = row.parent_id ? rooms.find(*row.parent_id) : rooms.end();
+    if (row.state == "uncertain") {
+      uncertain.push_back(&row);
+    } else if (row.layer == "support") {
+      (room != rooms.end() ? room->second.surfaces : loose_surfaces).push_back(&surfaces[row.id]);
+    } else if (surface != surfaces.end()) {
+      surface->second.objects.push_back(&row);
+    } else if (room != rooms.end()) {
+      room->second.objects.push_back(&row);
+    } else {
+      unplaced.push_back(&row);
+    }
+  }
+
+  std::string out = "{";
+  out.reserve(rows.text.size() + 8 * rows.rows.size() + 256);
+  Writer writer(rows, out);
+  Members member(out);
+  append_string(member("format"), "lost3dsg.scene/1");
+  append_int(member("revision"), revision);
+  member("rooms");
+  writer.rooms(rooms);
+  auto frame = store.db().prepare(
+      "SELECT seq, stamp FROM revisions WHERE kind = 'frame' AND rev <= ?1 ORDER BY rev DESC "
+      "LIMIT 1");
+  frame.bind(1, revision);
+  if (frame.step()) {
+    append_int(member("seq"), frame.column_int(0));
+    append_double(member("stamp"), frame.column_double(1));
+  } else {
+    member("seq") += "null";
+    member("stamp") += "null";
+  }
+  member("surfaces");
+  writer.surfaces(loose_surfaces);
+  member("uncertain");
+  writer.objects(uncertain);
+  member("unplaced");
+  writer.objects(unplaced);
+  out += '}';
+  return out;
+}
+
+nlohmann::json export_scene(Store& store, const ExportOptions& options) {
+  return nlohmann::json::parse(export_scene_json(store, options));
+}
+
+}  // namespace lost3dsg

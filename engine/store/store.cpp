@@ -1,0 +1,137 @@
+#include "engine/store/store.h"
+
+#include <fstream>
+#include <stdexcept>
+
+#include "engine/store/migrations.h"
+#include "engine/similarity/sqlite_functions.h"
+
+namespace lost3dsg {
+
+namespace {
+
+constexpr std::int64_t kApplicationId = 1278428243;  // 'L3DS', set by schema/001
+
+// A file is ours, new (empty), or foreign. Read before anything is written, so that a foreign
+// or corrupt file is never modified.
+enum class FileKind { kOurs, kNew, kForeign };
+
+FileKind classify(Database& db) {
+  std::int64_t application_id = db.pragma_int("application_id");
+  if (application_id == kApplicationId) return FileKind::kOurs;
+  if (application_id != 0) return FileKind::kForeign;
+  auto tables = db.prepare("SELECT count(*) FROM sqlite_master");
+  tables.step();
+  return tables.column_int(0) == 0 && db.pragma_int("user_version") == 0 ? FileKind::kNew
+                                                                         : FileKind::kForeign;
+}
+
+}  // namespace
+
+Store Store::open(const std::filesystem::path& path, OpenMode mode, const WriterWait& wait) {
+  const std::string name = path.string();
+  if (mode != OpenMode::kCreate && !std::filesystem::exists(path)) {
+    throw std::runtime_error(name + ": no such database");
+  }
+  std::optional<WriterLock> lock;
+  if (mode != OpenMode::kReadOnly && name != ":memory:") lock = WriterLock::acquire(path, wait);
+  Database::Mode db_mode = mode == OpenMode::kCreate     ? Database::Mode::kReadWriteCreate
+                           : mode == OpenMode::kExisting ? Database::Mode::kReadWrite
+                                                         : Database::Mode::kReadOnly;
+  Database db = Database::open(path, db_mode);
+  FileKind kind;
+  try {
+    kind = classify(db);
+  } catch (const SqliteError& error) {
+    throw std::runtime_error(name + ": not a lost3dsg database (" + error.what() + ")");
+  }
+  if (kind == FileKind::kForeign) {
+    throw std::runtime_error(name + ": not a lost3dsg database (an SQLite file of another "
+                             "application); refusing to touch it");
+  }
+  if (mode == OpenMode::kReadOnly) {
+    if (kind == FileKind::kNew) throw std::runtime_error(name + ": empty, not a lost3dsg database");
+    std::int64_t version = db.pragma_int("user_version");
+    check_not_newer(db);
+    if (version < latest_schema_version()) {
+      throw std::runtime_error(name + ": schema version " + std::to_string(version) +
+                               " is older than this lost3dsg's; open it once for writing "
+                               "(lost3dsg ingest) to upgrade it");
+    }
+    db.exec("PRAGMA query_only = ON");
+  } else {
+    // WAL: readers (shell, export) never block the writer. synchronous=NORMAL in WAL mode is
+    // durable against a crash of the process; a power loss may lose the last commits, never
+    // consistency. Foreign keys guard the references between history tables.
+    db.exec("PRAGMA journal_mode = WAL");
+    db.exec("PRAGMA synchronous = NORMAL");
+    migrate(db);
+  }
+  db.exec("PRAGMA foreign_keys = ON");
+  // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
+  register_similarity_functions(db.handle(), {});
+  return Store(std::move(lock), std::move(db), path);
+}
+
+std::int64_t Store::head_revision() {
+  auto stmt = db_.prepare_cached("SELECT coalesce(max(rev), 0) FROM revisions");
+  stmt.step();
+  return stmt.column_int(0);
+}
+
+std::optional<std::int64_t> Store::revision_at_seq(std::int64_t seq) {
+  auto stmt = db_.prepare_cached(
+      "SELECT rev FROM revisions WHERE kind = 'frame' AND seq <= ?1 ORDER BY seq DESC, rev DESC "
+      "LIMIT 1");
+  stmt.bind(1, seq);
+  if (!stmt.step()) return std::nullopt;
+  return stmt.column_int(0);
+}
+
+std::optional<std::int64_t> Store::revision_at_stamp(double stamp) {
+  auto stmt = db_.prepare_cached(
+      "SELECT rev FROM revisions WHERE stamp <= ?1 ORDER BY stamp DESC, rev DESC LIMIT 1");
+  stmt.bind(1, stamp);
+  if (!stmt.step()) return std::nullopt;
+  return stmt.column_int(0);
+}
+
+void Store::map_into_memory() { db_.exec("PRAGMA mmap_size = 1073741824"); }
+
+VersionsAccess Store::versions_access(std::int64_t revision) {
+  // Measured on 10,000 live nodes, 19,912 ever created and 1,000,000 versions (memory-mapped,
+  // bench/query_bench.cpp): per node 3 to 4 us for each node alive at R and about 0.3 us for the
+  // others; through the index about 2.4 us for every version that ended after R, which includes
+  // the versions alive at R. The index wins only when the nodes ever created far outnumber them.
+  auto nodes = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
+  nodes.step();
+  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
+  auto probe = db_.prepare_cached(
+      "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
+  probe.bind(1, revision).bind(2, budget);
+  probe.step();
+  return probe.column_int(0) < budget ? VersionsAccess::kAliveIndex : VersionsAccess::kByNode;
+}
+
+std::string Store::versions_alive_at(VersionsAccess access, std::string_view revision_param) {
+  const std::string r(revision_param);
+  if (access == VersionsAccess::kAliveIndex) {
+    return "FROM node_versions v CROSS JOIN nodes n ON n.id = v.node_id WHERE v.rev_to > " + r +
+           " AND v.rev_from <= " + r;
+  }
+  // A node removed at or before R (its state is 'removed' and updated_rev the removal) has no
+  // version alive at R: skipped without a lookup.
+  return "FROM nodes n CROSS JOIN node_versions v ON v.node_id = n.id AND v.rev_from = "
+         "(SELECT max(w.rev_from) FROM node_versions w WHERE w.node_id = n.id AND w.rev_from <= " +
+         r + ") WHERE n.created_rev <= " + r +
+         " AND NOT (n.state = 'removed' AND n.updated_rev <= " + r + ") AND v.rev_to > " + r;
+}
+
+bool Store::has_revision(std::int64_t rev) {
+  if (rev == 0) return true;
+  auto stmt = db_.prepare_cached("SELECT 1 FROM revisions WHERE rev = ?1");
+  stmt.bind(1, rev);
+  return stmt.step();
+}
+
+}  // namespace lost3dsg

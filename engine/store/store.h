@@ -1,0 +1,77 @@
+// engine/store/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
+// Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
+// engine/similarity/sqlite_functions.h); revisions, and how to read the scene at one, are
+// resolved here. Writes happen through the scene update (engine/tracking/scene_update.h), one transaction
+// per revision. A Store belongs to one thread.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "engine/store/sqlite.h"
+#include "engine/store/writer_lock.h"
+
+namespace lost3dsg {
+
+enum class OpenMode {
+  kCreate,    //!< read-write; creates the file if missing
+  kExisting,  //!< read-write; the file must exist
+  kReadOnly,  //!< no query can modify the database (SQLITE_OPEN_READONLY and query_only)
+};
+
+//! How the node versions alive right after a past revision R are read fastest
+//! (docs/query-language.md, "Performance").
+enum class VersionsAccess {
+  kAliveIndex,  //!< node_versions_alive (rev_to, rev_from): few versions ended after R
+  kByNode,      //!< per node, its last version started at or before R (primary key)
+};
+
+class Store {
+ public:
+  //! Opens `path` and brings its schema up to date (except read-only). Throws std::runtime_error
+  //! naming the file when it is not a lost3dsg database (a foreign SQLite or non-SQLite file is
+  //! left unmodified), or when it comes from a newer lost3dsg. Opened for writing, the Store holds
+  //! the database's writer lock (engine/store/writer_lock.h) until it is destroyed, waiting for another
+  //! writer as `wait` says; WriterBusy when it cannot. ":memory:" takes no lock.
+  static Store open(const std::filesystem::path& path, OpenMode mode, const WriterWait& wait = {});
+
+  Database& db() { return db_; }
+  const std::filesystem::path& path() const { return path_; }
+
+  //! For a connection that reads much and long (the shell, a daemon, a planner holding the
+  //! Store): maps up to 1 GiB of the file into memory, so that a page read again costs no system
+  //! call and no copy. Reading the scene at a past revision again is then about twice as fast,
+  //! but the first read of every page becomes a page fault, which made a process that reads once
+  //! (lost3dsg export) 3 times slower on the development VM (bench/query_bench.cpp).
+  void map_into_memory();
+
+  //! The latest committed revision; 0 for an empty database.
+  std::int64_t head_revision();
+  //! The revision right after the last frame with seq <= `seq` was applied; nullopt if none.
+  std::optional<std::int64_t> revision_at_seq(std::int64_t seq);
+  //! The last revision whose frame stamp is <= `stamp` (Unix seconds); nullopt if none.
+  std::optional<std::int64_t> revision_at_stamp(double stamp);
+  //! Whether revision `rev` exists (0, the empty scene, always does).
+  bool has_revision(std::int64_t rev);
+
+  //! The faster way to read the versions alive right after `revision`: per node (two primary-key
+  //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
+  //! than a quarter of the nodes ever created (one random lookup each through the index).
+  VersionsAccess versions_access(std::int64_t revision);
+  //! "FROM ... WHERE ..." of a select of the versions alive right after the revision bound as
+  //! `revision_param` (e.g. "?1"), one row per node alive then: node_versions as `v`, nodes as
+  //! `n`, in no particular order. Further conditions may follow with AND.
+  static std::string versions_alive_at(VersionsAccess access, std::string_view revision_param);
+
+ private:
+  Store(std::optional<WriterLock> lock, Database db, std::filesystem::path path)
+      : lock_(std::move(lock)), db_(std::move(db)), path_(std::move(path)) {}
+  std::optional<WriterLock> lock_;  //!< held while writable; declared first: released last
+  Database db_;
+  std::filesystem::path path_;
+};
+
+}  // namespace lost3dsg

@@ -1,0 +1,53 @@
+// eval/sim_visibility.h: what a camera sees: frustum, range, occlusion, a coarse depth grid.
+// Cameras are engine Camera values (world_T_camera of the optical frame: z forward, x right,
+// y down). Depth is measured along the optical axis, as in docs/ingest-format.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "engine/base/frame.h"
+#include "engine/base/geometry.h"
+#include "eval/truth.h"
+#include "eval/world.h"
+
+namespace lost3dsg::sim {
+
+//! A camera at `world_P_eye` looking at `world_P_target`, image x to the right of the view
+//! direction and y towards the floor (world z up). The two points must differ and the view
+//! must not be vertical.
+Camera look_at(const Eigen::Vector3d& world_P_eye, const Eigen::Vector3d& world_P_target,
+               const Intrinsics& intrinsics, double near, double far);
+
+//! The pixel of a world point and its depth along the optical axis, if the point is in front of
+//! the camera, inside the image and within [near, far].
+std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector3d& world_P);
+
+//! Fraction (0..1) of sample points spread through `target` that the camera sees: inside the
+//! frustum and range and not hidden behind a wall, surface or present object. Entity `self`
+//! (the target's own entity, -1 for none) never hides its own points.
+double visible_fraction(const World& world, const Camera& camera, const Box& target, int self);
+
+//! Renders a rows x cols depth grid by casting one ray through each cell's centre against the
+//! walls, entities and room shell; cells farther than `max_depth` read 0 (nothing measured).
+DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,
+                       double max_depth);
+
+//! Whether a place was in view judged from a frame alone (no world): the box centre projects
+//! into the image within range and, when a depth grid is given, the grid does not show a
+//! surface clearly nearer than the box in that cell. Used by eval when truth.json lacks the
+//! simulator's own record (events' "in_view_seqs").
+bool place_in_view(const Camera& camera, const DepthGrid* depth, const Box& place);
+
+//! What a frame tells about visibility.
+struct FrameView {
+  std::int64_t seq = 0;
+  std::optional<Camera> camera;  //!< a frame without a camera sees nothing
+  std::optional<DepthGrid> depth;
+};
+
+//! Fills in_view_seqs of the events that lack it from the frames (place_in_view), for every
+//! frame from the event's seq up to the same object's next event; events that have it are kept.
+void fill_in_view_seqs(Truth& truth, const std::vector<FrameView>& frames);
+
+}  // namespace lost3dsg::sim
