@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "engine/store/scene_reader.h"
 #include "engine/tracking/scene_update.h"
 #include "ingest/ingest.h"
 
@@ -21,30 +22,21 @@ struct IngestArgs {
   ProfileOptions profile;
 };
 
-// Prints what one revision did, one line per event: "rev 7 seq 5: spawn #4 hammer: <reason>".
+// Prints what one revision did, one line per event: "rev 7 seq 5: spawn #4 hammer: <reason>",
+// then the detections that made no event: they wait for a second sighting (docs/scene-update.md).
 void print_revision(Store& store, std::int64_t revision) {
-  auto stmt = store.db().prepare(
-      "SELECT r.rev, r.seq, e.kind, e.node_id, n.label, e.reason FROM events e "
-      "JOIN revisions r ON r.rev = e.rev JOIN nodes n ON n.id = e.node_id "
-      "WHERE e.rev = ?1 ORDER BY e.id");
-  stmt.bind(1, revision);
-  while (stmt.step()) {
-    std::string seq = stmt.is_null(1) ? "map" : "seq " + std::to_string(stmt.column_int(1));
-    std::printf("rev %lld %s: %-9s #%lld %s: %s\n", static_cast<long long>(stmt.column_int(0)),
-                seq.c_str(), stmt.column_text(2).c_str(),
-                static_cast<long long>(stmt.column_int(3)), stmt.column_text(4).c_str(),
-                stmt.column_text(5).c_str());
+  const SceneReader reader(store);
+  for (const EventRow& event : reader.events_at(revision)) {
+    const std::string seq = event.seq ? "seq " + std::to_string(*event.seq) : "map";
+    std::printf("rev %lld %s: %-9s #%lld %s: %s\n", static_cast<long long>(event.rev), seq.c_str(),
+                event.kind.c_str(), static_cast<long long>(event.node_id), event.label.c_str(),
+                event.reason.c_str());
   }
-  // Detections that made no event: they wait for a second sighting (docs/scene-update.md).
-  auto pending = store.db().prepare(
-      "SELECT r.rev, r.seq, o.label, o.confidence FROM observations o "
-      "JOIN revisions r ON r.rev = o.rev WHERE o.rev = ?1 AND o.decision = 'pending' ORDER BY o.id");
-  pending.bind(1, revision);
-  while (pending.step()) {
+  for (const StoredObservation& pending : reader.pending_observations(revision)) {
     std::printf("rev %lld seq %lld: %-9s %s (confidence %.2f): waits for a second sighting\n",
-                static_cast<long long>(pending.column_int(0)),
-                static_cast<long long>(pending.column_int(1)), "pending",
-                pending.column_text(2).c_str(), pending.column_double(3));
+                static_cast<long long>(pending.rev), static_cast<long long>(pending.seq),
+                "pending", pending.detection.label.c_str(),
+                pending.detection.confidence.value_or(0.0));
   }
 }
 

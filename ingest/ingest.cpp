@@ -13,23 +13,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double wall_clock() {
-  using namespace std::chrono;
-  return duration<double>(system_clock::now().time_since_epoch()).count();
-}
-
-void record_dead_letter(Store& store, const IngestOptions& options, const std::string& line,
-                        const InputError& error) {
-  auto stmt = store.db().prepare(
-      "INSERT INTO dead_letters (received_at, input, line_no, line, field, error) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
-  stmt.bind(1, wall_clock()).bind(2, options.input_name).bind(3, error.line_no);
-  stmt.bind_blob(4, std::as_bytes(std::span(line.data(), line.size())));
-  stmt.bind(5, error.field.empty() ? std::nullopt : std::optional<std::string>(error.field));
-  stmt.bind(6, error.to_string());
-  stmt.run();
-}
-
 // Redraws one line on a terminal at most every 100 ms; silent when disabled.
 class Progress {
  public:
@@ -92,7 +75,10 @@ IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& update
             : parse_line(line, {line_no, options.base_dir});
     if (auto* error = std::get_if<InputError>(&parsed)) {
       ++summary.rejected;
-      record_dead_letter(store, options, line.substr(0, kMaxLineBytes), *error);
+      store.record_dead_letter({options.input_name, error->line_no,
+                                std::string_view(line).substr(0, kMaxLineBytes),
+                                error->field.empty() ? std::nullopt : std::optional(error->field),
+                                error->to_string()});
       if (callbacks.on_reject) callbacks.on_reject(*error);
     } else {
       ApplyResult result = updater.apply(std::get<InputLine>(parsed));

@@ -10,6 +10,7 @@
 #include "engine/store/embedding_cache.h"
 #include "query/parser.h"
 #include "query/planner.h"
+#include "engine/store/rows.h"
 
 namespace lost3dsg::query {
 
@@ -87,14 +88,7 @@ class StoredVectors : public DescriptionVectors {
 
 double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
 
-Box read_box(const Statement& row, int first) {
-  Box box;
-  box.min = {row.column_double(first), row.column_double(first + 1),
-             row.column_double(first + 2)};
-  box.max = {row.column_double(first + 3), row.column_double(first + 4),
-             row.column_double(first + 5)};
-  return box;
-}
+using rows::read_box;
 
 //! Reads label, colour, material, description (columns first .. first+3) and the box (the six
 //! columns after them) into a NodeHit or a HistoryStep.

@@ -8,6 +8,7 @@
 
 #include "query/error.h"
 #include "query/format.h"
+#include "engine/store/rows.h"
 
 namespace lost3dsg::query {
 
@@ -18,10 +19,11 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // ---- SQL fragments. "P." is the alias that carries the state and box of the version read:
 // `n` (nodes) or `v` (node_versions); it is substituted from a fixed table, never from input.
 
-constexpr std::string_view kNodeColumns =
-    "SELECT P.ID, n.layer, n.name, P.state, P.parent_id, P.label, P.color, P.material, "
-    "P.description, P.min_x, P.min_y, P.min_z, P.max_x, P.max_y, P.max_z, "
-    "lost3dsg_phrase_score(?1, P.ID, P.label, n.name, P.color, P.material, P.description) ";
+// The columns rows::read_node() reads up to max_z, identity from `n` and state from P, then the
+// phrase's score.
+const std::string kNodeColumns =
+    "SELECT P.ID, n.layer, n.name, " + rows::node_state_columns("P.") +
+    ", lost3dsg_phrase_score(?1, P.ID, P.label, n.name, P.color, P.material, P.description) ";
 
 constexpr std::string_view kFromHead =
     "FROM nodes n WHERE n.state IN ('persistent', 'uncertain')";

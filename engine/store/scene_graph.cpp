@@ -1,80 +1,19 @@
 #include "engine/store/scene_graph.h"
 
 #include <algorithm>
-#include <chrono>
-
-#include "engine/store/embedding_cache.h"
 #include <stdexcept>
 
+#include "engine/store/embedding_cache.h"
+#include "engine/store/rows.h"
+
 namespace lost3dsg {
+
+using rows::bind_box;
+using rows::bind_state;
 
 namespace {
 
 constexpr std::int64_t kOpenEnd = 9223372036854775807;  // rev_to of a current version
-
-const char* kNodeColumns =
-    "id, layer, name, state, parent_id, label, color, material, description, min_x, min_y, "
-    "min_z, max_x, max_y, max_z, first_seen_seq, last_seen_seq, observations";
-
-Layer parse_layer(const std::string& text) {
-  if (text == "room") return Layer::kRoom;
-  if (text == "support") return Layer::kSupport;
-  return Layer::kObject;
-}
-
-NodeState parse_state(const std::string& text) {
-  if (text == "uncertain") return NodeState::kUncertain;
-  if (text == "removed") return NodeState::kRemoved;
-  return NodeState::kPersistent;
-}
-
-Node read_node(const Statement& row) {
-  Node node;
-  node.id = row.column_int(0);
-  node.layer = parse_layer(row.column_text(1));
-  node.name = row.column_optional_text(2);
-  node.state = parse_state(row.column_text(3));
-  node.parent_id = row.column_optional_int(4);
-  node.label = row.column_text(5);
-  node.color = row.column_optional_text(6);
-  node.material = row.column_optional_text(7);
-  node.description = row.column_optional_text(8);
-  node.box = read_box(row, 9);
-  node.first_seen_seq = row.column_optional_int(15);
-  node.last_seen_seq = row.column_optional_int(16);
-  node.observations = row.column_int(17);
-  return node;
-}
-
-// Binds min_x, min_y, min_z, max_x, max_y, max_z to parameters first..first+5.
-void bind_box(Statement& stmt, int first, const Box& box) {
-  for (int axis = 0; axis < 3; ++axis) {
-    stmt.bind(first + axis, box.min[axis]);
-    stmt.bind(first + 3 + axis, box.max[axis]);
-  }
-}
-
-// Binds the node's state to parameters first..first+16 in the column order of kNodeColumns
-// after id: layer, name, state, parent_id, label, color, material, description, box, seen, count.
-void bind_state(Statement& stmt, int first, const Node& node) {
-  stmt.bind(first, to_string(node.layer))
-      .bind(first + 1, node.name)
-      .bind(first + 2, to_string(node.state))
-      .bind(first + 3, node.parent_id)
-      .bind(first + 4, node.label)
-      .bind(first + 5, node.color)
-      .bind(first + 6, node.material)
-      .bind(first + 7, node.description);
-  bind_box(stmt, first + 8, node.box);
-  stmt.bind(first + 14, node.first_seen_seq)
-      .bind(first + 15, node.last_seen_seq)
-      .bind(first + 16, node.observations);
-}
-
-double wall_clock() {
-  using namespace std::chrono;
-  return duration<double>(system_clock::now().time_since_epoch()).count();
-}
 
 }  // namespace
 
@@ -100,49 +39,6 @@ bool same_state(const Node& a, const Node& b) {
   return a == b_counted_as_a;
 }
 
-Box read_box(const Statement& row, int first) {
-  return {{row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
-          {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
-}
-
-std::vector<Node> load_live_nodes(Store& store) {
-  auto stmt = store.db().prepare(std::string("SELECT ") + kNodeColumns +
-                                 " FROM nodes WHERE state != 'removed' ORDER BY id");
-  std::vector<Node> nodes;
-  while (stmt.step()) nodes.push_back(read_node(stmt));
-  return nodes;
-}
-
-std::optional<Node> find_node(Store& store, std::int64_t id) {
-  auto stmt = store.db().prepare_cached(std::string("SELECT ") + kNodeColumns + " FROM nodes WHERE id = ?1");
-  stmt.bind(1, id);
-  if (!stmt.step()) return std::nullopt;
-  return read_node(stmt);
-}
-
-std::vector<StoredObservation> load_pending_observations(Store& store) {
-  auto stmt = store.db().prepare(
-      "SELECT o.id, o.rev, r.seq, o.label, o.color, o.material, o.description, o.min_x, o.min_y, "
-      "o.min_z, o.max_x, o.max_y, o.max_z, o.confidence, o.layer, o.truth FROM observations o "
-      "JOIN revisions r ON r.rev = o.rev "
-      "WHERE o.decision = 'pending' AND o.node_id IS NULL ORDER BY o.id");
-  std::vector<StoredObservation> pending;
-  while (stmt.step()) {
-    StoredObservation o{stmt.column_int(0), stmt.column_int(1), stmt.column_int(2), {}};
-    Detection& d = o.detection;
-    d.label = stmt.column_text(3);
-    d.color = stmt.column_optional_text(4);
-    d.material = stmt.column_optional_text(5);
-    d.description = stmt.column_optional_text(6);
-    d.box = read_box(stmt, 7);
-    d.confidence = stmt.column_optional_double(13);
-    if (auto layer = stmt.column_optional_text(14)) d.layer = parse_layer(*layer);
-    d.truth = stmt.column_optional_text(15);
-    pending.push_back(std::move(o));
-  }
-  return pending;
-}
-
 RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
     : store_(store), transaction_(store.db()) {
   auto stmt = store_.db().prepare_cached(
@@ -151,7 +47,7 @@ RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
   stmt.bind(1, info.kind).bind(2, info.source).bind(3, info.seq).bind(4, info.stamp);
   stmt.bind(5, info.mode ? std::optional<std::string>(to_string(*info.mode)) : std::nullopt);
   stmt.bind(6, info.camera ? std::optional<std::string>(info.camera->dump()) : std::nullopt);
-  stmt.bind(7, wall_clock()).bind(8, info.n_detections);
+  stmt.bind(7, rows::wall_clock()).bind(8, info.n_detections);
   stmt.run();
   rev_ = store_.db().last_insert_rowid();
 }

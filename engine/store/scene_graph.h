@@ -41,9 +41,6 @@ struct Node {
 //! Whether two nodes are in the same state: equal but for last_seen_seq and observations.
 bool same_state(const Node& a, const Node& b);
 
-//! The box in columns first..first+5 of `row`: min_x, min_y, min_z, max_x, max_y, max_z.
-Box read_box(const Statement& row, int first);
-
 enum class EventKind { kSpawn, kUpdate, kMove, kUncertain, kRecover, kRemove, kReparent, kMap };
 const char* to_string(EventKind kind);
 
@@ -71,11 +68,6 @@ struct RevisionInfo {
   std::int64_t n_detections = 0;
 };
 
-//! Loads live (persistent or uncertain) nodes, ordered by id.
-std::vector<Node> load_live_nodes(Store& store);
-//! Loads one node's current state; nullopt if there is no such node.
-std::optional<Node> find_node(Store& store, std::int64_t id);
-
 //! A detection recorded in `observations`, with the revision and frame seq that brought it.
 struct StoredObservation {
   std::int64_t id = 0;
@@ -83,9 +75,6 @@ struct StoredObservation {
   std::int64_t seq = 0;
   Detection detection;
 };
-//! Observations with decision "pending" and no node, ordered by id: the detections waiting for a
-//! second sighting before they become a node (each is resolved when it lapses).
-std::vector<StoredObservation> load_pending_observations(Store& store);
 
 class RevisionWriter {
  public:

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "engine/store/migrations.h"
+#include "engine/store/rows.h"
 #include "engine/similarity/sqlite_functions.h"
 
 namespace lost3dsg {
@@ -71,6 +72,47 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode, const Writer
   // The similarity functions (lsf, cosine, ...) on every connection; word vectors load lazily.
   register_similarity_functions(db.handle(), {});
   return Store(std::move(lock), std::move(db), path);
+}
+
+SourceState Store::source_state(const std::string& source) {
+  auto stmt = db_.prepare_cached("SELECT last_seq, mode FROM sources WHERE source = ?1");
+  stmt.bind(1, source);
+  if (!stmt.step()) return {std::nullopt, database_mode()};
+  return {stmt.column_optional_int(0), rows::parse_mode(stmt.column_text(1))};
+}
+
+void Store::save_source_state(const std::string& source, const SourceState& state) {
+  auto stmt = db_.prepare_cached(
+      "INSERT INTO sources (source, last_seq, mode) VALUES (?1, ?2, ?3) "
+      "ON CONFLICT (source) DO UPDATE SET last_seq = excluded.last_seq, mode = excluded.mode");
+  stmt.bind(1, source).bind(2, state.last_seq).bind(3, to_string(state.mode)).run();
+}
+
+Mode Store::database_mode() {
+  auto stmt = db_.prepare_cached("SELECT mode FROM database_mode WHERE id = 1");
+  return stmt.step() ? rows::parse_mode(stmt.column_text(0)) : Mode::kExploration;
+}
+
+std::vector<std::pair<std::string, Mode>> Store::source_modes() {
+  auto stmt = db_.prepare("SELECT source, mode FROM sources ORDER BY source");
+  std::vector<std::pair<std::string, Mode>> modes;
+  while (stmt.step()) modes.emplace_back(stmt.column_text(0), rows::parse_mode(stmt.column_text(1)));
+  return modes;
+}
+
+void Store::set_every_mode(Mode mode) {
+  db_.prepare("UPDATE sources SET mode = ?1 WHERE mode != ?1").bind(1, to_string(mode)).run();
+  db_.prepare("UPDATE database_mode SET mode = ?1 WHERE id = 1").bind(1, to_string(mode)).run();
+}
+
+void Store::record_dead_letter(const DeadLetter& letter) {
+  auto stmt = db_.prepare_cached(
+      "INSERT INTO dead_letters (received_at, input, line_no, line, field, error) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+  stmt.bind(1, rows::wall_clock()).bind(2, letter.input).bind(3, letter.line_no);
+  stmt.bind_blob(4, std::as_bytes(std::span(letter.line.data(), letter.line.size())));
+  stmt.bind(5, letter.field).bind(6, letter.error);
+  stmt.run();
 }
 
 std::int64_t Store::head_revision() {

@@ -10,7 +10,10 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
+#include "engine/base/frame.h"
 #include "engine/store/sqlite.h"
 #include "engine/store/writer_lock.h"
 
@@ -27,6 +30,21 @@ enum class OpenMode {
 enum class VersionsAccess {
   kAliveIndex,  //!< node_versions_alive (rev_to, rev_from): few versions ended after R
   kByNode,      //!< per node, its last version started at or before R (primary key)
+};
+
+//! A perception source's place in its stream (table sources).
+struct SourceState {
+  std::optional<std::int64_t> last_seq;  //!< nullopt: no frame applied yet
+  Mode mode = Mode::kExploration;
+};
+
+//! An input line that was rejected (table dead_letters), with why.
+struct DeadLetter {
+  std::string input;                  //!< the file name, or "-"
+  std::int64_t line_no = 0;
+  std::string_view line;              //!< the raw bytes, as received
+  std::optional<std::string> field;   //!< the offending field's path, if one
+  std::string error;                  //!< the message, naming line, field and value
 };
 
 class Store {
@@ -47,6 +65,19 @@ class Store {
   //! but the first read of every page becomes a page fault, which made a process that reads once
   //! (lost3dsg export) 3 times slower on the development VM (bench/query_bench.cpp).
   void map_into_memory();
+
+  //! The source's last applied seq and mode; a source never seen has none and the database's.
+  SourceState source_state(const std::string& source);
+  //! Stores the source's state (inside the caller's transaction, if any).
+  void save_source_state(const std::string& source, const SourceState& state);
+  //! The mode a source never seen starts in (table database_mode).
+  Mode database_mode();
+  //! Every source seen, with its mode, ordered by name.
+  std::vector<std::pair<std::string, Mode>> source_modes();
+  //! Sets the mode of every source seen and the database's (inside the caller's transaction).
+  void set_every_mode(Mode mode);
+  //! Records a rejected line; it changes no scene data.
+  void record_dead_letter(const DeadLetter& letter);
 
   //! The latest committed revision; 0 for an empty database.
   std::int64_t head_revision();

@@ -12,6 +12,7 @@
 #include "engine/tracking/hierarchy.h"
 #include "engine/tracking/node_index.h"
 #include "engine/store/scene_graph.h"
+#include "engine/store/scene_reader.h"
 #include "engine/tracking/visibility.h"
 
 namespace lost3dsg {
@@ -23,54 +24,15 @@ using nlohmann::json;
 // ---------------------------------------------------------------------------------------------
 // Per-source stream state.
 
-struct SourceState {
-  std::optional<std::int64_t> last_seq;
-  Mode mode = Mode::kExploration;
-};
-
-Mode parse_stored_mode(const std::string& text) {
-  return text == "tracking" ? Mode::kTracking : Mode::kExploration;
-}
-
-//! The mode of sources not seen yet: set by the last `mode` line without a source.
-Mode load_database_mode(Store& store) {
-  auto stmt = store.db().prepare_cached("SELECT mode FROM database_mode WHERE id = 1");
-  return stmt.step() ? parse_stored_mode(stmt.column_text(0)) : Mode::kExploration;
-}
-
-//! A source never seen starts in the database's mode.
-SourceState load_source(Store& store, const std::string& source) {
-  auto stmt = store.db().prepare_cached("SELECT last_seq, mode FROM sources WHERE source = ?1");
-  stmt.bind(1, source);
-  if (!stmt.step()) return {std::nullopt, load_database_mode(store)};
-  return {stmt.column_optional_int(0), parse_stored_mode(stmt.column_text(1))};
-}
-
-void save_source(Store& store, const std::string& source, const SourceState& state) {
-  auto stmt = store.db().prepare_cached(
-      "INSERT INTO sources (source, last_seq, mode) VALUES (?1, ?2, ?3) "
-      "ON CONFLICT (source) DO UPDATE SET last_seq = excluded.last_seq, mode = excluded.mode");
-  stmt.bind(1, source).bind(2, state.last_seq).bind(3, to_string(state.mode)).run();
-}
-
 //! Every source, and those first seen later, switch to `mode`; returns the switches it made.
 std::vector<ModeSwitch> switch_every_source(Store& store, Mode mode) {
   std::vector<ModeSwitch> switched;
-  auto sources = store.db().prepare("SELECT source, mode FROM sources ORDER BY source");
-  while (sources.step()) {
-    const Mode from = parse_stored_mode(sources.column_text(1));
-    if (from != mode) switched.push_back({sources.column_text(0), from, mode});
+  for (const auto& [source, from] : store.source_modes()) {
+    if (from != mode) switched.push_back({source, from, mode});
   }
-  const Mode database_from = load_database_mode(store);
+  const Mode database_from = store.database_mode();
   if (database_from != mode) switched.push_back({std::nullopt, database_from, mode});
-  store.db()
-      .prepare("UPDATE sources SET mode = ?1 WHERE mode != ?1")
-      .bind(1, to_string(mode))
-      .run();
-  store.db()
-      .prepare("UPDATE database_mode SET mode = ?1 WHERE id = 1")
-      .bind(1, to_string(mode))
-      .run();
+  store.set_every_mode(mode);
   return switched;
 }
 
@@ -353,49 +315,39 @@ std::vector<std::size_t> SceneUpdater::State::far_candidates(Layer layer,
 // uninterrupted one would: every node, removed ones included (a running updater keeps them all:
 // they may be recovered or re-identified however long ago they went), and every pending detection.
 void SceneUpdater::State::load() {
-  auto stmt = store.db().prepare(
-      "SELECT id, misses, moved_to, mean_min_x, mean_min_y, mean_min_z, mean_max_x, mean_max_y, "
-      "mean_max_z, mean_samples FROM nodes ORDER BY id");
-  while (stmt.step()) {
+  const SceneReader reader(store);
+  const std::vector<Node> all = reader.all_nodes();
+  const std::vector<NodeEvidence> evidence = reader.node_evidence();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const NodeEvidence& e = evidence[i];
     Tracked tracked;
-    tracked.node = *find_node(store, stmt.column_int(0));
-    tracked.misses = static_cast<int>(stmt.column_int(1));
-    tracked.moved_to = stmt.column_optional_int(2);
-    if (stmt.column_optional_double(3)) {
-      tracked.box_mean = read_box(stmt, 3);
-      tracked.box_samples = static_cast<int>(stmt.column_int(9));
+    tracked.node = all[i];
+    tracked.misses = e.misses;
+    tracked.moved_to = e.moved_to;
+    if (e.box_mean) {
+      tracked.box_mean = *e.box_mean;
+      tracked.box_samples = e.box_samples;
     }
-    nodes.push_back(std::move(tracked));
-  }
-  std::map<std::int64_t, std::size_t> position;  // node id -> index into nodes
-  for (std::size_t i = 0; i < nodes.size(); ++i) position[nodes[i].node.id] = i;
-  auto embeddings = store.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
-  while (embeddings.step()) {
-    auto it = position.find(embeddings.column_int(0));
-    if (it == position.end()) continue;
     // Vectors of another model than the current one are never compared: the node starts over.
-    if (!encoder || embeddings.column_text(1) != encoder->model_id()) continue;
-    nodes[it->second].description_count = embeddings.column_int(2);
-    nodes[it->second].description = from_blob(embeddings.column_blob(3));
-  }
-  auto votes = store.db().prepare(
-      "SELECT node_id, attribute, value, votes, last_rev FROM node_attribute_votes");
-  while (votes.step()) {
-    auto it = position.find(votes.column_int(0));
-    if (it == position.end()) continue;
-    const std::string attribute = votes.column_text(1);
-    for (int a = 0; a < 3; ++a) {
-      if (attribute == kVotedAttributes[a]) {
-        nodes[it->second].votes[a][votes.column_text(2)] = {votes.column_int(3), votes.column_int(4)};
+    if (encoder && !e.embedding.empty() && e.embedding_model == encoder->model_id()) {
+      tracked.description_count = e.embedding_count;
+      tracked.description = e.embedding;
+    }
+    for (const NodeEvidence::Vote& vote : e.votes) {
+      for (int a = 0; a < 3; ++a) {
+        if (vote.attribute == kVotedAttributes[a]) {
+          tracked.votes[a][vote.value] = {vote.votes, vote.last_rev};
+        }
       }
     }
+    nodes.push_back(std::move(tracked));
   }
   for (std::size_t n = 0; n < nodes.size(); ++n) {
     nodes[n].encode(attribute_memo);
     file(n);
   }
 
-  std::vector<StoredObservation> stored = load_pending_observations(store);
+  std::vector<StoredObservation> stored = reader.pending_observations();
   std::vector<Detection> detections;
   for (const StoredObservation& o : stored) detections.push_back(o.detection);
   std::vector<Encoded> encoded = encode(std::move(detections));
@@ -988,10 +940,10 @@ ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
   ApplyResult result;
   Transaction transaction(store.db());
   if (change.source) {
-    SourceState state = load_source(store, *change.source);
+    SourceState state = store.source_state(*change.source);
     if (state.mode != change.mode) result.switched.push_back({change.source, state.mode, change.mode});
     state.mode = change.mode;
-    save_source(store, *change.source, state);
+    store.save_source_state(*change.source, state);
   } else {
     result.switched = switch_every_source(store, change.mode);
   }
@@ -1000,7 +952,7 @@ ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
 }
 
 ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
-  SourceState state = load_source(store, frame.source);
+  SourceState state = store.source_state(frame.source);
   ApplyResult result;
   result.source = frame.source;
   if (frame.mode && *frame.mode != state.mode) {
@@ -1011,7 +963,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
   if (state.last_seq && frame.seq <= *state.last_seq) {
     // A replayed frame is skipped, but its mode field still states the stream's mode, so that
     // replaying a file ends in the mode the first pass ended in.
-    if (!result.switched.empty()) save_source(store, frame.source, state);
+    if (!result.switched.empty()) store.save_source_state(frame.source, state);
     result.outcome = ApplyResult::Outcome::kDuplicate;
     return result;
   }
@@ -1205,7 +1157,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
         prune_ours(writer, frame, seen);
       }
     }
-    save_source(store, frame.source, state);
+    store.save_source_state(frame.source, state);
     writer.commit();
     result.outcome = ApplyResult::Outcome::kApplied;
     result.revision = rev;

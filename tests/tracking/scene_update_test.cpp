@@ -7,6 +7,7 @@
 
 #include "engine/export/scene_export.h"
 #include "engine/store/scene_graph.h"
+#include "engine/store/scene_reader.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
@@ -81,7 +82,7 @@ TEST_F(SceneUpdateTest, TheRTreeEntryAlwaysContainsTheExactBox) {
     const Eigen::Vector3d at(shifts[i], 0, 0);
     updater.apply(frame(static_cast<std::int64_t>(i) + 1,
                         {detection("mug", at, at + Eigen::Vector3d(0.1, 0.1, 0.1))}));
-    const std::vector<Node> live = load_live_nodes(store);
+    const std::vector<Node> live = SceneReader(store).live_nodes();
     ASSERT_EQ(live.size(), 1u);
     const Box box = live[0].box, stored = entry(live[0].id);
     EXPECT_TRUE((stored.min.array() <= box.min.array()).all() &&
@@ -183,7 +184,7 @@ std::vector<Frame> jittered_mug_frames(int count) {
 
 TEST_F(SceneUpdateTest, AJitteringDetectorNeitherMovesTheNodeNorWritesAVersionPerFrame) {
   for (const Frame& f : jittered_mug_frames(20)) updater.apply(f);
-  const std::vector<Node> live = load_live_nodes(store);
+  const std::vector<Node> live = SceneReader(store).live_nodes();
   ASSERT_EQ(live.size(), 1u);
   auto mean = store.db().prepare("SELECT mean_min_x, mean_min_y, mean_samples FROM nodes");
   ASSERT_TRUE(mean.step());
@@ -204,7 +205,7 @@ TEST_F(SceneUpdateTest, AJitteringDetectorNeitherMovesTheNodeNorWritesAVersionPe
                                                                  {{"box_window", 1},
                                                                   {"box_tolerance", 0}})};
   for (const Frame& f : jittered_mug_frames(20)) latest.apply(f);
-  EXPECT_EQ(load_live_nodes(latest_store)[0].box.min,
+  EXPECT_EQ(SceneReader(latest_store).live_nodes()[0].box.min,
             jittered_mug_frames(20).back().detections[0].box.min);
   auto latest_versions = latest_store.db().prepare("SELECT count(*) FROM node_versions");
   latest_versions.step();
@@ -216,7 +217,7 @@ TEST_F(SceneUpdateTest, ABoxThatLeavesTheMeanStartsItAgain) {
   // 15 cm: beyond half the box diagonal (8.7 cm) from the mean, within the near gate.
   const Eigen::Vector3d moved(1.15, 1, 0);
   updater.apply(frame(9, {detection("mug", moved, moved + Eigen::Vector3d(0.1, 0.1, 0.1))}));
-  const std::vector<Node> live = load_live_nodes(store);
+  const std::vector<Node> live = SceneReader(store).live_nodes();
   ASSERT_EQ(live.size(), 1u);
   EXPECT_EQ(live[0].box.min, moved);
 }
@@ -246,7 +247,7 @@ TEST(SceneUpdateRestart, TheMeanBoxContinuesAcrossARestart) {
     SceneUpdater updater{restarted, UpdateConfig::builtin("default")};
     for (std::size_t i = half; i < half + 6; ++i) updater.apply(frames[i]);
   }
-  EXPECT_EQ(load_live_nodes(restarted)[0].box, load_live_nodes(straight)[0].box);
+  EXPECT_EQ(SceneReader(restarted).live_nodes()[0].box, SceneReader(straight).live_nodes()[0].box);
   auto mean = [](Store& store) {
     auto stmt = store.db().prepare("SELECT mean_min_x, mean_samples FROM nodes");
     stmt.step();
@@ -267,7 +268,7 @@ TEST_F(SceneUpdateTest, AFailedRevisionLeavesNoTrace) {
     // no commit: the destructor rolls back
   }
   EXPECT_EQ(store.head_revision(), 1);
-  EXPECT_EQ(load_live_nodes(store).size(), 1u);
+  EXPECT_EQ(SceneReader(store).live_nodes().size(), 1u);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "engine/embedding/minilm.h"
 #include "engine/export/scene_export.h"
 #include "engine/store/scene_graph.h"
+#include "engine/store/scene_reader.h"
 #include "engine/tracking/scene_update.h"
 #include "engine/similarity/word_vectors.h"
 #include "engine/similarity/wordnet.h"
@@ -98,7 +99,7 @@ class Scenario {
   //! Live node ids labelled `label` (persistent or uncertain).
   std::vector<std::int64_t> live(const std::string& label) {
     std::vector<std::int64_t> ids;
-    for (const Node& node : load_live_nodes(store_)) {
+    for (const Node& node : SceneReader(store_).live_nodes()) {
       if (node.label == label) ids.push_back(node.id);
     }
     return ids;
@@ -142,7 +143,7 @@ TEST_F(TrackingTest, ADetectionWithOnlyALabelOnANodesBoxIsThatNode) {
       s.frame(Mode::kTracking, camera_looking(1),
               {object("tea cup", "unknown", "unknown", "unknown", nudged)});
     }
-    return load_live_nodes(s.store()).size();
+    return SceneReader(s.store()).live_nodes().size();
   };
   EXPECT_EQ(run(nlohmann::json::object()), 1u);
   EXPECT_EQ(run({{"label_only_place_iou", 0}}), 2u) << "premise: the labels alone do not match";
@@ -175,7 +176,7 @@ TEST_F(TrackingTest, AParaphrasedDescriptionIsNotAChange) {
   auto run = [&](const std::string& profile) {
     Scenario s(profile);
     for (int i = 0; i < 6; ++i) s.frame(Mode::kExploration, camera_looking(1), {mug(kHere, texts[i % 3])});
-    const std::vector<Node> live = load_live_nodes(s.store());
+    const std::vector<Node> live = SceneReader(s.store()).live_nodes();
     EXPECT_EQ(live.size(), 1u) << profile;
     auto versions = s.store().db().prepare("SELECT count(*) FROM node_versions");
     versions.step();
@@ -295,7 +296,7 @@ TEST_F(TrackingTest, ADoubtfulMoveIsResolvedWhenTheOldPlaceIsSeenEmpty) {
   EXPECT_EQ(s.live("mug").size(), 2u) << "until the old place is seen, two candidates";
   for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
   ASSERT_EQ(s.live("mug"), std::vector<std::int64_t>{id}) << "one object that moved: its id";
-  EXPECT_LT((find_node(s.store(), id)->box.center() - kThere).norm(), 1e-6);
+  EXPECT_LT((SceneReader(s.store()).find_node(id)->box.center() - kThere).norm(), 1e-6);
   auto last = s.store().db().prepare(
       "SELECT kind, reason FROM events WHERE node_id = ?1 ORDER BY id DESC LIMIT 1");
   last.bind(1, id);
@@ -322,7 +323,7 @@ TEST_F(TrackingTest, AMovedObjectSeenWithAWrongColourKeepsItsIdWhenItsOldPlaceIs
     for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
     o.found = s.live("mug");
     if (o.found == std::vector<std::int64_t>{o.id}) {
-      EXPECT_LT((find_node(s.store(), o.id)->box.center() - kThere).norm(), 1e-6);
+      EXPECT_LT((SceneReader(s.store()).find_node(o.id)->box.center() - kThere).norm(), 1e-6);
     }
     auto last = s.store().db().prepare(
         "SELECT reason FROM events WHERE node_id = ?1 ORDER BY id DESC LIMIT 1");
@@ -438,8 +439,8 @@ TEST_F(TrackingTest, ASecondSightingConfirmsADoubtfulDetectionEvenAfterARestart)
   s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.6)});
   const std::vector<std::int64_t> ids = s.live("mug");
   ASSERT_EQ(ids.size(), 1u);
-  EXPECT_EQ(find_node(s.store(), ids[0])->observations, 2) << "both sightings make the node";
-  EXPECT_EQ(find_node(s.store(), ids[0])->first_seen_seq, 1);
+  EXPECT_EQ(SceneReader(s.store()).find_node(ids[0])->observations, 2) << "both sightings make the node";
+  EXPECT_EQ(SceneReader(s.store()).find_node(ids[0])->first_seen_seq, 1);
   auto decisions = s.store().db().prepare("SELECT decision FROM observations ORDER BY id");
   std::vector<std::string> seen;
   while (decisions.step()) seen.push_back(decisions.column_text(0));

@@ -1,0 +1,117 @@
+#include "engine/store/scene_reader.h"
+
+#include <map>
+#include <stdexcept>
+
+#include "engine/store/embedding_cache.h"
+#include "engine/store/rows.h"
+
+namespace lost3dsg {
+
+std::optional<Node> SceneReader::find_node(std::int64_t id) const {
+  auto stmt = store_.db().prepare_cached("SELECT " + rows::node_columns() + " FROM nodes WHERE id = ?1");
+  stmt.bind(1, id);
+  if (!stmt.step()) return std::nullopt;
+  return rows::read_node(stmt);
+}
+
+Node SceneReader::get_node(std::int64_t id) const {
+  std::optional<Node> node = find_node(id);
+  if (!node) throw std::out_of_range("no node #" + std::to_string(id));
+  return *node;
+}
+
+std::vector<Node> SceneReader::live_nodes() const {
+  auto stmt = store_.db().prepare("SELECT " + rows::node_columns() +
+                                  " FROM nodes WHERE state != 'removed' ORDER BY id");
+  std::vector<Node> nodes;
+  while (stmt.step()) nodes.push_back(rows::read_node(stmt));
+  return nodes;
+}
+
+std::vector<Node> SceneReader::all_nodes() const {
+  auto stmt = store_.db().prepare("SELECT " + rows::node_columns() + " FROM nodes ORDER BY id");
+  std::vector<Node> nodes;
+  while (stmt.step()) nodes.push_back(rows::read_node(stmt));
+  return nodes;
+}
+
+std::vector<NodeEvidence> SceneReader::node_evidence() const {
+  std::vector<NodeEvidence> evidence;
+  std::map<std::int64_t, std::size_t> position;  // node id -> index into evidence
+  auto nodes = store_.db().prepare(
+      "SELECT id, misses, moved_to, mean_min_x, mean_min_y, mean_min_z, mean_max_x, mean_max_y, "
+      "mean_max_z, mean_samples FROM nodes ORDER BY id");
+  while (nodes.step()) {
+    NodeEvidence e;
+    e.node_id = nodes.column_int(0);
+    e.misses = static_cast<int>(nodes.column_int(1));
+    e.moved_to = nodes.column_optional_int(2);
+    if (nodes.column_optional_double(3)) {
+      e.box_mean = rows::read_box(nodes, 3);
+      e.box_samples = static_cast<int>(nodes.column_int(9));
+    }
+    position[e.node_id] = evidence.size();
+    evidence.push_back(std::move(e));
+  }
+  auto embeddings = store_.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
+  while (embeddings.step()) {
+    auto it = position.find(embeddings.column_int(0));
+    if (it == position.end()) continue;
+    NodeEvidence& e = evidence[it->second];
+    e.embedding_model = embeddings.column_text(1);
+    e.embedding_count = embeddings.column_int(2);
+    e.embedding = from_blob(embeddings.column_blob(3));
+  }
+  auto votes = store_.db().prepare(
+      "SELECT node_id, attribute, value, votes, last_rev FROM node_attribute_votes");
+  while (votes.step()) {
+    auto it = position.find(votes.column_int(0));
+    if (it == position.end()) continue;
+    evidence[it->second].votes.push_back(
+        {votes.column_text(1), votes.column_text(2), votes.column_int(3), votes.column_int(4)});
+  }
+  return evidence;
+}
+
+std::vector<StoredObservation> SceneReader::pending_observations(
+    std::optional<std::int64_t> rev) const {
+  auto stmt = store_.db().prepare(
+      "SELECT o.id, o.rev, r.seq, o.label, o.color, o.material, o.description, o.min_x, o.min_y, "
+      "o.min_z, o.max_x, o.max_y, o.max_z, o.confidence, o.layer, o.truth FROM observations o "
+      "JOIN revisions r ON r.rev = o.rev "
+      "WHERE o.decision = 'pending' AND o.node_id IS NULL AND (?1 IS NULL OR o.rev = ?1) "
+      "ORDER BY o.id");
+  stmt.bind(1, rev);
+  std::vector<StoredObservation> pending;
+  while (stmt.step()) {
+    StoredObservation o{stmt.column_int(0), stmt.column_int(1), stmt.column_int(2), {}};
+    Detection& d = o.detection;
+    d.label = stmt.column_text(3);
+    d.color = stmt.column_optional_text(4);
+    d.material = stmt.column_optional_text(5);
+    d.description = stmt.column_optional_text(6);
+    d.box = rows::read_box(stmt, 7);
+    d.confidence = stmt.column_optional_double(13);
+    if (auto layer = stmt.column_optional_text(14)) d.layer = rows::parse_layer(*layer);
+    d.truth = stmt.column_optional_text(15);
+    pending.push_back(std::move(o));
+  }
+  return pending;
+}
+
+std::vector<EventRow> SceneReader::events_at(std::int64_t rev) const {
+  auto stmt = store_.db().prepare(
+      "SELECT r.rev, r.seq, e.kind, e.node_id, n.label, e.reason FROM events e "
+      "JOIN revisions r ON r.rev = e.rev JOIN nodes n ON n.id = e.node_id "
+      "WHERE e.rev = ?1 ORDER BY e.id");
+  stmt.bind(1, rev);
+  std::vector<EventRow> events;
+  while (stmt.step()) {
+    events.push_back({stmt.column_int(0), stmt.column_optional_int(1), stmt.column_text(2),
+                      stmt.column_int(3), stmt.column_text(4), stmt.column_text(5)});
+  }
+  return events;
+}
+
+}  // namespace lost3dsg
