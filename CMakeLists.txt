@@ -82,10 +82,11 @@ foreach(layer ingest query)
   endif()
 endforeach()
 # eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine
-# links none of it. Its charts are drawn with OpenCV.
+# links none of it. It scores runs through the real parser (ingest); its charts are drawn with
+# OpenCV.
 file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS eval/*.cpp)
 add_library(eval STATIC ${EVAL_SOURCES})
-target_link_libraries(eval PUBLIC engine PRIVATE ${OpenCV_LIBS})
+target_link_libraries(eval PUBLIC engine ingest PRIVATE ${OpenCV_LIBS})
 target_include_directories(eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # RGB-D ingest reads depth images with OpenCV.
 target_link_libraries(ingest PRIVATE ${OpenCV_LIBS})
