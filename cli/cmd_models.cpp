@@ -75,7 +75,8 @@ int run_convert(const ModelsArgs& args) {
 void add_models_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<ModelsArgs>();
   CLI::App* command = app.add_subcommand(
-      "models", "Check or make the offline models in the data folder ($LOST3DSG_DATA or ./data)");
+      "models",
+      "Check or make the offline models in the data folder (status names it; docs/install.md)");
   command->require_subcommand(1);
   CLI::App* status = command->add_subcommand("status", "Check every model file (exit 1 if any is missing)");
   status->callback([&exit_status] { exit_status = guarded(run_status); });

@@ -3,6 +3,8 @@
 # integrity against the pinned sha512, and unpacks only what the engine reads. Conversion into the
 # engine's memory-mappable files is done by `lost3dsg models convert` (called by setup.sh after the build).
 # Never downloads what is already there; nothing in the product downloads at run time.
+# The data folder is $LOST3DSG_DATA, else data/ beside this script's folder: the checkout's data/,
+# or, installed as <prefix>/share/lost3dsg/scripts/fetch-models.sh, <prefix>/share/lost3dsg/data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=${LOST3DSG_DATA:-$PWD/data}
