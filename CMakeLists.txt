@@ -124,3 +124,6 @@ add_subdirectory(tests)
 # The extension tests load build/liblost3dsg.so.
 add_dependencies(sqlite_functions_test lost3dsg_extension)
 add_dependencies(extension_test lost3dsg_extension)
+
+# Install rules, the CMake and pkg-config packages, and the Debian package (docs/install.md).
+include(${CMAKE_SOURCE_DIR}/cmake/install.cmake)

@@ -44,6 +44,8 @@ int main(int argc, char** argv) {
   // it again. Keeping 64 MB made ingest 5x faster (10.4 s -> 2.1 s for 1,000 frames).
   mallopt(M_TRIM_THRESHOLD, 64 << 20);
   CLI::App app{"lost3dsg: a persistent spatio-semantic scene graph database for robots"};
+  // LOST3DSG_VERSION: the project's version in CMakeLists.txt (cmake/install.cmake).
+  app.set_version_flag("--version", "lost3dsg " LOST3DSG_VERSION);
   app.require_subcommand(1);
   auto commands = registry();
   std::sort(commands.begin(), commands.end(),

@@ -41,6 +41,7 @@ foreach(source IN LISTS sources)
   target_compile_definitions(${name} PRIVATE LOST3DSG_BINARY="$<TARGET_FILE:lost3dsg>")
   add_dependencies(${name} lost3dsg)
 endforeach()
+target_compile_definitions(cli_test PRIVATE LOST3DSG_VERSION="${PROJECT_VERSION}")
 
 # The query parser under libFuzzer (fuzz/query_parser_fuzz.cpp): built with clang when clang++
 # links -fsanitize=fuzzer (setup.sh installs clang and its runtime), then fuzzed for 30 s from the

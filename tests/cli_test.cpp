@@ -169,6 +169,12 @@ TEST(Cli, ExitStatusesFollowTheSpec) {
   EXPECT_THAT(early.err, HasSubstr("no frame with seq <= 0"));
 }
 
+TEST(Cli, VersionIsTheProjectVersion) {
+  auto version = run_lost3dsg("--version");
+  EXPECT_EQ(version.status, 0) << version.err;
+  EXPECT_EQ(version.out, "lost3dsg " LOST3DSG_VERSION "\n");
+}
+
 // Writes a long stream: many frames of many detections, so that an ingest can be killed midway.
 void write_long_stream(const std::filesystem::path& path, int frames, int per_frame) {
   std::ostringstream out;
