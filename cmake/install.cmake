@@ -1,6 +1,6 @@
-# cmake/install.cmake: lost3dsg installed as a program and as a library (docs/install.md).
-# Included at the end of CMakeLists.txt, once every target exists.
-# Under the prefix (cmake --install BUILD --prefix P):
+# cmake/install.cmake: lost3dsg installed as a program and as a library, and its Debian package
+# (docs/install.md). Included at the end of CMakeLists.txt, once every target exists.
+# Under the prefix (cmake --install BUILD --prefix P; the .deb: /usr):
 #   bin/lost3dsg                                 the command
 #   lib/liblost3dsg.so                           the loadable SQLite extension
 #   lib/liblost3dsg_<library>.a                  the engine's static libraries
@@ -127,3 +127,33 @@ install(PROGRAMS scripts/fetch-models.sh DESTINATION share/lost3dsg/scripts)
 install(DIRECTORY examples/ DESTINATION share/lost3dsg/examples PATTERN run.sh EXCLUDE)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(FILES README.md LICENSE NOTICE DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# cpack -G DEB (in the build folder): lost3dsg_<version>_<arch>.deb, installing under /usr.
+set(CPACK_PACKAGE_NAME lost3dsg)
+set(CPACK_PACKAGE_VENDOR "the lost3dsg authors")
+if(NOT CPACK_PACKAGE_CONTACT)  # the Maintainer field; -DCPACK_PACKAGE_CONTACT="Name <mail>"
+  set(CPACK_PACKAGE_CONTACT "the lost3dsg authors")
+endif()
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "persistent spatio-semantic scene graph database for robots (LOST-3DSG)")
+string(CONCAT CPACK_PACKAGE_DESCRIPTION
+       "lost3dsg keeps a 3D scene graph of the objects a robot perceives true while they move,\n"
+       "vanish and reappear, in SQLite, and answers questions about it now and at any past\n"
+       "revision. The command lost3dsg, the SQLite extension, and the static libraries with\n"
+       "their headers, CMake package and pkg-config file. The models are not included:\n"
+       "/usr/share/doc/lost3dsg/install.md says how to make them.")
+set(CPACK_RESOURCE_FILE_LICENSE ${CMAKE_SOURCE_DIR}/LICENSE)
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_STRIP_FILES ON)  # the command and the extension without their debug information
+set(CPACK_GENERATOR DEB)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+# Depends: the packages of the shared libraries the command and the extension load, as
+# dpkg-shlibdeps (dpkg-dev, from build-essential) finds them, and WordNet, read at run time
+# from /usr/share/wordnet.
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS wordnet-base)
+# Building a client of the static libraries needs the headers and libraries they use.
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS
+    "libsqlite3-dev, libeigen3-dev, nlohmann-json3-dev, libcurl4-openssl-dev, libopencv-dev")
+include(CPack)
