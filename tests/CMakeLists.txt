@@ -78,3 +78,8 @@ add_test(NAME fuzz_query_parser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_query_parser.sh "${fuzzer}"
                  ${CMAKE_SOURCE_DIR}/fuzz/query_parser.dict ${CMAKE_CURRENT_SOURCE_DIR}/golden/query 300000)
 set_tests_properties(fuzz_query_parser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The package (docs/install.md): the build installed into a temporary prefix, a client of it built
+# with find_package(lost3dsg) and with pkg-config, and run. `ctest -L install` runs it alone.
+add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
