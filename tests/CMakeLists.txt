@@ -43,6 +43,7 @@ foreach(source IN LISTS sources)
   target_compile_definitions(${name} PRIVATE LOST3DSG_BINARY="$<TARGET_FILE:lost3dsg>")
   add_dependencies(${name} lost3dsg)
 endforeach()
+target_compile_definitions(cli_test PRIVATE LOST3DSG_VERSION="${PROJECT_VERSION}")
 
 # The query parser under libFuzzer (fuzz/query_parser_fuzz.cpp): built with clang when clang++
 # links -fsanitize=fuzzer (setup.sh installs clang and its runtime), then fuzzed for 30 s from the
@@ -82,3 +83,8 @@ set_tests_properties(fuzz_query_parser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 12
 
 # The walls between rooms (docs/architecture.md): no include crosses one.
 add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test.sh ${CMAKE_SOURCE_DIR})
+
+# The package (docs/install.md): the build installed into a temporary prefix, a client of it built
+# with find_package(lost3dsg) and with pkg-config, and run. `ctest -L install` runs it alone.
+add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
