@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "engine/tracking/similarity_models.h"
+#include "engine/tracking/update_config.h"
 
 namespace lost3dsg::cli {
 
@@ -21,7 +22,7 @@ struct EmbedArgs {
   std::vector<std::string> texts;
   std::string model_url;
   std::string model;
-  std::string api_key_env = HttpEncoderConfig{}.api_key_env;
+  std::string api_key_env = ModelsConfig{}.embedding_api_key_env;
   std::string config_file;
 };
 
@@ -48,7 +49,7 @@ void print_embeddings(SentenceEncoder& encoder, std::span<const std::string> tex
 }
 
 int run_embed(const EmbedArgs& args) {
-  UpdateConfig config = UpdateConfig::load("default", args.config_file);
+  ModelsConfig config = UpdateConfig::load("default", args.config_file).models;
   if (!args.model_url.empty()) {
     config.embedding_url = args.model_url;
     config.embedding_model = args.model;
@@ -85,7 +86,8 @@ void add_embed_command(CLI::App& app, int& exit_status) {
   command->footer(
       "Without TEXT, reads one text per line from standard input. The offline model\n"
       "(all-MiniLM-L6-v2, 4-bit) is the default; --model-url uses an OpenAI-compatible\n"
-      "/v1/embeddings server, --config the embedding_* keys of a scene update config.\n"
+      "/v1/embeddings server, --config the \"models\" group (or the flat embedding_* keys)\n"
+      "of a scene update config.\n"
       "Example: lost3dsg embed \"a red ceramic mug\" --model-url http://127.0.0.1:8080 "
       "--model nomic-embed-text");
   command->add_option("TEXT", args->texts, "texts to embed (none: standard input)");
@@ -98,8 +100,8 @@ void add_embed_command(CLI::App& app, int& exit_status) {
                   ->capture_default_str();
   auto* config = command
                      ->add_option("--config", args->config_file,
-                                  "JSON config whose embedding_url, embedding_model and "
-                                  "embedding_api_key_env keys name the model")
+                                  "JSON config whose models group (embedding_url, "
+                                  "embedding_model, embedding_api_key_env) names the model")
                      ->check(CLI::ExistingFile);
   url->needs(model);
   model->needs(url);

@@ -126,7 +126,7 @@ std::array<Side, 2> sides_of(const SimilarityArgs& args) {
 
 LsfComponents compare(const std::array<Side, 2>& sides, const UpdateConfig& config,
                       const LsfOptions& options) {
-  SimilarityModels models = SimilarityModels::from_config(config);
+  SimilarityModels models = SimilarityModels::from_config(config.models);
   // A description is embedded unless it is missing and missing attributes drop out; the paper's
   // semantics embed "unknown" like any text, and score an absent description 0.
   std::vector<std::string> texts;
@@ -203,7 +203,8 @@ void print_table(const std::array<Side, 2>& sides, const LsfComponents& c,
   row("total", "", "", number(c.total), "",
       c.total ? "" : "no evidence: every component dropped out");
   std::printf("profile %s, semantics %s, colour metric %s\n", config.profile.c_str(),
-              config.lsf_semantics.c_str(), config.colour_metric.c_str());
+              std::string(to_string(config.lsf.semantics)).c_str(),
+              std::string(to_string(config.lsf.colour_metric)).c_str());
 }
 
 json result_json(const std::array<Side, 2>& sides, const LsfComponents& c,
@@ -216,7 +217,7 @@ json result_json(const std::array<Side, 2>& sides, const LsfComponents& c,
         {"weight", part.weight},
         {"state", state_name(part.state)}};
   }
-  return {{"profile", config.profile}, {"lsf_semantics", config.lsf_semantics},
+  return {{"profile", config.profile}, {"lsf_semantics", to_string(config.lsf.semantics)},
           {"a", side_json(sides[0])},  {"b", side_json(sides[1])},
           {"components", components},  {"total", c.total ? json(*c.total) : json()}};
 }
@@ -230,7 +231,7 @@ int run_similarity(const SimilarityArgs& args) {
     return 2;
   }
   const UpdateConfig config = args.profile.load();
-  const LsfComponents components = compare(sides, config, lsf_options(config));
+  const LsfComponents components = compare(sides, config, lsf_options(config.lsf));
   if (args.json) {
     std::cout << result_json(sides, components, config)
                      .dump(-1, ' ', false, json::error_handler_t::replace)

@@ -27,7 +27,7 @@ std::optional<double> footprint_overlap(const Box& object, const Box& surface) {
 }  // namespace
 
 std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>& live,
-                                       const UpdateConfig& config) {
+                                       const HierarchyConfig& config) {
   if (node.layer == Layer::kRoom) return std::nullopt;
   if (node.layer == Layer::kObject) {
     std::optional<std::int64_t> best;

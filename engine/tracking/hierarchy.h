@@ -15,6 +15,6 @@ namespace lost3dsg {
 //! overlapping, or a footprint of no area within the surface's; the largest overlap wins), else the
 //! room containing its box centre; for a surface, the room containing its centre; rooms have none.
 std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>& live,
-                                       const UpdateConfig& config);
+                                       const HierarchyConfig& config);
 
 }  // namespace lost3dsg

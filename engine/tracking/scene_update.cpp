@@ -188,7 +188,7 @@ struct SceneUpdater::State {
       : store(s),
         config(std::move(c)),
         models(std::move(m)),
-        options(lsf_options(config)),
+        options(lsf_options(config.lsf)),
         attribute_memo(models.lexicon()) {
     config.validate();
     if (models.sentences()) encoder = std::make_unique<CachedEncoder>(store.db(), *models.sentences());
@@ -212,8 +212,11 @@ struct SceneUpdater::State {
   std::optional<std::size_t> confirming(const Encoded& detection);
   void expire_pending(RevisionWriter& writer, const Frame& frame, std::int64_t rev);
   Layer layer_of(const Detection& detection) const;
-  std::vector<Decision> associate_ours(std::vector<Encoded>& detections, Mode mode);
-  std::vector<Decision> associate_paper(std::vector<Encoded>& detections, Mode mode);
+  //! The association `rule` chooses (std::visit over config.association).
+  std::vector<Decision> associate(std::vector<Encoded>& detections, Mode mode,
+                                  const OursAssociation& rule);
+  std::vector<Decision> associate(std::vector<Encoded>& detections, Mode mode,
+                                  const PaperAssociation& rule);
   //! `decision`: how the detection was matched to the node (none: it spawned the node).
   void observe(Tracked& tracked, const Encoded& detection, std::int64_t seq, std::int64_t rev,
                const Decision* decision);
@@ -246,18 +249,22 @@ struct SceneUpdater::State {
                                         std::optional<std::int64_t> within);
   void remove(RevisionWriter& writer, std::size_t index, const std::string& reason,
               const json& details);
-  void prune_ours(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
-  void prune_paper(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen);
+  //! The evidence of absence `rule` chooses (std::visit over config.absence).
+  void prune(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen,
+             const FrustumAbsence& rule);
+  void prune(RevisionWriter& writer, const Frame& frame, const std::vector<bool>& seen,
+             const PaperVolumeAbsence& rule);
 
   bool live(const Tracked& t) const { return t.node.state != NodeState::kRemoved; }
   //! "At the node's place": centres within this distance, for boxes of these diagonals.
   double near_gate(double diagonal, double other_diagonal) const {
-    return config.near_gate + config.near_gate_per_size * std::max(diagonal, other_diagonal);
+    return config.match.near_gate +
+           config.match.near_gate_per_size * std::max(diagonal, other_diagonal);
   }
-  //! The box's visibility in a frame with a camera, by the config's occlusion options.
+  //! The box's visibility in a frame with a camera, by the config's view options.
   Visibility visibility_in(const Box& box, const Frame& frame) const {
-    const DepthGrid* depth = config.occlusion && frame.depth ? &*frame.depth : nullptr;
-    return visibility_of(box, *frame.camera, depth, visibility_rule(config));
+    const DepthGrid* depth = config.view.occlusion && frame.depth ? &*frame.depth : nullptr;
+    return visibility_of(box, *frame.camera, depth, visibility_rule(config.view));
   }
 };
 
@@ -291,12 +298,12 @@ std::vector<std::size_t> SceneUpdater::State::far_candidates(Layer layer,
   std::vector<std::size_t> pool;
   if (by_description) {
     pool = same_layer.described_like(attributes.description,
-                                     static_cast<float>(config.tau_move_description));
+                                     static_cast<float>(config.match.tau_move_description));
   }
   auto label_alike = [&](const std::string& label) {
     const auto similarity =
         compare_terms(attributes.label, attribute_memo.term(label), options).similarity;
-    return similarity && *similarity >= config.move_min_label_similarity;
+    return similarity && *similarity >= config.match.move_min_label_similarity;
   };
   if (by_description) {
     for (std::size_t n : same_layer.undescribed()) {
@@ -359,7 +366,7 @@ void SceneUpdater::State::load() {
 
 Layer SceneUpdater::State::layer_of(const Detection& detection) const {
   if (detection.layer) return *detection.layer;
-  const auto& labels = config.support_labels;
+  const auto& labels = config.hierarchy.support_labels;
   return std::find(labels.begin(), labels.end(), lower(detection.label)) != labels.end()
              ? Layer::kSupport
              : Layer::kObject;
@@ -388,7 +395,7 @@ std::vector<Encoded> SceneUpdater::State::encode(std::vector<Detection> detectio
 }
 
 bool SceneUpdater::State::needs_confirmation(const Detection& detection) const {
-  return detection.confidence && *detection.confidence < config.confirm_below_confidence;
+  return detection.confidence && *detection.confidence < config.confirmation.below_confidence;
 }
 
 // The pending detection that `e` confirms: same layer, at its place, LSF >= tau_near.
@@ -403,7 +410,7 @@ std::optional<std::size_t> SceneUpdater::State::confirming(const Encoded& e) {
         near_gate(box_diagonal(candidate.detection.box), box_diagonal(e.detection.box));
     if (distance > gate) continue;
     LsfComponents c = lsf(e.attributes, candidate.bind(), options);
-    if (c.total && *c.total >= config.tau_near && (!best || *c.total > best_total)) {
+    if (c.total && *c.total >= config.match.tau_near && (!best || *c.total > best_total)) {
       best = p;
       best_total = *c.total;
     }
@@ -417,7 +424,7 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
                                          std::int64_t rev) {
   std::erase_if(pending, [&](const Pending& p) {
     if (p.rev == rev) return false;
-    const bool lapsed = rev - p.rev > config.confirm_within ||
+    const bool lapsed = rev - p.rev > config.confirmation.within ||
                         (frame.camera && in_view(visibility_in(p.encoded.detection.box, frame)));
     if (lapsed) writer.resolve_observation(p.observation, std::nullopt, "unconfirmed");
     return lapsed;
@@ -426,8 +433,9 @@ void SceneUpdater::State::expire_pending(RevisionWriter& writer, const Frame& fr
 
 // Ours: candidates at the node's place (spatially gated) or, for a clear semantic match, far
 // from it (a move); one-to-one by maximal total utility, at the nodes' places first, then far.
-std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& detections,
-                                                          Mode mode) {
+std::vector<Decision> SceneUpdater::State::associate(std::vector<Encoded>& detections, Mode mode,
+                                                     const OursAssociation& rule) {
+  const MatchConfig& match = config.match;
   struct Candidate {
     std::size_t node;
     LsfComponents components;
@@ -445,7 +453,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   std::vector<std::size_t> columns;
   std::vector<std::optional<double>> best_total(detections.size());
   std::vector<std::set<std::size_t>> considered(detections.size());
-  const bool far_too = mode == Mode::kTracking || config.moves_in_exploration;
+  const bool far_too = mode == Mode::kTracking || rule.moves_in_exploration;
   auto consider = [&](std::size_t d, std::size_t n) {
     if (!considered[d].insert(n).second) return;
     const Encoded& e = detections[d];
@@ -468,10 +476,10 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     const bool only_labels = !c[LsfPart::colour].similarity && !c[LsfPart::material].similarity &&
                              !c[LsfPart::description].similarity;
     const bool persistent = t.node.state == NodeState::kPersistent;
-    const bool on_its_box = persistent && only_labels && config.label_only_place_iou > 0 &&
-                            iou(t.node.box, e.detection.box) >= config.label_only_place_iou;
+    const bool on_its_box = persistent && only_labels && rule.label_only_place_iou > 0 &&
+                            iou(t.node.box, e.detection.box) >= rule.label_only_place_iou;
     if (!c.total || on_its_box) {
-      const bool place_only = !c.total || *c.total < config.tau_near;
+      const bool place_only = !c.total || *c.total < match.tau_near;
       if (near && persistent) {
         add({n, c, distance, std::max(0.0, 1.0 - distance / gate), true, place_only});
       }
@@ -486,21 +494,21 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     // The map's fixed surfaces match only at their place. A removed node may come back far
     // from it: the object was moved while unobserved and its old place was seen empty.
     // Exploration assumes a static world (the paper's premise): nothing moves while mapping.
-    const bool may_move = !t.node.name && (live(t) || config.recover_removed) && far_too;
-    const double tau = t.node.state == NodeState::kPersistent ? config.tau_near : config.tau_recover;
+    const bool may_move = !t.node.name && (live(t) || rule.recover_removed) && far_too;
+    const double tau = t.node.state == NodeState::kPersistent ? match.tau_near : match.tau_recover;
     // A far match claims a move: the description, which tells look-alikes apart, must agree.
     const std::optional<double> described = c[LsfPart::description].similarity;
     // What it is and how it is described both disagree: another object at its place.
     const std::optional<double> named = c[LsfPart::label].similarity;
-    const bool unlike = named && described && *named < config.near_min_agreement &&
-                        *described < config.near_min_agreement;
+    const bool unlike = named && described && *named < rule.near_min_agreement &&
+                        *described < rule.near_min_agreement;
     const bool admissible = near ? *c.total >= tau && !unlike
-                                 : may_move && *c.total >= config.tau_move && described &&
-                                       *described >= config.tau_move_description;
+                                 : may_move && *c.total >= rule.tau_move && described &&
+                                       *described >= match.tau_move_description;
     const Candidate candidate{n, c, distance, std::max(0.0, 1.0 - distance / gate), near};
     if (admissible) add(candidate);
-    if (!near && may_move && live(t) && *c.total >= config.tau_move &&
-        (!described || *described >= config.tau_move_description) &&
+    if (!near && may_move && live(t) && *c.total >= rule.tau_move &&
+        (!described || *described >= match.tau_move_description) &&
         (!maybe_moved[d] || *c.total > *maybe_moved[d]->components.total)) {
       maybe_moved[d] = candidate;
     }
@@ -521,8 +529,8 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
         if (!allowed(c) || taken[c.node]) continue;
         const double semantic = c.components.total.value_or(0.0);
         utility[d][column_of[c.node]] =
-            c.node == yielded[d] ? semantic + config.move_ambiguity_margin
-            : c.near             ? 1.0 + semantic + config.spatial_weight * c.closeness
+            c.node == yielded[d] ? semantic + match.move_ambiguity_margin
+            : c.near             ? 1.0 + semantic + rule.spatial_weight * c.closeness
                                  : semantic;
       }
     }
@@ -546,12 +554,12 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
   pair_up([](const Candidate& c) { return c.near; });
   if (far_too) {
     for (std::size_t d = 0; d < detections.size(); ++d) {
-      if (config.weak_near_yields && paired[d]) {
+      if (rule.weak_near_yields && paired[d]) {
         // Paired at a node's place, but weakly and disagreeing on what the object is: a node
         // elsewhere may be it (an object put where another one was, not yet seen gone).
         const LsfComponents& c = candidate_of(d, *paired[d]).components;
         const std::optional<double> named = c[LsfPart::label].similarity;
-        if (c.total && *c.total < config.tau_move && named && *named < config.near_min_agreement) {
+        if (c.total && *c.total < rule.tau_move && named && *named < rule.near_min_agreement) {
           yielded[d] = paired[d];
           taken[*paired[d]] = false;
           paired[d].reset();
@@ -568,7 +576,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     Decision& decision = decisions[d];
     if (!paired[d]) {
       const auto& confidence = detections[d].detection.confidence;
-      decision.kind = confidence && *confidence < config.spawn_min_confidence ? Decision::Kind::kDrop
+      decision.kind = confidence && *confidence < rule.spawn_min_confidence ? Decision::Kind::kDrop
                                                                               : Decision::Kind::kSpawn;
       if (maybe_moved[d] && !taken[maybe_moved[d]->node]) decision.link = maybe_moved[d]->node;
       continue;
@@ -588,7 +596,7 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
     }
     // A far match moves the node only when no other free node is about as similar: with a
     // look-alike around, the detection is a new node and the matched node's place is doubtful.
-    const double bar = std::max(config.tau_move, *chosen.components.total - config.move_ambiguity_margin);
+    const double bar = std::max(rule.tau_move, *chosen.components.total - match.move_ambiguity_margin);
     for (const Candidate& other : candidates[d]) {
       if (other.node != n && !taken[other.node] && other.components.total.value_or(0.0) >= bar) {
         decision.ambiguous_move = true;
@@ -606,8 +614,8 @@ std::vector<Decision> SceneUpdater::State::associate_ours(std::vector<Encoded>& 
 // The paper: exploration updates the first persistent object with LSF > tau and enough overlap;
 // tracking takes the best LSF > tau among persistent objects with a description embedding and
 // keeps it only if the boxes overlap, else replaces it by a new node.
-std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>& detections,
-                                                           Mode mode) {
+std::vector<Decision> SceneUpdater::State::associate(std::vector<Encoded>& detections, Mode mode,
+                                                     const PaperAssociation& rule) {
   std::vector<Decision> decisions(detections.size());
   for (std::size_t d = 0; d < detections.size(); ++d) {
     const Encoded& e = detections[d];
@@ -619,9 +627,9 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
       if (t.node.state != NodeState::kPersistent || t.node.layer != e.layer || t.node.name) continue;
       if (mode == Mode::kTracking && t.description.empty()) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
-      if (!c.total || *c.total <= config.tau) continue;
+      if (!c.total || *c.total <= rule.tau) continue;
       if (mode == Mode::kExploration) {
-        if (iou(t.node.box, e.detection.box) < config.paper_exploration_iou) continue;
+        if (iou(t.node.box, e.detection.box) < rule.exploration_iou) continue;
         decision = Decision{};
         decision.kind = Decision::Kind::kUpdate;
         decision.node = n;
@@ -639,7 +647,7 @@ std::vector<Decision> SceneUpdater::State::associate_paper(std::vector<Encoded>&
     if (decision.kind == Decision::Kind::kUpdate) {
       const Box& old_box = nodes[decision.node].node.box;
       decision.distance = (old_box.center() - e.detection.box.center()).norm();
-      if (mode == Mode::kTracking && iou(old_box, e.detection.box) < config.paper_tracking_iou) {
+      if (mode == Mode::kTracking && iou(old_box, e.detection.box) < rule.tracking_iou) {
         decision.kind = Decision::Kind::kReplace;
       }
     }
@@ -658,7 +666,7 @@ void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new
     mean = seen;
     tracked.box_samples = 1;
   } else {
-    tracked.box_samples = std::min(tracked.box_samples + 1, config.box_window);
+    tracked.box_samples = std::min(tracked.box_samples + 1, config.box.window);
     const double weight = 1.0 / tracked.box_samples;
     mean.min += weight * (seen.min - mean.min);
     mean.max += weight * (seen.max - mean.max);
@@ -666,7 +674,7 @@ void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new
   Box& box = tracked.node.box;
   const double drift = std::max((mean.min - box.min).cwiseAbs().maxCoeff(),
                                 (mean.max - box.max).cwiseAbs().maxCoeff());
-  if (start || drift > config.box_tolerance) box = mean;
+  if (start || drift > config.box.tolerance) box = mean;
 }
 
 void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64_t seq,
@@ -687,7 +695,7 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
     ++vote.votes;
     vote.last_rev = rev;
     std::string value = *observed[a];
-    if (config.aggregate_attributes) {
+    if (config.attributes.aggregate) {
       // The majority, ties to the most recent.
       auto best = std::max_element(tracked.votes[a].begin(), tracked.votes[a].end(),
                                    [](const auto& x, const auto& y) {
@@ -701,7 +709,7 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
     if (a == 2) node.material = value;
   }
   if (!e.description.empty()) {
-    if (config.aggregate_attributes && tracked.description.size() == e.description.size()) {
+    if (config.attributes.aggregate && tracked.description.size() == e.description.size()) {
       const double count = static_cast<double>(tracked.description_count);
       for (std::size_t i = 0; i < e.description.size(); ++i) {
         tracked.description[i] =
@@ -722,7 +730,7 @@ void SceneUpdater::State::choose_description(Tracked& tracked, const Encoded& e)
   std::optional<std::string>& text = tracked.node.description;
   const std::vector<float>& mean = tracked.description;
   std::optional<std::vector<float>> current;
-  if (config.aggregate_attributes && text && encoder && !e.description.empty()) {
+  if (config.attributes.aggregate && text && encoder && !e.description.empty()) {
     current = encoder->cached(*text);
   }
   if (current && current->size() == mean.size() && e.description.size() == mean.size()) {
@@ -757,7 +765,7 @@ std::vector<Node> SceneUpdater::State::live_parents() const {
 }
 
 void SceneUpdater::State::reparent(Tracked& tracked) {
-  tracked.node.parent_id = parent_for(tracked.node, live_parents(), config);
+  tracked.node.parent_id = parent_for(tracked.node, live_parents(), config.hierarchy);
 }
 
 void SceneUpdater::State::clear_misses(RevisionWriter& writer, Tracked& tracked) {
@@ -841,8 +849,8 @@ std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
     }
     const LsfComponents c = lsf(attributes, t.lsf_view(), options);
     const std::optional<double> described = c[LsfPart::description].similarity;
-    if (!c.total || *c.total < config.tau_recover || !described ||
-        *described < config.reidentify_description)
+    if (!c.total || *c.total < config.match.tau_recover || !described ||
+        *described < config.reidentify.description)
       continue;
     if (!best || *c.total > *best->components.total) {
       if (best) second_total = *best->components.total;
@@ -851,7 +859,7 @@ std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
       second_total = std::max(second_total, *c.total);
     }
   }
-  if (!best || *best->components.total - second_total < config.move_ambiguity_margin) {
+  if (!best || *best->components.total - second_total < config.match.move_ambiguity_margin) {
     return std::nullopt;
   }
   return best;
@@ -874,8 +882,8 @@ void SceneUpdater::State::remove(RevisionWriter& writer, std::size_t index,
   }
 }
 
-void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
-                                     const std::vector<bool>& seen) {
+void SceneUpdater::State::prune(RevisionWriter& writer, const Frame& frame,
+                                const std::vector<bool>& seen, const FrustumAbsence& rule) {
   // Only nodes within the camera's range can be in view.
   const Eigen::Vector3d camera_at = frame.camera->world_T_camera.translation();
   std::vector<std::size_t> in_range;
@@ -891,9 +899,9 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
     const Visibility visibility = visibility_in(t.node.box, frame);
     if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
     // Depth that passes through its place says more than a missed detection alone.
-    t.misses += visibility == Visibility::kSeenThrough ? config.seen_through_misses : 1;
+    t.misses += visibility == Visibility::kSeenThrough ? rule.seen_through_misses : 1;
     const bool uncertain = t.node.state == NodeState::kUncertain;
-    const int limit = uncertain ? config.uncertain_remove_after_misses : config.remove_after_misses;
+    const int limit = uncertain ? rule.uncertain_remove_after_misses : rule.remove_after_misses;
     if (t.misses < limit) {
       writer.set_misses(t.node.id, t.misses);
       continue;
@@ -909,7 +917,7 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
     if (twin != nodes.end()) {
       found = static_cast<std::size_t>(twin - nodes.begin());
     } else if (const auto alike =
-                   config.reidentify ? same_object(n, false, std::nullopt) : std::nullopt) {
+                   config.reidentify.enabled ? same_object(n, false, std::nullopt) : std::nullopt) {
       found = alike->node;
       why += "; a node first seen since is like it: " + describe(alike->components);
     }
@@ -921,10 +929,10 @@ void SceneUpdater::State::prune_ours(RevisionWriter& writer, const Frame& frame,
   }
 }
 
-void SceneUpdater::State::prune_paper(RevisionWriter& writer, const Frame& frame,
-                                      const std::vector<bool>& seen) {
+void SceneUpdater::State::prune(RevisionWriter& writer, const Frame& frame,
+                                const std::vector<bool>& seen, const PaperVolumeAbsence& rule) {
   const Box volume = paper_visible_volume(*frame.camera, frame.depth ? &*frame.depth : nullptr,
-                                          config.paper_volume_near, config.paper_volume_far);
+                                          rule.near, rule.far);
   for (std::size_t n = 0; n < nodes.size(); ++n) {
     Tracked& t = nodes[n];
     if (!live(t) || seen[n] || t.node.name || !volume.contains(t.node.box.center())) continue;
@@ -976,9 +984,9 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
     RevisionWriter writer(store, info);
     const std::int64_t rev = writer.revision();
     std::vector<Encoded> detections = encode(frame.detections);
-    std::vector<Decision> decisions = config.association == "paper"
-                                          ? associate_paper(detections, state.mode)
-                                          : associate_ours(detections, state.mode);
+    std::vector<Decision> decisions = std::visit(
+        [&](const auto& rule) { return associate(detections, state.mode, rule); },
+        config.association);
     std::vector<bool> seen(nodes.size(), false);
     for (std::size_t d = 0; d < detections.size(); ++d) {
       const Encoded& e = detections[d];
@@ -1020,11 +1028,12 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             // The paper's move: the matched node leaves (uncertain if it went far) and a new one
             // takes the detection.
             Tracked& old = nodes[decision.node];
-            const bool far = decision.distance > config.paper_uncertain_distance;
+            const auto& paper = std::get<PaperAssociation>(config.association);  // its decision
+            const bool far = decision.distance > paper.uncertain_distance;
             const std::string why = "paper: matched by " + describe(decision.components) +
                                     " but the boxes overlap by IoU " +
                                     fixed(iou(old.node.box, e.detection.box)) + " < " +
-                                    fixed(config.paper_tracking_iou) + ", " +
+                                    fixed(paper.tracking_iou) + ", " +
                                     fixed(decision.distance) + " m away";
             seen[decision.node] = true;
             if (far) {
@@ -1128,10 +1137,11 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           file(decision.node);
           write_aggregates(writer, tracked, e, &decision);
           const bool young = tracked.node.first_seen_seq &&
-                             frame.seq - *tracked.node.first_seen_seq <= config.reidentify_within;
-          if ((first_description || young) && state.mode == Mode::kTracking && config.reidentify) {
+                             frame.seq - *tracked.node.first_seen_seq <= config.reidentify.within;
+          if ((first_description || young) && state.mode == Mode::kTracking &&
+              config.reidentify.enabled) {
             const auto within =
-                first_description ? std::nullopt : std::optional(config.reidentify_within);
+                first_description ? std::nullopt : std::optional(config.reidentify.within);
             if (const auto old = same_object(decision.node, true, within)) {
               const std::string how =
                   first_description ? "described for the first time"
@@ -1151,11 +1161,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
     }
     expire_pending(writer, frame, rev);
     if (state.mode == Mode::kTracking && frame.camera) {
-      if (config.visibility == "paper_volume") {
-        prune_paper(writer, frame, seen);
-      } else {
-        prune_ours(writer, frame, seen);
-      }
+      std::visit([&](const auto& rule) { prune(writer, frame, seen, rule); }, config.absence);
     }
     store.save_source_state(frame.source, state);
     writer.commit();
@@ -1226,7 +1232,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
     const std::vector<Node> parents = live_parents();
     for (Tracked& t : nodes) {
       if (!live(t)) continue;
-      std::optional<std::int64_t> parent = parent_for(t.node, parents, config);
+      std::optional<std::int64_t> parent = parent_for(t.node, parents, config.hierarchy);
       if (parent == t.node.parent_id) continue;
       t.node.parent_id = parent;
       writer.update(t.node, {EventKind::kReparent, "the map changed where it belongs", std::nullopt,
@@ -1247,7 +1253,7 @@ SceneUpdater::SceneUpdater(Store& store, UpdateConfig config, SimilarityModels m
     : state_(std::make_unique<State>(store, std::move(config), std::move(models))) {}
 
 SceneUpdater::SceneUpdater(Store& store, UpdateConfig config)
-    : SceneUpdater(store, config, SimilarityModels::from_config(config)) {}
+    : SceneUpdater(store, config, SimilarityModels::from_config(config.models)) {}
 
 SceneUpdater::~SceneUpdater() = default;
 

@@ -13,7 +13,7 @@ Lexicon default_lexicon() { return {&WordVectors::shared_default(), WordNet::sha
 
 }  // namespace
 
-std::unique_ptr<SentenceEncoder> sentence_encoder(const UpdateConfig& config) {
+std::unique_ptr<SentenceEncoder> sentence_encoder(const ModelsConfig& config) {
   if (config.embedding_url.empty()) return MiniLm::load();
   HttpEncoderConfig server;
   server.base_url = config.embedding_url;
@@ -22,9 +22,9 @@ std::unique_ptr<SentenceEncoder> sentence_encoder(const UpdateConfig& config) {
   return std::make_unique<HttpEncoder>(server);
 }
 
-SimilarityModels SimilarityModels::load_default() { return from_config(UpdateConfig{}); }
+SimilarityModels SimilarityModels::load_default() { return from_config(ModelsConfig{}); }
 
-SimilarityModels SimilarityModels::from_config(const UpdateConfig& config) {
+SimilarityModels SimilarityModels::from_config(const ModelsConfig& config) {
   std::shared_ptr<SentenceEncoder> sentences = sentence_encoder(config);
   return SimilarityModels(default_lexicon(), std::move(sentences));
 }

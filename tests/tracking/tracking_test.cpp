@@ -359,7 +359,7 @@ TEST_F(TrackingTest, AnotherObjectPutAtAnObjectsPlaceDoesNotTakeItsNode) {
   ASSERT_TRUE(first.step());
   EXPECT_LT(first.column_double(0), 0.5) << "the premise: the labels disagree";
   EXPECT_LT(first.column_double(1), 0.5) << "the premise: the descriptions disagree";
-  EXPECT_GE(first.column_double(2), UpdateConfig{}.tau_near)
+  EXPECT_GE(first.column_double(2), UpdateConfig{}.match.tau_near)
       << "the premise: LSF alone would match";
 }
 
@@ -399,8 +399,8 @@ TEST_F(TrackingTest, AnObjectPutWhereAnotherWasIsTheObjectMovedNotTheOther) {
   const Outcome without = run({{"weak_near_yields", false}});
   ASSERT_TRUE(without.to_glass) << "the premise: at the glass's place, it matches the glass";
   EXPECT_FALSE(without.glass_kept) << "the glass node is renamed a lunch box";
-  EXPECT_LT(without.s_label, UpdateConfig{}.near_min_agreement) << "the premise: labels disagree";
-  EXPECT_LT(without.score, UpdateConfig{}.tau_move) << "the premise: a weak match";
+  EXPECT_LT(without.s_label, OursAssociation{}.near_min_agreement) << "the premise: labels disagree";
+  EXPECT_LT(without.score, OursAssociation{}.tau_move) << "the premise: a weak match";
 }
 
 TEST_F(TrackingTest, ALookAlikeFarAwayDuringExplorationIsANewNode) {
@@ -525,7 +525,7 @@ DepthGrid flat_depth(float metres) {
 TEST(Visibility, DepthAtTheBoxIsInViewBeyondItIsSeenThroughNearerIsOccluded) {
   const Box box = mug(kHere).box;  // 1.45 to 1.55 m in front of the camera
   const Camera camera = camera_looking(1);
-  const VisibilityRule rule = visibility_rule(UpdateConfig{});
+  const VisibilityRule rule = visibility_rule(ViewConfig{});
   const DepthGrid at_box = flat_depth(1.46f), behind = flat_depth(2.5f), nearer = flat_depth(0.8f);
   EXPECT_EQ(visibility_of(box, camera, &at_box, rule), Visibility::kInView);
   EXPECT_EQ(visibility_of(box, camera, &behind, rule), Visibility::kSeenThrough);
@@ -543,7 +543,7 @@ Box wide_box(double centre_y) {
 
 TEST(Visibility, AThirdOfABoxInsideTheImageIsInViewThoughItsCentreIsOutside) {
   const Camera camera = camera_looking(1);  // the image's detectable part ends at y = 0.82 m
-  VisibilityRule rule = visibility_rule(UpdateConfig{});
+  VisibilityRule rule = visibility_rule(ViewConfig{});
   ASSERT_LE(rule.min_visible, 1.0 / 3);
   EXPECT_EQ(visibility_of(wide_box(0.85), camera, nullptr, rule), Visibility::kInView);
   EXPECT_EQ(visibility_of(wide_box(1.3), camera, nullptr, rule), Visibility::kOutOfView);
@@ -553,7 +553,7 @@ TEST(Visibility, AThirdOfABoxInsideTheImageIsInViewThoughItsCentreIsOutside) {
 
 TEST(Visibility, ABoxBehindAPoleIsInViewBehindAWallOrUnmeasuredItIsNot) {
   const Camera camera = camera_looking(1);
-  const VisibilityRule rule = visibility_rule(UpdateConfig{});
+  const VisibilityRule rule = visibility_rule(ViewConfig{});
   // Columns of a 33 x 33 grid: the box's sample points fall in columns 12, 16 and 20.
   auto grid_with_nearer_columns = [](int first, int last) {
     DepthGrid grid = flat_depth(1.46f);
@@ -574,8 +574,8 @@ TEST(Visibility, ALongBoxSeenEndOnIsInViewWhereDepthMeetsItsNearFace) {
   const Camera camera = camera_looking(1);
   const Box long_box{Eigen::Vector3d(1.0, -0.1, 0.45), Eigen::Vector3d(3.0, 0.1, 0.55)};
   const DepthGrid near_face = flat_depth(1.05f), wall = flat_depth(0.5f);
-  for (double min_visible : {UpdateConfig{}.min_visible_fraction, 1.0}) {
-    VisibilityRule rule = visibility_rule(UpdateConfig{});
+  for (double min_visible : {ViewConfig{}.min_visible_fraction, 1.0}) {
+    VisibilityRule rule = visibility_rule(ViewConfig{});
     rule.min_visible = min_visible;
     EXPECT_EQ(visibility_of(long_box, camera, &near_face, rule), Visibility::kInView);
     EXPECT_EQ(visibility_of(long_box, camera, &wall, rule), Visibility::kOccluded);
@@ -587,7 +587,7 @@ TEST(Visibility, ABoxAroundTheEyeIsNotSeenThrough) {
   const Camera camera = camera_looking(1);  // the eye at (0, 0, 0.5)
   const Box around{Eigen::Vector3d(-0.2, -0.5, 0), Eigen::Vector3d(3, 0.5, 1)};
   const DepthGrid far_wall = flat_depth(2.5f);
-  EXPECT_EQ(visibility_of(around, camera, &far_wall, visibility_rule(UpdateConfig{})),
+  EXPECT_EQ(visibility_of(around, camera, &far_wall, visibility_rule(ViewConfig{})),
             Visibility::kInView);
 }
 
@@ -618,7 +618,7 @@ DepthGrid table_depth(const Camera& camera, const std::optional<Box>& on_table) 
 TEST(Visibility, AFlatObjectTakenFromATableIsSeenGoneWhenDepthIsPreciseEnough) {
   const Camera camera = camera_looking(1);
   const Box book{Eigen::Vector3d(1.3, -0.15, 0.3), Eigen::Vector3d(1.6, 0.15, 0.34)};
-  VisibilityRule rule = visibility_rule(UpdateConfig{});
+  VisibilityRule rule = visibility_rule(ViewConfig{});
   const DepthGrid bare = table_depth(camera, std::nullopt), with_book = table_depth(camera, book);
   EXPECT_EQ(visibility_of(book, camera, &bare, rule), Visibility::kSeenThrough);
   EXPECT_EQ(visibility_of(book, camera, &with_book, rule), Visibility::kInView);
@@ -652,7 +652,7 @@ TEST_F(TrackingTest, AnObjectMovedInSightKeepsItsIdThoughItsFirstDetectionThereI
     for (int i = 0; i < 2; ++i) s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
     return std::make_pair(before, s.live("mug"));
   };
-  const auto [before, after] = ids_after_move(UpdateConfig{}.reidentify_within);
+  const auto [before, after] = ids_after_move(ReidentifyConfig{}.within);
   EXPECT_EQ(after, before);
   const auto [before_off, after_off] = ids_after_move(0);
   EXPECT_NE(after_off, before_off) << "premise: without the window the new node stays";
