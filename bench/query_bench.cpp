@@ -3,9 +3,9 @@
 // versions, `where is the red hammer` <= 20 ms with the phrase embedded, one node as of a past
 // revision <= 2 ms, the whole scene at a past revision (`lost3dsg export --at-revision`) <= 100 ms.
 //
-// The database is written through the engine's own RevisionWriter (engine/store/scene_graph.h), as the
-// scene update writes it, once: about 27 minutes on the 2-core development machine, 317 MB, kept
-// as /tmp/lost3dsg-query-bench-<kSceneVersion>-schema<N>.db and reused by later runs (a new
+// The database is written through the engine's own RevisionWriter (engine/store/scene_graph.h), as
+// the scene update writes it, once: about 27 minutes on the 2-core development machine, 317 MB,
+// kept as /tmp/lost3dsg-query-bench-<kSceneVersion>-schema<N>.db and reused by later runs (a new
 // schema migration writes a new one; change kSceneVersion with the generator).
 // The scene: 10 rooms of 10 surfaces; 10,000 objects of 40 labels, 9 colours, 8 materials and
 // 2,880 descriptions (each node's description embedding stored, as the scene update stores it);
@@ -33,11 +33,11 @@
 #include <string>
 #include <vector>
 
-#include "engine/store/migrations.h"
 #include "engine/export/scene_export.h"
+#include "engine/store/migrations.h"
 #include "engine/store/scene_graph.h"
-#include "engine/tracking/similarity_models.h"
 #include "engine/store/store.h"
+#include "engine/tracking/similarity_models.h"
 #include "query/executor.h"
 #include "query/phrase_scorer.h"
 

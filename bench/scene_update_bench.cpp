@@ -22,19 +22,18 @@
 namespace lost3dsg {
 namespace {
 
-const char* kKinds[] = {"mug",    "book",   "bottle", "laptop", "keyboard", "apple",  "bowl",
-                        "hammer", "wallet", "remote", "glass",  "plate",    "phone",  "lamp",
-                        "towel",  "sponge", "can",    "vase",   "scissors", "ruler",  "spoon",
-                        "fork",   "knife",  "box",    "pen",    "plant",    "clock",  "shoe",
-                        "banana", "teddy bear"};
+const char* kKinds[] = {"mug",      "book",   "bottle", "laptop", "keyboard", "apple",
+                        "bowl",     "hammer", "wallet", "remote", "glass",    "plate",
+                        "phone",    "lamp",   "towel",  "sponge", "can",      "vase",
+                        "scissors", "ruler",  "spoon",  "fork",   "knife",    "box",
+                        "pen",      "plant",  "clock",  "shoe",   "banana",   "teddy bear"};
 const char* kColours[] = {"red", "blue"};
-const char* kDetails[] = {"a chipped edge",      "a barcode sticker",   "a faded logo",
-                          "a small crack",       "a name written on it", "a striped pattern",
-                          "a scratch on one side", "a round base",       "a metal clip",
-                          "a missing cap",       "a paper label",       "a dark stain",
-                          "a rubber grip",       "a floral print",      "a matte finish",
-                          "a bent corner",       "a price tag",         "a glossy top",
-                          "a short cord",        "two holes"};
+const char* kDetails[] = {
+    "a chipped edge",       "a barcode sticker", "a faded logo",          "a small crack",
+    "a name written on it", "a striped pattern", "a scratch on one side", "a round base",
+    "a metal clip",         "a missing cap",     "a paper label",         "a dark stain",
+    "a rubber grip",        "a floral print",    "a matte finish",        "a bent corner",
+    "a price tag",          "a glossy top",      "a short cord",          "two holes"};
 
 Detection object_at(int index, const Eigen::Vector3d& centre) {
   Detection d;
@@ -42,8 +41,8 @@ Detection object_at(int index, const Eigen::Vector3d& centre) {
   d.label = kKinds[kind];
   d.color = kColours[variant];
   d.material = "plastic";
-  d.description = std::string(kColours[variant]) + " plastic " + kKinds[kind] + " with " +
-                  kDetails[detail];
+  d.description =
+      std::string(kColours[variant]) + " plastic " + kKinds[kind] + " with " + kDetails[detail];
   d.box = {centre - Eigen::Vector3d(0.05, 0.05, 0.05), centre + Eigen::Vector3d(0.05, 0.05, 0.05)};
   d.confidence = 0.9;
   d.layer = Layer::kObject;
@@ -63,8 +62,9 @@ Camera watching_camera() {
 
 std::filesystem::path database_for(int objects, SimilarityModels& models) {
   const char* dir = std::getenv("LOST3DSG_BENCH_DIR");
-  const std::filesystem::path path = std::filesystem::path(dir ? dir : "/tmp") /
-                                     ("lost3dsg-scene-update-bench-v2-" + std::to_string(objects) + ".db");
+  const std::filesystem::path path =
+      std::filesystem::path(dir ? dir : "/tmp") /
+      ("lost3dsg-scene-update-bench-v2-" + std::to_string(objects) + ".db");
   if (std::filesystem::exists(path)) return path;
   const std::filesystem::path building = path.string() + ".building";
   std::filesystem::remove(building);
@@ -140,7 +140,11 @@ void run_tracking_frames(benchmark::State& state, double jitter) {
 }
 void TrackingFrame(benchmark::State& state) { run_tracking_frames(state, 0); }
 void TrackingFrameJittered(benchmark::State& state) { run_tracking_frames(state, 0.005); }
-BENCHMARK(TrackingFrame)->Arg(1'000)->Arg(100'000)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+BENCHMARK(TrackingFrame)
+    ->Arg(1'000)
+    ->Arg(100'000)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
 BENCHMARK(TrackingFrameJittered)
     ->Arg(1'000)
     ->Arg(100'000)

@@ -20,8 +20,7 @@ void add_history_command(CLI::App& app, int& exit_status) {
   CLI::App* command = app.add_subcommand(
       "history", "Every version of the nodes a phrase names: where, when and why");
   command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
-  command->add_option("PHRASE", args->phrase, "what to trace, e.g. \"the red hammer\"")
-      ->required();
+  command->add_option("PHRASE", args->phrase, "what to trace, e.g. \"the red hammer\"")->required();
   command->add_flag("--json", args->options.json, "print the answer as JSON");
   command->add_flag("--pretty", args->options.pretty, "print the answer as indented JSON");
   auto* seq = command->add_option("--at-seq", args->options.at_seq,

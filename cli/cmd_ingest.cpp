@@ -34,9 +34,8 @@ void print_revision(Store& store, std::int64_t revision) {
   }
   for (const StoredObservation& pending : reader.pending_observations(revision)) {
     std::printf("rev %lld seq %lld: %-9s %s (confidence %.2f): waits for a second sighting\n",
-                static_cast<long long>(pending.rev), static_cast<long long>(pending.seq),
-                "pending", pending.detection.label.c_str(),
-                pending.detection.confidence.value_or(0.0));
+                static_cast<long long>(pending.rev), static_cast<long long>(pending.seq), "pending",
+                pending.detection.label.c_str(), pending.detection.confidence.value_or(0.0));
   }
 }
 
@@ -65,7 +64,9 @@ int run_ingest(const IngestArgs& args) {
       std::fprintf(stderr, "%s: %s\n", file.c_str(), error.to_string().c_str());
     };
     if (args.verbose) {
-      callbacks.on_applied = [&](const ApplyResult& result) { print_revision(store, result.revision); };
+      callbacks.on_applied = [&](const ApplyResult& result) {
+        print_revision(store, result.revision);
+      };
       callbacks.on_mode_switch = [&](const ModeSwitch& change, std::int64_t line_no) {
         std::printf("line %lld: mode of %s: %s -> %s\n", static_cast<long long>(line_no),
                     change.source ? ("source " + *change.source).c_str() : "sources not seen yet",
@@ -106,11 +107,13 @@ void add_ingest_command(CLI::App& app, int& exit_status) {
       ->required();
   command->add_flag("-v,--verbose", args->verbose, "print every change (event) as it is made");
   command->add_flag("-q,--quiet", args->quiet, "no progress line");
-  command->add_option("--wait", args->wait,
-                      "seconds to wait for another writer of DB to finish (default 0: refuse)")
+  command
+      ->add_option("--wait", args->wait,
+                   "seconds to wait for another writer of DB to finish (default 0: refuse)")
       ->check(CLI::NonNegativeNumber);
   args->profile.add_to(*command);
-  command->callback([args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });
+  command->callback(
+      [args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });
 }
 
 [[maybe_unused]] const bool registered = register_command("ingest", add_ingest_command);

@@ -78,12 +78,14 @@ void add_models_command(CLI::App& app, int& exit_status) {
       "models",
       "Check or make the offline models in the data folder (status names it; docs/install.md)");
   command->require_subcommand(1);
-  CLI::App* status = command->add_subcommand("status", "Check every model file (exit 1 if any is missing)");
+  CLI::App* status =
+      command->add_subcommand("status", "Check every model file (exit 1 if any is missing)");
   status->callback([&exit_status] { exit_status = guarded(run_status); });
   CLI::App* convert = command->add_subcommand(
       "convert", "Convert the downloads (scripts/fetch-models.sh) into the engine's model files");
   convert->add_flag("--force", args->force, "convert even if a valid file is present");
-  convert->callback([args, &exit_status] { exit_status = guarded([&] { return run_convert(*args); }); });
+  convert->callback(
+      [args, &exit_status] { exit_status = guarded([&] { return run_convert(*args); }); });
 }
 
 [[maybe_unused]] const bool registered = register_command("models", add_models_command);

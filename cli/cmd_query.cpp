@@ -39,8 +39,9 @@ void add_query_command(CLI::App& app, int& exit_status) {
       ->check(CLI::IsMember(query::scorer_names()))
       ->capture_default_str();
   command->callback([args, &exit_status] {
-    exit_status = guarded(
-        [&] { return query::run_command(args->db, args->text, args->options, std::cout, std::cerr); });
+    exit_status = guarded([&] {
+      return query::run_command(args->db, args->text, args->options, std::cout, std::cerr);
+    });
   });
 }
 

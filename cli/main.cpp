@@ -48,8 +48,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "lost3dsg " LOST3DSG_VERSION);
   app.require_subcommand(1);
   auto commands = registry();
-  std::sort(commands.begin(), commands.end(),
-            [](const Registration& a, const Registration& b) { return std::string(a.name) < b.name; });
+  std::sort(commands.begin(), commands.end(), [](const Registration& a, const Registration& b) {
+    return std::string(a.name) < b.name;
+  });
   int exit_status = 0;
   for (const Registration& command : commands) command.add(app, exit_status);
   try {

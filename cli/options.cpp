@@ -14,8 +14,10 @@ void ProfileOptions::add_to(CLI::App& command) {
 UpdateConfig ProfileOptions::load() const { return UpdateConfig::load(profile, config_file); }
 
 void RevisionOptions::add_to(CLI::App& command) {
-  auto* seq = command.add_option("--at-seq", at_seq, "the scene right after the frame with this seq");
-  auto* rev = command.add_option("--at-revision", at_revision, "the scene right after this revision");
+  auto* seq =
+      command.add_option("--at-seq", at_seq, "the scene right after the frame with this seq");
+  auto* rev =
+      command.add_option("--at-revision", at_revision, "the scene right after this revision");
   seq->excludes(rev);
 }
 

@@ -3,8 +3,8 @@
 // Beyond the contract, the simulator records for every event "in_view_seqs": the frame seqs, from
 // the event up to (not including) the same object's next event, at which the event's place
 // (the new box of a place or move, the last box of a remove) was in view: inside the camera's
-// frustum and range and not occluded (docs/evaluation.md's "in view at least once after the event").
-// A truth file without it is still valid; eval then judges visibility from the frames'
+// frustum and range and not occluded (docs/evaluation.md's "in view at least once after the
+// event"). A truth file without it is still valid; eval then judges visibility from the frames'
 // cameras and depth grids (visibility.h, place_in_view). Also optional, for people:
 // objects' "color", "material", "description" and events' "witnessed" (the change itself
 // happened in view). Unknown fields are ignored.

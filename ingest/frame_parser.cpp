@@ -102,7 +102,8 @@ class Reader {
     Box box{point("min"), point("max")};
     for (int axis = 0; axis < 3; ++axis) {
       if (box.max[axis] < box.min[axis]) {
-        reject(field("max"), object_["max"], "max is below min on axis " + std::string(1, "xyz"[axis]));
+        reject(field("max"), object_["max"],
+               "max is below min on axis " + std::string(1, "xyz"[axis]));
       }
     }
     return box;
@@ -166,8 +167,8 @@ Camera parse_camera(const json& value) {
     if (height <= 0) reject(pinhole.field("height"), height, "must be positive");
     result.intrinsics.width = static_cast<int>(width);
     result.intrinsics.height = static_cast<int>(height);
-    for (auto [name, target] : {std::pair{"fx", &result.intrinsics.fx},
-                                std::pair{"fy", &result.intrinsics.fy}}) {
+    for (auto [name, target] :
+         {std::pair{"fx", &result.intrinsics.fx}, std::pair{"fy", &result.intrinsics.fy}}) {
       *target = pinhole.number(name);
       if (*target <= 0) reject(pinhole.field(name), *target, "must be positive");
     }
@@ -299,7 +300,8 @@ MapUpdate parse_map(const Reader& line) {
       Reader surface(require_object(surfaces[i], path), path);
       std::string name = surface.string("name");
       if (name.empty()) reject(surface.field("name"), name, "must be non-empty");
-      map.surfaces.push_back({name, surface.optional_string("label").value_or(name), surface.box()});
+      map.surfaces.push_back(
+          {name, surface.optional_string("label").value_or(name), surface.box()});
     }
   }
   return map;
@@ -323,8 +325,9 @@ std::variant<InputLine, InputError> parse_line(std::string_view text, const Pars
     std::string what = error.what();
     // nlohmann's message starts with "[json.exception.parse_error.101] parse error at ...".
     auto start = what.find("] ");
-    return InputError{context.line_no, "", "",
-                      "not valid JSON: " + (start == std::string::npos ? what : what.substr(start + 2))};
+    return InputError{
+        context.line_no, "", "",
+        "not valid JSON: " + (start == std::string::npos ? what : what.substr(start + 2))};
   }
   try {
     Reader line(require_object(object, ""), "");

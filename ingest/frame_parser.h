@@ -1,7 +1,7 @@
-// ingest/frame_parser.h: one JSON Lines line of docs/ingest-format.md -> a validated, typed InputLine.
-// Contract: every rule of docs/ingest-format.md's rejection rules is checked; the first violation is returned
-// as an InputError naming the line, the field (a path such as "detections[2].max") and the value.
-// Unknown fields are ignored. Never throws on any input.
+// ingest/frame_parser.h: one JSON Lines line of docs/ingest-format.md -> a validated, typed
+// InputLine. Contract: every rule of docs/ingest-format.md's rejection rules is checked; the first
+// violation is returned as an InputError naming the line, the field (a path such as
+// "detections[2].max") and the value. Unknown fields are ignored. Never throws on any input.
 #pragma once
 
 #include <cstdint>

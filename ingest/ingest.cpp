@@ -75,10 +75,9 @@ IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& update
             : parse_line(line, {line_no, options.base_dir});
     if (auto* error = std::get_if<InputError>(&parsed)) {
       ++summary.rejected;
-      store.record_dead_letter({options.input_name, error->line_no,
-                                std::string_view(line).substr(0, kMaxLineBytes),
-                                error->field.empty() ? std::nullopt : std::optional(error->field),
-                                error->to_string()});
+      store.record_dead_letter(
+          {options.input_name, error->line_no, std::string_view(line).substr(0, kMaxLineBytes),
+           error->field.empty() ? std::nullopt : std::optional(error->field), error->to_string()});
       if (callbacks.on_reject) callbacks.on_reject(*error);
     } else {
       ApplyResult result = updater.apply(std::get<InputLine>(parsed));
@@ -93,8 +92,12 @@ IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& update
           summary.last_revision = result.revision;
           if (callbacks.on_applied) callbacks.on_applied(result);
           break;
-        case ApplyResult::Outcome::kDuplicate: ++summary.duplicates; break;
-        case ApplyResult::Outcome::kUnchanged: ++summary.unchanged; break;
+        case ApplyResult::Outcome::kDuplicate:
+          ++summary.duplicates;
+          break;
+        case ApplyResult::Outcome::kUnchanged:
+          ++summary.unchanged;
+          break;
       }
     }
     progress.update(summary);

@@ -13,17 +13,17 @@
 #include <map>
 #include <string>
 
-#include "engine/tracking/scene_update.h"
 #include "engine/store/store.h"
+#include "engine/tracking/scene_update.h"
 #include "ingest/frame_parser.h"
 
 namespace lost3dsg {
 
 struct IngestOptions {
-  std::string input_name = "-";        //!< for dead letters and messages
-  std::filesystem::path base_dir;      //!< depth image paths are relative to it
-  bool progress = false;               //!< redraw a progress line on standard error
-  std::int64_t total_lines = 0;        //!< for the progress line; 0 if unknown
+  std::string input_name = "-";    //!< for dead letters and messages
+  std::filesystem::path base_dir;  //!< depth image paths are relative to it
+  bool progress = false;           //!< redraw a progress line on standard error
+  std::int64_t total_lines = 0;    //!< for the progress line; 0 if unknown
 };
 
 struct IngestSummary {
@@ -39,8 +39,8 @@ struct IngestSummary {
 };
 
 struct IngestCallbacks {
-  std::function<void(const InputError&)> on_reject;       //!< may be empty
-  std::function<void(const ApplyResult&)> on_applied;     //!< may be empty
+  std::function<void(const InputError&)> on_reject;    //!< may be empty
+  std::function<void(const ApplyResult&)> on_applied;  //!< may be empty
   //! Each change of a mode, with the line that made it; may be empty.
   std::function<void(const ModeSwitch&, std::int64_t line_no)> on_mode_switch;
 };

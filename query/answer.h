@@ -41,8 +41,8 @@ struct NodeHit {
   Box box;
   double score = 1;  //!< in [0, 1], rounded to 3 decimals
   std::optional<PlaceRef> room, surface;
-  std::optional<double> distance;        //!< near / within: box-to-box distance to the anchor, m
-  std::optional<std::int64_t> anchor_id; //!< the place node this hit relates to
+  std::optional<double> distance;         //!< near / within: box-to-box distance to the anchor, m
+  std::optional<std::int64_t> anchor_id;  //!< the place node this hit relates to
 };
 
 //! The detection an event was decided on, with the similarity that decided it.
@@ -78,7 +78,7 @@ struct HistoryStep {
   std::string label;
   std::optional<std::string> color, material, description;
   std::optional<PlaceRef> room, surface;
-  std::vector<EventEntry> events;         //!< the events of this node at `rev`
+  std::vector<EventEntry> events;  //!< the events of this node at `rev`
 };
 
 struct NodeHistory {
@@ -107,15 +107,15 @@ struct Answer {
   std::string canonical;  //!< query/ast.h to_string()
   Form form = Form::kLocate;
   std::string scorer;
-  RevisionRef revision;               //!< the revision the answer is for
-  std::optional<RevisionRef> since;   //!< kChanges: the exclusive lower end
-  std::vector<NodeHit> results;       //!< kLocate, kList, kCount: ranked, best first
-  std::optional<std::int64_t> count;  //!< kCount
-  std::vector<NodeHit> anchors;       //!< the nodes the subject's place was read as
-  std::vector<NodeHistory> histories; //!< kHistory
-  std::vector<NodeAudit> audits;      //!< kWhy
-  WhyKind why = WhyKind::kRemove; //!< kWhy
-  std::vector<ChangeEntry> changes;   //!< kChanges, oldest first
+  RevisionRef revision;                  //!< the revision the answer is for
+  std::optional<RevisionRef> since;      //!< kChanges: the exclusive lower end
+  std::vector<NodeHit> results;          //!< kLocate, kList, kCount: ranked, best first
+  std::optional<std::int64_t> count;     //!< kCount
+  std::vector<NodeHit> anchors;          //!< the nodes the subject's place was read as
+  std::vector<NodeHistory> histories;    //!< kHistory
+  std::vector<NodeAudit> audits;         //!< kWhy
+  WhyKind why = WhyKind::kRemove;        //!< kWhy
+  std::vector<ChangeEntry> changes;      //!< kChanges, oldest first
   std::vector<UnmatchedWord> unmatched;  //!< phrase words that fitted no node
   std::vector<std::string> notes;        //!< why an answer is empty, in words
 };

@@ -15,13 +15,20 @@ std::string format_number(double value) {
 
 const char* why_word(WhyKind kind) {
   switch (kind) {
-    case WhyKind::kSpawn: return "spawned";
-    case WhyKind::kUpdate: return "updated";
-    case WhyKind::kMove: return "moved";
-    case WhyKind::kUncertain: return "uncertain";
-    case WhyKind::kRecover: return "recovered";
-    case WhyKind::kRemove: return "removed";
-    case WhyKind::kReparent: return "reparented";
+    case WhyKind::kSpawn:
+      return "spawned";
+    case WhyKind::kUpdate:
+      return "updated";
+    case WhyKind::kMove:
+      return "moved";
+    case WhyKind::kUncertain:
+      return "uncertain";
+    case WhyKind::kRecover:
+      return "recovered";
+    case WhyKind::kRemove:
+      return "removed";
+    case WhyKind::kReparent:
+      return "reparented";
   }
   return "removed";
 }
@@ -35,12 +42,16 @@ void append(std::string& out, const std::string& part) {
 //! "revision 12", "seq 40", "2026-12-13T10:00Z", "time 1765650000", "300 seconds ago", "head".
 std::string reference(const TimeRef& time) {
   switch (time.kind) {
-    case TimeRef::Kind::kHead: return "head";
-    case TimeRef::Kind::kRevision: return "revision " + std::to_string(time.number);
-    case TimeRef::Kind::kSeq: return "seq " + std::to_string(time.number);
+    case TimeRef::Kind::kHead:
+      return "head";
+    case TimeRef::Kind::kRevision:
+      return "revision " + std::to_string(time.number);
+    case TimeRef::Kind::kSeq:
+      return "seq " + std::to_string(time.number);
     case TimeRef::Kind::kStamp:
       return time.text.find('-') != std::string::npos ? time.text : "time " + time.text;
-    case TimeRef::Kind::kAgo: return format_number(time.seconds) + " seconds ago";
+    case TimeRef::Kind::kAgo:
+      return format_number(time.seconds) + " seconds ago";
   }
   return "head";
 }
@@ -54,57 +65,84 @@ bool Phrase::empty() const {
 
 const char* to_string(NodeClass node_class) {
   switch (node_class) {
-    case NodeClass::kUnspecified: return "";
-    case NodeClass::kThing: return "thing";
-    case NodeClass::kObject: return "object";
-    case NodeClass::kSurface: return "surface";
-    case NodeClass::kRoom: return "room";
+    case NodeClass::kUnspecified:
+      return "";
+    case NodeClass::kThing:
+      return "thing";
+    case NodeClass::kObject:
+      return "object";
+    case NodeClass::kSurface:
+      return "surface";
+    case NodeClass::kRoom:
+      return "room";
   }
   return "";
 }
 
 const char* to_string(StateFilter state) {
   switch (state) {
-    case StateFilter::kAny: return "";
-    case StateFilter::kPersistent: return "persistent";
-    case StateFilter::kUncertain: return "uncertain";
+    case StateFilter::kAny:
+      return "";
+    case StateFilter::kPersistent:
+      return "persistent";
+    case StateFilter::kUncertain:
+      return "uncertain";
   }
   return "";
 }
 
 const char* to_string(Relation relation) {
   switch (relation) {
-    case Relation::kOn: return "on";
-    case Relation::kIn: return "in";
-    case Relation::kNear: return "near";
-    case Relation::kWithin: return "within";
-    case Relation::kUnder: return "under";
-    case Relation::kAbove: return "above";
+    case Relation::kOn:
+      return "on";
+    case Relation::kIn:
+      return "in";
+    case Relation::kNear:
+      return "near";
+    case Relation::kWithin:
+      return "within";
+    case Relation::kUnder:
+      return "under";
+    case Relation::kAbove:
+      return "above";
   }
   return "near";
 }
 
 const char* to_string(Form form) {
   switch (form) {
-    case Form::kLocate: return "locate";
-    case Form::kList: return "list";
-    case Form::kCount: return "count";
-    case Form::kHistory: return "history";
-    case Form::kChanges: return "changes";
-    case Form::kWhy: return "why";
+    case Form::kLocate:
+      return "locate";
+    case Form::kList:
+      return "list";
+    case Form::kCount:
+      return "count";
+    case Form::kHistory:
+      return "history";
+    case Form::kChanges:
+      return "changes";
+    case Form::kWhy:
+      return "why";
   }
   return "locate";
 }
 
 const char* to_string(WhyKind kind) {
   switch (kind) {
-    case WhyKind::kSpawn: return "spawn";
-    case WhyKind::kUpdate: return "update";
-    case WhyKind::kMove: return "move";
-    case WhyKind::kUncertain: return "uncertain";
-    case WhyKind::kRecover: return "recover";
-    case WhyKind::kRemove: return "remove";
-    case WhyKind::kReparent: return "reparent";
+    case WhyKind::kSpawn:
+      return "spawn";
+    case WhyKind::kUpdate:
+      return "update";
+    case WhyKind::kMove:
+      return "move";
+    case WhyKind::kUncertain:
+      return "uncertain";
+    case WhyKind::kRecover:
+      return "recover";
+    case WhyKind::kRemove:
+      return "remove";
+    case WhyKind::kReparent:
+      return "reparent";
   }
   return "remove";
 }
@@ -147,10 +185,18 @@ std::string to_string(const Query& query) {
       out += to_string(subject);
       break;
     }
-    case Form::kList: out = "list " + to_string(subject); break;
-    case Form::kCount: out = "how many " + to_string(subject) + " are there"; break;
-    case Form::kHistory: out = "history of " + to_string(subject); break;
-    case Form::kWhy: out = "why was " + to_string(subject) + " " + why_word(query.why); break;
+    case Form::kList:
+      out = "list " + to_string(subject);
+      break;
+    case Form::kCount:
+      out = "how many " + to_string(subject) + " are there";
+      break;
+    case Form::kHistory:
+      out = "history of " + to_string(subject);
+      break;
+    case Form::kWhy:
+      out = "why was " + to_string(subject) + " " + why_word(query.why);
+      break;
     case Form::kChanges:
       if (!query.since) {
         out = "changes";

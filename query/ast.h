@@ -46,12 +46,12 @@ struct Place;
 
 //! Words naming nodes, e.g. "the red hammer with a scratched head on the kitchen table".
 struct Phrase {
-  std::vector<Word> words;        //!< content words in order; determiners and fillers dropped
-  std::size_t detail_begin = 0;   //!< words[detail_begin..] came after "with": details of it
+  std::vector<Word> words;       //!< content words in order; determiners and fillers dropped
+  std::size_t detail_begin = 0;  //!< words[detail_begin..] came after "with": details of it
   NodeClass node_class = NodeClass::kUnspecified;
   StateFilter state = StateFilter::kAny;
-  std::unique_ptr<Place> place;   //!< "on the kitchen table": narrows the candidates
-  Span span;                      //!< the whole phrase, place included
+  std::unique_ptr<Place> place;  //!< "on the kitchen table": narrows the candidates
+  Span span;                     //!< the whole phrase, place included
 
   //! No words, class, state or place: matches every node.
   bool empty() const;

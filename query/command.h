@@ -13,14 +13,14 @@
 namespace lost3dsg::query {
 
 struct CommandOptions {
-  bool json = false;                       //!< --json: the JSON answer, one line
-  bool pretty = false;                     //!< --pretty: the JSON indented
-  bool explain = false;                    //!< --explain: print the plan instead of answering
-  std::optional<std::int64_t> at_seq;      //!< --at-seq N (when the text has no time clause)
-  std::optional<std::int64_t> at_revision; //!< --at-revision R
-  std::optional<double> now;               //!< --now STAMP: "ago" counts from this
-  std::size_t limit = 10;                  //!< --limit N
-  std::string scorer = "auto";             //!< --scorer NAME (query/phrase_scorer.h)
+  bool json = false;                        //!< --json: the JSON answer, one line
+  bool pretty = false;                      //!< --pretty: the JSON indented
+  bool explain = false;                     //!< --explain: print the plan instead of answering
+  std::optional<std::int64_t> at_seq;       //!< --at-seq N (when the text has no time clause)
+  std::optional<std::int64_t> at_revision;  //!< --at-revision R
+  std::optional<double> now;                //!< --now STAMP: "ago" counts from this
+  std::size_t limit = 10;                   //!< --limit N
+  std::string scorer = "auto";              //!< --scorer NAME (query/phrase_scorer.h)
 };
 
 //! Answers `text` on `db`. Returns 0 (answered; no results is still 0), 1 (the query cannot be

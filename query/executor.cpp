@@ -8,9 +8,9 @@
 #include <stdexcept>
 
 #include "engine/store/embedding_cache.h"
+#include "engine/store/rows.h"
 #include "query/parser.h"
 #include "query/planner.h"
-#include "engine/store/rows.h"
 
 namespace lost3dsg::query {
 
@@ -42,8 +42,7 @@ void phrase_score(sqlite3_context* context, int, sqlite3_value** argv) {
   auto* state = static_cast<QueryEngine::State*>(sqlite3_user_data(context));
   const sqlite3_int64 slot = sqlite3_value_int64(argv[0]);
   if (slot < 0 || static_cast<std::size_t>(slot) >= state->phrases.size()) {
-    sqlite3_result_error(context, "lost3dsg_phrase_score: no such phrase in the running query",
-                         -1);
+    sqlite3_result_error(context, "lost3dsg_phrase_score: no such phrase in the running query", -1);
     return;
   }
   NodeText node;
@@ -55,8 +54,8 @@ void phrase_score(sqlite3_context* context, int, sqlite3_value** argv) {
   node.material = text_arg(argv[5]);
   node.description = text_arg(argv[6]);
   try {
-    sqlite3_result_double(context,
-                          state->phrases[static_cast<std::size_t>(slot)]->score(node, state->floor));
+    sqlite3_result_double(
+        context, state->phrases[static_cast<std::size_t>(slot)]->score(node, state->floor));
   } catch (const std::exception& error) {
     sqlite3_result_error(context, error.what(), -1);
   }
@@ -224,7 +223,8 @@ class Places {
           "SELECT layer, label, name, parent_id FROM nodes WHERE id = ?1");
       stmt.bind(1, id);
       if (!stmt.step()) return std::nullopt;
-      return Parent{stmt.column_text(0), {id, stmt.column_text(1), stmt.column_optional_text(2)},
+      return Parent{stmt.column_text(0),
+                    {id, stmt.column_text(1), stmt.column_optional_text(2)},
                     stmt.column_optional_int(3)};
     }
     std::optional<Candidate> version = version_at(store_, id, *revision_);
@@ -257,10 +257,18 @@ class Run {
     switch (plan_.form) {
       case Form::kLocate:
       case Form::kList:
-      case Form::kCount: answer_nodes(answer); break;
-      case Form::kHistory: answer_history(answer); break;
-      case Form::kWhy: answer_why(answer); break;
-      case Form::kChanges: answer_changes(answer); break;
+      case Form::kCount:
+        answer_nodes(answer);
+        break;
+      case Form::kHistory:
+        answer_history(answer);
+        break;
+      case Form::kWhy:
+        answer_why(answer);
+        break;
+      case Form::kChanges:
+        answer_changes(answer);
+        break;
     }
     if (!explained_) answer.unmatched = unmatched();
   }
@@ -458,8 +466,7 @@ class Run {
     if (plan_.form == Form::kCount) {
       if (ranked) {
         const double threshold = scorer_.count_threshold();
-        std::erase_if(candidates,
-                      [&](const Candidate& c) { return c.phrase_score < threshold; });
+        std::erase_if(candidates, [&](const Candidate& c) { return c.phrase_score < threshold; });
       }
       answer.count = static_cast<std::int64_t>(candidates.size());
     } else if (plan_.form == Form::kLocate && ranked && candidates.size() > options_.limit) {
@@ -676,8 +683,8 @@ QueryEngine::QueryEngine(Store& store, const PhraseScorer& scorer)
 }
 
 QueryEngine::~QueryEngine() {
-  sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 7, SQLITE_UTF8,
-                             nullptr, nullptr, nullptr, nullptr, nullptr);
+  sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 7, SQLITE_UTF8, nullptr,
+                             nullptr, nullptr, nullptr, nullptr);
 }
 
 Answer QueryEngine::ask(std::string_view text, const QueryOptions& options) {

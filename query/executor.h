@@ -24,11 +24,11 @@
 namespace lost3dsg::query {
 
 struct QueryOptions {
-  std::optional<TimeRef> at;         //!< the time when the text has no time clause (--at-seq)
-  std::optional<double> now;         //!< Unix seconds "ago" counts from; none: the wall clock
-  std::size_t limit = 10;            //!< most hits of a ranked question ("where is ...")
-  std::size_t audit_limit = 3;       //!< most nodes a history or why answers about
-  bool force_versions = false;       //!< read node_versions even at head (tests compare paths)
+  std::optional<TimeRef> at;    //!< the time when the text has no time clause (--at-seq)
+  std::optional<double> now;    //!< Unix seconds "ago" counts from; none: the wall clock
+  std::size_t limit = 10;       //!< most hits of a ranked question ("where is ...")
+  std::size_t audit_limit = 3;  //!< most nodes a history or why answers about
+  bool force_versions = false;  //!< read node_versions even at head (tests compare paths)
 };
 
 class QueryEngine {

@@ -50,26 +50,30 @@ json node_json(const NodeHit& hit) {
 }
 
 json event_json(const EventEntry& event) {
-  json out = {{"id", event.id},           {"rev", event.rev},         {"seq", optional(event.seq)},
-              {"stamp", optional(event.stamp)}, {"kind", event.kind}, {"reason", event.reason},
-              {"details", event.details}, {"observation", nullptr}};
+  json out = {{"id", event.id},
+              {"rev", event.rev},
+              {"seq", optional(event.seq)},
+              {"stamp", optional(event.stamp)},
+              {"kind", event.kind},
+              {"reason", event.reason},
+              {"details", event.details},
+              {"observation", nullptr}};
   if (event.observation) {
     const ObservationRef& o = *event.observation;
-    out["observation"] = {
-        {"id", o.id},
-        {"det_index", o.det_index},
-        {"decision", o.decision},
-        {"detected",
-         {{"label", o.label},
-          {"color", optional(o.color)},
-          {"material", optional(o.material)},
-          {"description", optional(o.description)}}},
-        {"lsf", optional_score(o.score)},
-        {"components",
-         {{"label", optional_score(o.s_label)},
-          {"colour", optional_score(o.s_colour)},
-          {"material", optional_score(o.s_material)},
-          {"description", optional_score(o.s_description)}}}};
+    out["observation"] = {{"id", o.id},
+                          {"det_index", o.det_index},
+                          {"decision", o.decision},
+                          {"detected",
+                           {{"label", o.label},
+                            {"color", optional(o.color)},
+                            {"material", optional(o.material)},
+                            {"description", optional(o.description)}}},
+                          {"lsf", optional_score(o.score)},
+                          {"components",
+                           {{"label", optional_score(o.s_label)},
+                            {"colour", optional_score(o.s_colour)},
+                            {"material", optional_score(o.s_material)},
+                            {"description", optional_score(o.s_description)}}}};
   }
   return out;
 }
@@ -137,7 +141,9 @@ std::string observation_line(const ObservationRef& o) {
   std::string line = "detection " + std::to_string(o.det_index) + " \"" + o.label + "\"";
   if (o.score) line += ", LSF " + fixed(*o.score, 3);
   std::vector<std::pair<const char*, std::optional<double>>> parts = {
-      {"label", o.s_label}, {"colour", o.s_colour}, {"material", o.s_material},
+      {"label", o.s_label},
+      {"colour", o.s_colour},
+      {"material", o.s_material},
       {"description", o.s_description}};
   std::string components;
   for (const auto& [name, value] : parts) {
@@ -163,14 +169,13 @@ std::string nodes_table(const Answer& answer) {
   header.insert(header.end(), {"min", "max"});
   std::vector<std::vector<std::string>> rows;
   for (const NodeHit& hit : answer.results) {
-    std::vector<std::string> row = {std::to_string(hit.id),
-                                    hit.name && *hit.name != hit.label
-                                        ? hit.label + " \"" + *hit.name + "\""
-                                        : hit.label,
-                                    fixed(hit.score, 3),
-                                    hit.state,
-                                    place_cell(hit.room),
-                                    place_cell(hit.surface)};
+    std::vector<std::string> row = {
+        std::to_string(hit.id),
+        hit.name && *hit.name != hit.label ? hit.label + " \"" + *hit.name + "\"" : hit.label,
+        fixed(hit.score, 3),
+        hit.state,
+        place_cell(hit.room),
+        place_cell(hit.surface)};
     if (distances) row.push_back(hit.distance ? fixed(*hit.distance, 2) + " m" : "-");
     row.push_back(vec(hit.box.min));
     row.push_back(vec(hit.box.max));
@@ -184,13 +189,12 @@ std::string history_block(const NodeHistory& history) {
   std::vector<std::vector<std::string>> rows;
   for (const HistoryStep& step : history.steps) {
     rows.push_back({std::to_string(step.rev), step.seq ? std::to_string(*step.seq) : "-",
-                    step.stamp ? format_stamp(*step.stamp) : "-", step.state,
-                    place_cell(step.room), place_cell(step.surface),
-                    step.box ? vec(step.box->min) : "-", step.box ? vec(step.box->max) : "-",
-                    event_cell(step.events)});
+                    step.stamp ? format_stamp(*step.stamp) : "-", step.state, place_cell(step.room),
+                    place_cell(step.surface), step.box ? vec(step.box->min) : "-",
+                    step.box ? vec(step.box->max) : "-", event_cell(step.events)});
   }
   return out + render_table({"rev", "seq", "time", "state", "room", "surface", "min", "max", "why"},
-                      rows, "  ");
+                            rows, "  ");
 }
 
 std::string audit_block(const NodeAudit& audit) {
@@ -263,7 +267,8 @@ std::string format_stamp(double unix_seconds) {
   const auto day_of_era = static_cast<unsigned>(days - era * 146097);
   const unsigned year_of_era =
       (day_of_era - day_of_era / 1460 + day_of_era / 36524 - day_of_era / 146096) / 365;
-  const unsigned day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+  const unsigned day_of_year =
+      day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
   const unsigned mp = (5 * day_of_year + 2) / 153;
   const unsigned day = day_of_year - (153 * mp + 2) / 5 + 1;
   const unsigned month = mp < 10 ? mp + 3 : mp - 9;
@@ -283,9 +288,12 @@ std::string format_stamp(double unix_seconds) {
 }
 
 json to_json(const Answer& answer) {
-  json out = {{"query", answer.query},         {"canonical", answer.canonical},
-              {"form", to_string(answer.form)}, {"scorer", answer.scorer},
-              {"revision", answer.revision.revision}, {"seq", optional(answer.revision.seq)},
+  json out = {{"query", answer.query},
+              {"canonical", answer.canonical},
+              {"form", to_string(answer.form)},
+              {"scorer", answer.scorer},
+              {"revision", answer.revision.revision},
+              {"seq", optional(answer.revision.seq)},
               {"stamp", optional(answer.revision.stamp)}};
   json results = json::array();
   switch (answer.form) {
@@ -318,8 +326,10 @@ json to_json(const Answer& answer) {
                       {"stamp", optional(answer.since->stamp)}};
       for (const ChangeEntry& change : answer.changes) {
         json entry = event_json(change.event);
-        entry["node"] = {{"id", change.node_id}, {"label", change.label},
-                         {"name", optional(change.name)}, {"layer", change.layer}};
+        entry["node"] = {{"id", change.node_id},
+                         {"label", change.label},
+                         {"name", optional(change.name)},
+                         {"layer", change.layer}};
         entry["state"] = optional(change.state);
         entry["min"] = change.box ? point(change.box->min) : json();
         entry["max"] = change.box ? point(change.box->max) : json();
@@ -331,8 +341,11 @@ json to_json(const Answer& answer) {
   if (!answer.anchors.empty()) {
     json anchors = json::array();
     for (const NodeHit& anchor : answer.anchors)
-      anchors.push_back({{"id", anchor.id}, {"label", anchor.label}, {"name", optional(anchor.name)},
-                         {"layer", anchor.layer}, {"score", round3(anchor.score)}});
+      anchors.push_back({{"id", anchor.id},
+                         {"label", anchor.label},
+                         {"name", optional(anchor.name)},
+                         {"layer", anchor.layer},
+                         {"score", round3(anchor.score)}});
     out["anchors"] = std::move(anchors);
   }
   json unmatched = json::array();

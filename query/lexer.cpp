@@ -66,8 +66,8 @@ CharClass classify(char32_t c) {
 
 //! Units that may be glued to a number: "1.5m", "50cm", "5min". Not "d" or "w": "3d" is a word.
 bool is_glued_unit(std::string_view word) {
-  static constexpr std::array<std::string_view, 10> kUnits = {"m",   "cm", "mm", "s",  "sec",
-                                                              "min", "mins", "h", "hr", "hrs"};
+  static constexpr std::array<std::string_view, 10> kUnits = {"m",   "cm",   "mm", "s",  "sec",
+                                                              "min", "mins", "h",  "hr", "hrs"};
   for (std::string_view unit : kUnits)
     if (word == unit) return true;
   return false;
@@ -98,7 +98,8 @@ Token make_number(std::string_view text, Span span) {
     auto [ptr, error] = std::from_chars(text.data(), end, token.integer);
     token.is_integer = error == std::errc() && ptr == end;
   }
-  if (!std::isfinite(token.number)) throw QueryError("number '" + token.text + "' is too large", span);
+  if (!std::isfinite(token.number))
+    throw QueryError("number '" + token.text + "' is too large", span);
   return token;
 }
 
@@ -173,7 +174,8 @@ bool parse_iso8601(std::string_view text, double& unix_seconds) {
       std::size_t digits = 1;
       while (digits < rest.size() && is_ascii_digit(rest[digits])) ++digits;
       if (digits == 1 || digits > 10) return false;
-      seconds += to_int(rest.substr(1, digits - 1)) / std::pow(10.0, static_cast<double>(digits - 1));
+      seconds +=
+          to_int(rest.substr(1, digits - 1)) / std::pow(10.0, static_cast<double>(digits - 1));
       rest.remove_prefix(digits);
     }
   }
@@ -263,9 +265,9 @@ std::vector<Token> tokenize(std::string_view text) {
         tokens.push_back(make_number(run, span));
       } else if (looks_like_date(run)) {
         if (!parse_iso8601(run, stamp))
-          throw QueryError("malformed time '" + std::string(run) +
-                               "' (expected e.g. 2026-12-13T10:00:00Z)",
-                           span);
+          throw QueryError(
+              "malformed time '" + std::string(run) + "' (expected e.g. 2026-12-13T10:00:00Z)",
+              span);
         tokens.push_back({TokenKind::kTimestamp, std::string(run), stamp, false, 0, span});
       } else {
         std::string tail;

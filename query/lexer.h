@@ -24,10 +24,10 @@ enum class TokenKind {
 
 struct Token {
   TokenKind kind = TokenKind::kEnd;
-  std::string text;           //!< kWord: lower-cased; otherwise as written
-  double number = 0;          //!< kNumber: its value; kTimestamp: Unix seconds (UTC if no zone)
-  bool is_integer = false;    //!< kNumber: written without a fraction, fits std::int64_t
-  std::int64_t integer = 0;   //!< kNumber with is_integer
+  std::string text;          //!< kWord: lower-cased; otherwise as written
+  double number = 0;         //!< kNumber: its value; kTimestamp: Unix seconds (UTC if no zone)
+  bool is_integer = false;   //!< kNumber: written without a fraction, fits std::int64_t
+  std::int64_t integer = 0;  //!< kNumber with is_integer
   Span span;
 };
 

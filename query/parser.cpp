@@ -18,16 +18,16 @@ bool one_of(std::string_view word, Words words) {
 }
 
 // Words the grammar gives a meaning to (docs/query-language.md, "Vocabulary").
-const Words kFillers = {"the", "a",   "an",   "some", "any",   "all",   "every", "each",
-                            "my",  "our", "your", "his",  "her",   "their", "its",   "this",
-                            "that", "these", "those", "please", "of", "me", "to"};
+const Words kFillers = {"the",  "a",     "an",    "some",   "any", "all",   "every", "each",
+                        "my",   "our",   "your",  "his",    "her", "their", "its",   "this",
+                        "that", "these", "those", "please", "of",  "me",    "to"};
 const Words kWith = {"with", "having", "has", "have", "showing"};
 const Words kBe = {"is", "are", "was", "were"};
 const Words kRevisionWords = {"revision", "rev"};
 const Words kSeqWords = {"seq", "sequence", "frame"};
 const Words kHeadWords = {"head", "now", "present", "latest"};
-const Words kForms = {"where", "what",    "find",    "locate", "list", "show",
-                          "how",   "count",   "history", "changes", "why"};
+const Words kForms = {"where", "what",  "find",    "locate",  "list", "show",
+                      "how",   "count", "history", "changes", "why"};
 
 struct Unit {
   std::string_view word;
@@ -66,8 +66,8 @@ constexpr std::array<Unit, 19> kTimeUnits = {{{"s", 1},
                                               {"weeks", 604800},
                                               {"d", 86400}}};
 constexpr std::array<std::string_view, 13> kNumberWords = {
-    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
-    "eleven", "twelve"};
+    "zero",  "one",   "two",  "three", "four",   "five",  "six",
+    "seven", "eight", "nine", "ten",   "eleven", "twelve"};
 
 template <std::size_t N>
 const Unit* find_unit(const std::array<Unit, N>& units, std::string_view word) {
@@ -104,21 +104,21 @@ struct KindWord {
   WhyKind kind;
 };
 constexpr std::array<KindWord, 32> kWhyKinds = {{
-    {"removed", WhyKind::kRemove},     {"deleted", WhyKind::kRemove},
-    {"gone", WhyKind::kRemove},        {"missing", WhyKind::kRemove},
-    {"disappear", WhyKind::kRemove},   {"disappeared", WhyKind::kRemove},
-    {"lost", WhyKind::kRemove},        {"pruned", WhyKind::kRemove},
+    {"removed", WhyKind::kRemove},      {"deleted", WhyKind::kRemove},
+    {"gone", WhyKind::kRemove},         {"missing", WhyKind::kRemove},
+    {"disappear", WhyKind::kRemove},    {"disappeared", WhyKind::kRemove},
+    {"lost", WhyKind::kRemove},         {"pruned", WhyKind::kRemove},
     {"uncertain", WhyKind::kUncertain}, {"doubtful", WhyKind::kUncertain},
-    {"unsure", WhyKind::kUncertain},   {"moved", WhyKind::kMove},
-    {"move", WhyKind::kMove},          {"relocated", WhyKind::kMove},
-    {"updated", WhyKind::kUpdate},     {"update", WhyKind::kUpdate},
-    {"changed", WhyKind::kUpdate},     {"change", WhyKind::kUpdate},
-    {"spawned", WhyKind::kSpawn},      {"spawn", WhyKind::kSpawn},
-    {"created", WhyKind::kSpawn},      {"added", WhyKind::kSpawn},
-    {"appear", WhyKind::kSpawn},       {"appeared", WhyKind::kSpawn},
-    {"new", WhyKind::kSpawn},          {"found", WhyKind::kSpawn},
-    {"recovered", WhyKind::kRecover},  {"recover", WhyKind::kRecover},
-    {"restored", WhyKind::kRecover},   {"back", WhyKind::kRecover},
+    {"unsure", WhyKind::kUncertain},    {"moved", WhyKind::kMove},
+    {"move", WhyKind::kMove},           {"relocated", WhyKind::kMove},
+    {"updated", WhyKind::kUpdate},      {"update", WhyKind::kUpdate},
+    {"changed", WhyKind::kUpdate},      {"change", WhyKind::kUpdate},
+    {"spawned", WhyKind::kSpawn},       {"spawn", WhyKind::kSpawn},
+    {"created", WhyKind::kSpawn},       {"added", WhyKind::kSpawn},
+    {"appear", WhyKind::kSpawn},        {"appeared", WhyKind::kSpawn},
+    {"new", WhyKind::kSpawn},           {"found", WhyKind::kSpawn},
+    {"recovered", WhyKind::kRecover},   {"recover", WhyKind::kRecover},
+    {"restored", WhyKind::kRecover},    {"back", WhyKind::kRecover},
     {"reparented", WhyKind::kReparent}, {"reparent", WhyKind::kReparent},
 }};
 
@@ -128,8 +128,8 @@ std::optional<WhyKind> why_kind(std::string_view word) {
   return std::nullopt;
 }
 
-const Words kWhyAuxiliaries = {"marked", "become", "became", "get", "got", "been", "being",
-                                   "made", "considered"};
+const Words kWhyAuxiliaries = {"marked", "become", "became", "get",       "got",
+                               "been",   "being",  "made",   "considered"};
 
 // Words that end a phrase in a given form (besides places, times and the end of the query).
 using Stops = bool (*)(std::string_view word);
@@ -195,8 +195,7 @@ class Parser {
         // "(tell me) where the hammer is": the verb comes last.
         const Span verb{peek().span.offset, 0};
         query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
-        if (!peek_word_in(kBe))
-          fail("expected 'is' or 'was' here", verb, replace(verb, "is"));
+        if (!peek_word_in(kBe)) fail("expected 'is' or 'was' here", verb, replace(verb, "is"));
         advance();
       } else {
         if (word == "where") advance();
@@ -261,8 +260,8 @@ class Parser {
     parse_time_clauses(query);
     // A place may also follow the time: "where was the mug at revision 3 on the desk".
     if (query.at && relation_ahead() &&
-        (query.form == Form::kLocate || query.form == Form::kList ||
-         query.form == Form::kCount || query.form == Form::kHistory)) {
+        (query.form == Form::kLocate || query.form == Form::kList || query.form == Form::kCount ||
+         query.form == Form::kHistory)) {
       parse_trailing_place(query.subject, query.form == Form::kCount ? count_stops : no_stops);
       parse_time_clauses(query);
     }
@@ -313,10 +312,14 @@ class Parser {
   }
   std::string describe(const Token& token) const {
     switch (token.kind) {
-      case TokenKind::kWord: return "word '" + token.text + "'";
-      case TokenKind::kNumber: return "number " + token.text;
-      case TokenKind::kTimestamp: return "time " + token.text;
-      case TokenKind::kEnd: return token.text.empty() ? "end of query" : "'" + token.text + "'";
+      case TokenKind::kWord:
+        return "word '" + token.text + "'";
+      case TokenKind::kNumber:
+        return "number " + token.text;
+      case TokenKind::kTimestamp:
+        return "time " + token.text;
+      case TokenKind::kEnd:
+        return token.text.empty() ? "end of query" : "'" + token.text + "'";
     }
     return "'" + token.text + "'";
   }
@@ -359,7 +362,8 @@ class Parser {
     const std::string_view fix =
         token.kind == TokenKind::kWord ? nearest(token.text, kBe) : std::string_view();
     if (!fix.empty())
-      fail("expected 'is' or 'was', not '" + token.text + "'", token.span, replace(token.span, fix));
+      fail("expected 'is' or 'was', not '" + token.text + "'", token.span,
+           replace(token.span, fix));
     fail("expected 'is' or 'was' here", Span{token.span.offset, 0},
          token.kind == TokenKind::kEnd ? std::string(example)
                                        : replace(Span{token.span.offset, 0}, "is"));
@@ -430,7 +434,8 @@ class Parser {
 
   bool time_clause_ahead() const {
     if (peek_word("at") || (peek_word("as") && peek_word("of", 1))) return true;
-    if (peek_word_in({"in", "during"}) && peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&
+    if (peek_word_in({"in", "during"}) &&
+        peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&
         peek(2).kind == TokenKind::kNumber)
       return true;
     if (peek(0).kind == TokenKind::kTimestamp) return true;
@@ -513,14 +518,15 @@ class Parser {
       const Span at = peek().span;
       advance();
       const Token& next = peek();
-      const bool time_word =
-          next.kind != TokenKind::kWord || peek_word_in(kRevisionWords) ||
-          peek_word_in(kSeqWords) || peek_word_in(kHeadWords) || peek_word("time") || ago_ahead();
+      const bool time_word = next.kind != TokenKind::kWord || peek_word_in(kRevisionWords) ||
+                             peek_word_in(kSeqWords) || peek_word_in(kHeadWords) ||
+                             peek_word("time") || ago_ahead();
       if (!time_word &&
           nearest(next.text, {"revision", "rev", "seq", "sequence", "time", "head"}).empty())
-        fail("'at' starts a time (at revision N, at seq N, at 2026-12-13T10:00:00Z); for a place "
-             "say on, in or near",
-             at, replace(at, "near"));
+        fail(
+            "'at' starts a time (at revision N, at seq N, at 2026-12-13T10:00:00Z); for a place "
+            "say on, in or near",
+            at, replace(at, "near"));
       time = parse_reference("at");
     } else if (peek_word("as")) {
       advance(), advance();
@@ -551,8 +557,8 @@ class Parser {
   // ---- phrases ----
   bool relation_ahead() const {
     if (peek_word_in({"on", "onto", "upon", "in", "inside", "into", "within", "near", "nearby",
-                      "beside", "by", "under", "below", "beneath", "underneath", "above",
-                      "over", "atop"}))
+                      "beside", "by", "under", "below", "beneath", "underneath", "above", "over",
+                      "atop"}))
       return true;
     return peek_word_in({"next", "close"}) && peek_word("to", 1);
   }
@@ -676,8 +682,7 @@ class Parser {
     Phrase phrase = parse_phrase(stops);
     if (phrase.empty()) {
       const Token& token = peek();
-      fail("expected what to look for after '" + std::string(after) + "', found " +
-               describe(token),
+      fail("expected what to look for after '" + std::string(after) + "', found " + describe(token),
            Span{token.span.offset, token.span.length}, std::string(example));
     }
     return phrase;
@@ -703,7 +708,8 @@ class Parser {
       }
       if (accept("has") || accept("have")) {
         if (!accept("changed"))
-          fail("expected 'changed' after 'what has'", peek().span, "what has changed since revision <n>");
+          fail("expected 'changed' after 'what has'", peek().span,
+               "what has changed since revision <n>");
         parse_changes(query);
         return;
       }
@@ -728,19 +734,19 @@ class Parser {
     accept("there");
     if (!relation_ahead()) {
       const Token& token = peek();
-      const std::string_view fix =
-          token.kind == TokenKind::kWord
-              ? nearest(token.text, {"on", "in", "inside", "near", "under", "above", "below", "within"})
-              : std::string_view();
+      const std::string_view fix = token.kind == TokenKind::kWord
+                                       ? nearest(token.text, {"on", "in", "inside", "near", "under",
+                                                              "above", "below", "within"})
+                                       : std::string_view();
       std::string suggestion = "what is on the table";
       if (!fix.empty()) {
         suggestion = replace(token.span, fix);
       } else if (token.kind == TokenKind::kWord) {
         suggestion = "where is " + std::string(text_.substr(token.span.offset));
       }
-      fail("expected on, in, near, under, above or within after 'what is', found " +
-               describe(token),
-           token.span, suggestion);
+      fail(
+          "expected on, in, near, under, above or within after 'what is', found " + describe(token),
+          token.span, suggestion);
     }
     parse_trailing_place(query.subject, no_stops);
   }
@@ -783,9 +789,9 @@ class Parser {
       query.at = parse_reference("and");
     } else if (!time_clause_ahead()) {
       const Token& token = peek();
-      const std::string_view fix =
-          token.kind == TokenKind::kWord ? nearest(token.text, {"since", "between", "at"})
-                                         : std::string_view();
+      const std::string_view fix = token.kind == TokenKind::kWord
+                                       ? nearest(token.text, {"since", "between", "at"})
+                                       : std::string_view();
       fail("expected since, between or at after 'changes', found " + describe(token), token.span,
            fix.empty() ? std::string("changes since revision <n>") : replace(token.span, fix));
     }
@@ -804,7 +810,7 @@ class Parser {
         token.kind == TokenKind::kWord ? why_kind(token.text) : std::nullopt;
     if (!kind) {
       // The phrase swallowed every word: the last one should have said what happened.
-      const Word* last = query.subject.place ? nullptr
+      const Word* last = query.subject.place           ? nullptr
                          : query.subject.words.empty() ? nullptr
                                                        : &query.subject.words.back();
       std::string suggestion = replace(Span{token.span.offset, 0}, "removed");
@@ -820,9 +826,10 @@ class Parser {
         const std::string_view fix = nearest_in(last->text, kinds);
         if (!fix.empty()) suggestion = replace(last->span, fix);
       }
-      fail("expected what happened at the end of a why question: removed, moved, uncertain, "
-           "updated, spawned or recovered",
-           span, suggestion);
+      fail(
+          "expected what happened at the end of a why question: removed, moved, uncertain, "
+          "updated, spawned or recovered",
+          span, suggestion);
     }
     query.why = *kind;
     advance();

@@ -17,45 +17,33 @@ namespace {
 // Curated, small on purpose: a word here is read as a colour or material of the thing, not as
 // part of its name. Gold and silver are both; they are read as colours.
 constexpr std::string_view kColourWords[] = {
-    "red",    "green",   "blue",   "yellow",  "orange", "purple", "violet",  "pink",
-    "brown",  "black",   "white",  "gray",    "silver", "gold",   "beige",   "cyan",
-    "magenta", "turquoise", "teal", "navy",   "maroon", "crimson", "olive",  "tan",
-    "cream",  "ivory",   "khaki",  "lime",    "indigo", "lavender", "scarlet", "burgundy",
-    "amber",   "coral",  "salmon",  "mint",   "aqua",   "charcoal", "transparent",
-    "clear",  "dark",    "light",  "pale",    "bright"};
+    "red",     "green",     "blue",   "yellow", "orange", "purple",   "violet",      "pink",
+    "brown",   "black",     "white",  "gray",   "silver", "gold",     "beige",       "cyan",
+    "magenta", "turquoise", "teal",   "navy",   "maroon", "crimson",  "olive",       "tan",
+    "cream",   "ivory",     "khaki",  "lime",   "indigo", "lavender", "scarlet",     "burgundy",
+    "amber",   "coral",     "salmon", "mint",   "aqua",   "charcoal", "transparent", "clear",
+    "dark",    "light",     "pale",   "bright"};
 constexpr std::string_view kMaterialWords[] = {
-    "wood",    "metal",   "plastic",  "glass",    "ceramic",   "porcelain", "steel",
-    "iron",    "aluminium", "paper",  "cardboard", "fabric",   "cloth",     "cotton",
-    "wool",    "leather", "rubber",   "stone",    "marble",    "concrete",  "silicone",
-    "foam",    "copper",  "brass",    "bronze",   "chrome",    "bamboo",    "wicker",
-    "clay",    "cork",    "vinyl",    "nylon",    "polyester", "denim",     "velvet",
-    "silk",    "linen",   "granite",  "tin",      "titanium",  "acrylic",   "carbon"};
+    "wood", "metal",     "plastic", "glass",     "ceramic",   "porcelain", "steel",
+    "iron", "aluminium", "paper",   "cardboard", "fabric",    "cloth",     "cotton",
+    "wool", "leather",   "rubber",  "stone",     "marble",    "concrete",  "silicone",
+    "foam", "copper",    "brass",   "bronze",    "chrome",    "bamboo",    "wicker",
+    "clay", "cork",      "vinyl",   "nylon",     "polyester", "denim",     "velvet",
+    "silk", "linen",     "granite", "tin",       "titanium",  "acrylic",   "carbon"};
 
 struct Rewrite {
   std::string_view from;
   std::string_view to;
 };
 // Adjectives and spellings that name the same material or colour as a stored noun.
-constexpr std::array<Rewrite, 20> kRewrites = {{{"wooden", "wood"},
-                                                {"woody", "wood"},
-                                                {"metallic", "metal"},
-                                                {"metal's", "metal"},
-                                                {"glassy", "glass"},
-                                                {"woolen", "wool"},
-                                                {"woollen", "wool"},
-                                                {"leathery", "leather"},
-                                                {"stony", "stone"},
-                                                {"rubbery", "rubber"},
-                                                {"steely", "steel"},
-                                                {"papery", "paper"},
-                                                {"plasticky", "plastic"},
-                                                {"aluminum", "aluminium"},
-                                                {"ceramics", "ceramic"},
-                                                {"grey", "gray"},
-                                                {"greyish", "gray"},
-                                                {"grayish", "gray"},
-                                                {"golden", "gold"},
-                                                {"silvery", "silver"}}};
+constexpr std::array<Rewrite, 20> kRewrites = {
+    {{"wooden", "wood"},       {"woody", "wood"},         {"metallic", "metal"},
+     {"metal's", "metal"},     {"glassy", "glass"},       {"woolen", "wool"},
+     {"woollen", "wool"},      {"leathery", "leather"},   {"stony", "stone"},
+     {"rubbery", "rubber"},    {"steely", "steel"},       {"papery", "paper"},
+     {"plasticky", "plastic"}, {"aluminum", "aluminium"}, {"ceramics", "ceramic"},
+     {"grey", "gray"},         {"greyish", "gray"},       {"grayish", "gray"},
+     {"golden", "gold"},       {"silvery", "silver"}}};
 
 template <std::size_t N>
 bool contains(const std::string_view (&words)[N], std::string_view word) {
@@ -161,11 +149,11 @@ class LexicalPhrase : public PreparedPhrase {
         head_needs_description = true;
       }
     }
-    const double bound = (kHeadWeight * (head_needs_description ? kHeadInDescription : label) +
-                          (has_colour_ ? kColourWeight : 0) +
-                          (has_material_ ? kMaterialWeight : 0) +
-                          (detail_count_ > 0 ? kDetailWeight : 0)) /
-                         weight_total_;
+    const double bound =
+        (kHeadWeight * (head_needs_description ? kHeadInDescription : label) +
+         (has_colour_ ? kColourWeight : 0) + (has_material_ ? kMaterialWeight : 0) +
+         (detail_count_ > 0 ? kDetailWeight : 0)) /
+        weight_total_;
     if (bound < floor) return bound;
 
     const std::vector<std::string>& description =
@@ -292,12 +280,12 @@ std::string normalise_word(std::string_view word) {
   // English plurals, conservatively: "mugs", "boxes", "batteries"; not "glass", "cactus".
   const std::string_view view = out;
   if (view.size() > 4 && ends_with(view, "ies")) return out.substr(0, out.size() - 3) + "y";
-  if (view.size() > 4 && (ends_with(view, "ches") || ends_with(view, "shes") ||
-                          ends_with(view, "sses") || ends_with(view, "xes") ||
-                          ends_with(view, "zes")))
+  if (view.size() > 4 &&
+      (ends_with(view, "ches") || ends_with(view, "shes") || ends_with(view, "sses") ||
+       ends_with(view, "xes") || ends_with(view, "zes")))
     return out.substr(0, out.size() - 2);
-  if (view.size() > 3 && ends_with(view, "s") && !ends_with(view, "ss") &&
-      !ends_with(view, "us") && !ends_with(view, "is"))
+  if (view.size() > 3 && ends_with(view, "s") && !ends_with(view, "ss") && !ends_with(view, "us") &&
+      !ends_with(view, "is"))
     return out.substr(0, out.size() - 1);
   return out;
 }

@@ -6,9 +6,9 @@
 #include <limits>
 #include <string_view>
 
+#include "engine/store/rows.h"
 #include "query/error.h"
 #include "query/format.h"
-#include "engine/store/rows.h"
 
 namespace lost3dsg::query {
 
@@ -25,8 +25,7 @@ const std::string kNodeColumns =
     "SELECT P.ID, n.layer, n.name, " + rows::node_state_columns("P.") +
     ", lost3dsg_phrase_score(?1, P.ID, P.label, n.name, P.color, P.material, P.description) ";
 
-constexpr std::string_view kFromHead =
-    "FROM nodes n WHERE n.state IN ('persistent', 'uncertain')";
+constexpr std::string_view kFromHead = "FROM nodes n WHERE n.state IN ('persistent', 'uncertain')";
 // Candidates of a place at head: boxes the R*Tree finds around the anchor, and the anchor's
 // children (which "on" and "in" accept whatever their boxes).
 constexpr std::string_view kFromHeadPlace =
@@ -92,7 +91,9 @@ Sql build_select(const NodeSelect& select) {
     case Access::kVersionsByNode:
       sql.text += Store::versions_alive_at(VersionsAccess::kByNode, "?6");
       break;
-    case Access::kAllNodes: sql.text += kFromAllNodes; break;
+    case Access::kAllNodes:
+      sql.text += kFromAllNodes;
+      break;
   }
   if (select.access != Access::kHead) use({kRevision});
   sql.text += kLayerFilter;
@@ -106,19 +107,23 @@ Sql build_select(const NodeSelect& select) {
   if (select.place) {
     sql.text += with_alias(kPlaceFilter, select.access);
     use({kAnchorId, kParentId, kFootX0, kFootX1, kFootY0, kFootY1, kMinZ0, kMinZ1, kCentreZ0,
-         kCentreZ1, kDistance2, kAnchorX0, kAnchorY0, kAnchorZ0, kAnchorX1, kAnchorY1,
-         kAnchorZ1});
+         kCentreZ1, kDistance2, kAnchorX0, kAnchorY0, kAnchorZ0, kAnchorX1, kAnchorY1, kAnchorZ1});
   }
   return sql;
 }
 
 LayerSet layers_for(const Phrase& phrase) {
   switch (phrase.node_class) {
-    case NodeClass::kThing: return {false, true, true};
-    case NodeClass::kObject: return {false, false, true};
-    case NodeClass::kSurface: return {false, true, false};
-    case NodeClass::kRoom: return {true, false, false};
-    case NodeClass::kUnspecified: break;
+    case NodeClass::kThing:
+      return {false, true, true};
+    case NodeClass::kObject:
+      return {false, false, true};
+    case NodeClass::kSurface:
+      return {false, true, false};
+    case NodeClass::kRoom:
+      return {true, false, false};
+    case NodeClass::kUnspecified:
+      break;
   }
   // "what is on the table" asks for things, not rooms; a named thing may be a room too.
   return phrase.words.empty() ? LayerSet{false, true, true} : LayerSet{true, true, true};
@@ -155,7 +160,8 @@ class TimeResolver {
   //! The revision an "at" clause means. Throws QueryError when there is none.
   std::int64_t at(const TimeRef& time) {
     switch (time.kind) {
-      case TimeRef::Kind::kHead: return head_;
+      case TimeRef::Kind::kHead:
+        return head_;
       case TimeRef::Kind::kRevision:
         if (time.number < 0 || time.number > head_ || !store_.has_revision(time.number))
           throw QueryError("revision " + std::to_string(time.number) +
@@ -183,20 +189,24 @@ class TimeResolver {
   //! The revision a "since" clause means: before the first frame is the empty scene, 0.
   std::int64_t since(const TimeRef& time) {
     switch (time.kind) {
-      case TimeRef::Kind::kSeq: return store_.revision_at_seq(time.number).value_or(0);
+      case TimeRef::Kind::kSeq:
+        return store_.revision_at_seq(time.number).value_or(0);
       case TimeRef::Kind::kStamp:
-      case TimeRef::Kind::kAgo: return store_.revision_at_stamp(stamp_of(time)).value_or(0);
-      default: return at(time);
+      case TimeRef::Kind::kAgo:
+        return store_.revision_at_stamp(stamp_of(time)).value_or(0);
+      default:
+        return at(time);
     }
   }
 
  private:
   double stamp_of(const TimeRef& time) const {
     if (time.kind == TimeRef::Kind::kStamp) return time.seconds;
-    const double now = options_.now ? *options_.now
-                                    : std::chrono::duration<double>(
-                                          std::chrono::system_clock::now().time_since_epoch())
-                                          .count();
+    const double now =
+        options_.now
+            ? *options_.now
+            : std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+                  .count();
     return now - time.seconds;
   }
 
@@ -219,10 +229,14 @@ void describe_select(const NodeSelect& select, int depth, std::string& out) {
 
 const char* to_string(Access access) {
   switch (access) {
-    case Access::kHead: return "head (nodes, node_boxes R*Tree)";
-    case Access::kVersionsAlive: return "node_versions_alive index";
-    case Access::kVersionsByNode: return "node_versions primary key, per node";
-    case Access::kAllNodes: return "nodes, removed included";
+    case Access::kHead:
+      return "head (nodes, node_boxes R*Tree)";
+    case Access::kVersionsAlive:
+      return "node_versions_alive index";
+    case Access::kVersionsByNode:
+      return "node_versions primary key, per node";
+    case Access::kAllNodes:
+      return "nodes, removed included";
   }
   return "";
 }
@@ -240,8 +254,12 @@ PlaceBounds place_bounds(Relation relation, double distance, const Box& anchor) 
       b.centre_z0 = anchor.min.z();
       b.centre_z1 = top;
       break;
-    case Relation::kUnder: b.centre_z1 = top - kUnderMargin; break;
-    case Relation::kAbove: b.min_z0 = top - kOnBelow; break;
+    case Relation::kUnder:
+      b.centre_z1 = top - kUnderMargin;
+      break;
+    case Relation::kAbove:
+      b.min_z0 = top - kOnBelow;
+      break;
     case Relation::kNear:
     case Relation::kWithin:
       b.foot_x0 = b.foot_y0 = -kInfinity;
@@ -278,7 +296,8 @@ Plan make_plan(const Query& query, Store& store, const PlanOptions& options) {
   const std::optional<TimeRef>& at = query.at ? query.at : options.default_at;
   plan.revision = at ? times.at(*at) : times.head();
   if (query.form == Form::kChanges) {
-    plan.since = query.since ? times.since(*query.since) : std::max<std::int64_t>(0, plan.revision - 1);
+    plan.since =
+        query.since ? times.since(*query.since) : std::max<std::int64_t>(0, plan.revision - 1);
     if (*plan.since > plan.revision)
       throw QueryError("the start of the range (revision " + std::to_string(*plan.since) +
                            ") is after its end (revision " + std::to_string(plan.revision) + ")",
@@ -292,8 +311,8 @@ Plan make_plan(const Query& query, Store& store, const PlanOptions& options) {
   plan.subject = make_select(query.subject, audit ? Access::kAllNodes : plan.access, plan.access);
   if (query.form == Form::kWhy) {
     plan.why = query.why;
-    plan.unfiltered = std::make_unique<NodeSelect>(
-        make_select(query.subject, Access::kAllNodes, plan.access));
+    plan.unfiltered =
+        std::make_unique<NodeSelect>(make_select(query.subject, Access::kAllNodes, plan.access));
     plan.subject.having_event = query.why;
     plan.subject.sql = build_select(plan.subject);
   }
@@ -306,8 +325,8 @@ std::int64_t resolve_time(const TimeRef& time, Store& store, std::optional<doubl
 }
 
 std::string Plan::describe() const {
-  std::string out = "form " + std::string(to_string(form)) + ", revision " +
-                    std::to_string(revision);
+  std::string out =
+      "form " + std::string(to_string(form)) + ", revision " + std::to_string(revision);
   if (since) out += ", since revision " + std::to_string(*since);
   out += "\n";
   if (form != Form::kChanges) describe_select(subject, 0, out);

@@ -36,15 +36,30 @@ enum Param : int {
   kLayerObject,     //!< 'object' or NULL
   kState,           //!< 'persistent', 'uncertain' or NULL (either)
   kRevision,
-  kEventKind,       //!< why: the kind of event the node must have had
-  kAnchorId,        //!< place: the anchor itself is never a candidate
-  kParentId,        //!< place: children of the anchor (on, in) or NULL
-  kFootX0, kFootX1, kFootY0, kFootY1,  //!< the candidate's centre lies over this footprint
-  kMinZ0, kMinZ1,                      //!< its bottom lies in [kMinZ0, kMinZ1]
-  kCentreZ0, kCentreZ1,                //!< its centre height lies in [kCentreZ0, kCentreZ1]
-  kDistance2,                          //!< squared box-to-box distance to the anchor at most
-  kAnchorX0, kAnchorY0, kAnchorZ0, kAnchorX1, kAnchorY1, kAnchorZ1,
-  kBoxX0, kBoxX1, kBoxY0, kBoxY1, kBoxZ0, kBoxZ1,  //!< R*Tree search box (head only)
+  kEventKind,  //!< why: the kind of event the node must have had
+  kAnchorId,   //!< place: the anchor itself is never a candidate
+  kParentId,   //!< place: children of the anchor (on, in) or NULL
+  kFootX0,
+  kFootX1,
+  kFootY0,
+  kFootY1,  //!< the candidate's centre lies over this footprint
+  kMinZ0,
+  kMinZ1,  //!< its bottom lies in [kMinZ0, kMinZ1]
+  kCentreZ0,
+  kCentreZ1,   //!< its centre height lies in [kCentreZ0, kCentreZ1]
+  kDistance2,  //!< squared box-to-box distance to the anchor at most
+  kAnchorX0,
+  kAnchorY0,
+  kAnchorZ0,
+  kAnchorX1,
+  kAnchorY1,
+  kAnchorZ1,
+  kBoxX0,
+  kBoxX1,
+  kBoxY0,
+  kBoxY1,
+  kBoxZ0,
+  kBoxZ1,  //!< R*Tree search box (head only)
 };
 
 //! A statement and the parameters its text uses.
@@ -64,9 +79,9 @@ struct PlaceBounds {
 //! The predicate `relation` (with `distance` for near/within) means around `anchor`.
 PlaceBounds place_bounds(Relation relation, double distance, const Box& anchor);
 //! Tolerances of the relations, metres.
-inline constexpr double kOnBelow = 0.05;     //!< on: bottom at most this below the anchor's top
-inline constexpr double kOnAbove = 0.10;     //!< on: bottom at most this above the anchor's top
-inline constexpr double kUnderMargin = 0.05; //!< under: centre at least this below the top
+inline constexpr double kOnBelow = 0.05;      //!< on: bottom at most this below the anchor's top
+inline constexpr double kOnAbove = 0.10;      //!< on: bottom at most this above the anchor's top
+inline constexpr double kUnderMargin = 0.05;  //!< under: centre at least this below the top
 
 //! Which layers a select admits.
 struct LayerSet {
@@ -78,13 +93,13 @@ struct PlaceStep;
 //! Candidate nodes for one phrase: the phrase's words score them, its class, state and place
 //! filter them.
 struct NodeSelect {
-  const Phrase* phrase = nullptr;        //!< owned by the Query, which must outlive the plan
+  const Phrase* phrase = nullptr;  //!< owned by the Query, which must outlive the plan
   LayerSet layers;
-  std::optional<std::string> state;      //!< bound to kState
-  std::optional<WhyKind> having_event; //!< why: only nodes that had such an event
+  std::optional<std::string> state;     //!< bound to kState
+  std::optional<WhyKind> having_event;  //!< why: only nodes that had such an event
   Access access = Access::kHead;
   std::unique_ptr<PlaceStep> place;
-  Sql sql;                               //!< columns: see kNodeColumns in planner.cpp
+  Sql sql;  //!< columns: see kNodeColumns in planner.cpp
 };
 
 struct PlaceStep {
@@ -104,7 +119,7 @@ struct Plan {
   std::optional<std::int64_t> since;       //!< kChanges: exclusive lower end
   Access access = Access::kHead;           //!< how states at `revision` are read
   NodeSelect subject;                      //!< all forms but kChanges
-  std::optional<WhyKind> why;            //!< kWhy
+  std::optional<WhyKind> why;              //!< kWhy
   std::unique_ptr<NodeSelect> unfiltered;  //!< kWhy: the subject without the event filter
   //! Multi-line description: revision, access path, each step's SQL.
   std::string describe() const;
@@ -126,8 +141,22 @@ std::int64_t resolve_time(const TimeRef& time, Store& store, std::optional<doubl
 
 //! Columns of every NodeSelect's rows, in order.
 enum NodeColumn : int {
-  kColId, kColLayer, kColName, kColState, kColParent, kColLabel, kColColor, kColMaterial,
-  kColDescription, kColMinX, kColMinY, kColMinZ, kColMaxX, kColMaxY, kColMaxZ, kColScore,
+  kColId,
+  kColLayer,
+  kColName,
+  kColState,
+  kColParent,
+  kColLabel,
+  kColColor,
+  kColMaterial,
+  kColDescription,
+  kColMinX,
+  kColMinY,
+  kColMinZ,
+  kColMaxX,
+  kColMaxY,
+  kColMaxZ,
+  kColScore,
 };
 
 }  // namespace lost3dsg::query

@@ -125,10 +125,11 @@ class SemanticPhrase : public PreparedPhrase {
     std::set<std::string> seen;
     for (std::size_t i = 0; i < words_.size(); ++i) {
       const RoledWord& word = words_[i];
-      const bool fitted = word.role == WordRole::kHead       ? fitted_head_
-                          : word.role == WordRole::kColour   ? fitted_colour_
-                          : word.role == WordRole::kMaterial ? fitted_material_
-                          : !vector_.empty() || fitted_details_.count(i) > 0;
+      const bool fitted = word.role == WordRole::kHead     ? fitted_head_
+                          : word.role == WordRole::kColour ? fitted_colour_
+                          : word.role == WordRole::kMaterial
+                              ? fitted_material_
+                              : !vector_.empty() || fitted_details_.count(i) > 0;
       if (!fitted && seen.insert(word.text).second) out.push_back({word.text, {}});
     }
     return out;

@@ -27,13 +27,14 @@ constexpr std::string_view kHelp =
     "  .quit                 leave (also .exit, or end of input)\n"
     "Queries (docs/query-language.md has the grammar):\n";
 
-constexpr std::string_view kDotCommands[] = {".help", ".mode", ".revision", ".at", ".sql",
-                                             ".schema", ".explain", ".quit", ".exit"};
+constexpr std::string_view kDotCommands[] = {".help",   ".mode",    ".revision", ".at",  ".sql",
+                                             ".schema", ".explain", ".quit",     ".exit"};
 constexpr std::string_view kKeywords[] = {
-    "where", "what", "find", "list", "how", "many", "history", "changes", "changed", "why",
-    "since", "between", "revision", "seq", "time", "head", "minutes", "hours", "seconds", "ago",
-    "within", "near", "under", "above", "inside", "objects", "surfaces", "rooms", "things",
-    "uncertain", "persistent", "removed", "moved", "there", "with"};
+    "where",   "what",      "find",       "list",    "how",     "many",     "history",
+    "changes", "changed",   "why",        "since",   "between", "revision", "seq",
+    "time",    "head",      "minutes",    "hours",   "seconds", "ago",      "within",
+    "near",    "under",     "above",      "inside",  "objects", "surfaces", "rooms",
+    "things",  "uncertain", "persistent", "removed", "moved",   "there",    "with"};
 
 std::string_view trim(std::string_view text) {
   const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
@@ -63,19 +64,19 @@ bool pragma_allowed(std::string_view name, const char* argument) {
                       "foreign_key_list"}))
     return true;
   return argument == nullptr &&
-         one_of(pragma, {"user_version", "schema_version", "application_id", "page_count",
-                         "page_size", "freelist_count", "journal_mode", "encoding",
-                         "database_list", "table_list", "compile_options", "function_list",
-                         "module_list", "pragma_list", "collation_list", "data_version",
-                         "foreign_key_check", "quick_check", "integrity_check", "query_only"});
+         one_of(pragma, {"user_version",      "schema_version", "application_id",  "page_count",
+                         "page_size",         "freelist_count", "journal_mode",    "encoding",
+                         "database_list",     "table_list",     "compile_options", "function_list",
+                         "module_list",       "pragma_list",    "collation_list",  "data_version",
+                         "foreign_key_check", "quick_check",    "integrity_check", "query_only"});
 }
 
-int authorise(void*, int action, const char* first, const char* second, const char*,
-              const char*) {
+int authorise(void*, int action, const char* first, const char* second, const char*, const char*) {
   switch (action) {
     case SQLITE_SELECT:
     case SQLITE_READ:
-    case SQLITE_RECURSIVE: return SQLITE_OK;
+    case SQLITE_RECURSIVE:
+      return SQLITE_OK;
     case SQLITE_FUNCTION:
       return second != nullptr && one_of(lower(second), {"load_extension", "fts3_tokenizer",
                                                          "readfile", "writefile", "edit"})
@@ -83,7 +84,8 @@ int authorise(void*, int action, const char* first, const char* second, const ch
                  : SQLITE_OK;
     case SQLITE_PRAGMA:
       return first != nullptr && pragma_allowed(first, second) ? SQLITE_OK : SQLITE_DENY;
-    default: return SQLITE_DENY;
+    default:
+      return SQLITE_DENY;
   }
 }
 
@@ -104,8 +106,7 @@ RawStatement prepare_read_only(sqlite3* db, std::string_view sql) {
   sqlite3_set_authorizer(db, authorise, nullptr);
   sqlite3_stmt* raw = nullptr;
   const char* tail = nullptr;
-  const int rc =
-      sqlite3_prepare_v2(db, body.data(), static_cast<int>(body.size()), &raw, &tail);
+  const int rc = sqlite3_prepare_v2(db, body.data(), static_cast<int>(body.size()), &raw, &tail);
   sqlite3_set_authorizer(db, nullptr, nullptr);
   RawStatement stmt(raw);
   if (rc != SQLITE_OK) {
@@ -123,9 +124,12 @@ RawStatement prepare_read_only(sqlite3* db, std::string_view sql) {
 
 json cell_json(sqlite3_stmt* stmt, int column) {
   switch (sqlite3_column_type(stmt, column)) {
-    case SQLITE_INTEGER: return sqlite3_column_int64(stmt, column);
-    case SQLITE_FLOAT: return sqlite3_column_double(stmt, column);
-    case SQLITE_NULL: return nullptr;
+    case SQLITE_INTEGER:
+      return sqlite3_column_int64(stmt, column);
+    case SQLITE_FLOAT:
+      return sqlite3_column_double(stmt, column);
+    case SQLITE_NULL:
+      return nullptr;
     case SQLITE_BLOB:
       return "<blob " + std::to_string(sqlite3_column_bytes(stmt, column)) + " bytes>";
     default:
@@ -261,7 +265,8 @@ void Shell::run_sql(std::string_view sql, std::ostream& out) {
   while ((rc = sqlite3_step(stmt.get())) == SQLITE_ROW) {
     if (mode_ == OutputMode::kJson) {
       json row = json::object();
-      for (int i = 0; i < columns; ++i) row[header[static_cast<std::size_t>(i)]] = cell_json(stmt.get(), i);
+      for (int i = 0; i < columns; ++i)
+        row[header[static_cast<std::size_t>(i)]] = cell_json(stmt.get(), i);
       array.push_back(std::move(row));
     } else {
       std::vector<std::string> row;

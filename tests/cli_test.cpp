@@ -63,8 +63,9 @@ TEST(Cli, VerboseIngestPrintsEveryEventAndEveryDetectionThatWaits) {
                              quoted(dir / "frames.jsonl"));
   ASSERT_EQ(ingest.status, 0) << ingest.err;
   EXPECT_THAT(ingest.out, HasSubstr("rev 1 seq 1: spawn     #1 mug: "));
-  EXPECT_THAT(ingest.out,
-              HasSubstr("rev 1 seq 1: pending   apple (confidence 0.40): waits for a second sighting"));
+  EXPECT_THAT(
+      ingest.out,
+      HasSubstr("rev 1 seq 1: pending   apple (confidence 0.40): waits for a second sighting"));
 }
 
 TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
@@ -104,15 +105,16 @@ TEST(Cli, ReplayingAFileChangesNothing) {
 TEST(Cli, RejectedLinesAreReportedAndTheRestIsApplied) {
   TempDir dir;
   const auto input = dir / "bad.jsonl";
-  testing::write_file(input,
-                      R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,0.1,0.1]}]})"
-                      "\n"
-                      R"({"type": "frame", "seq": 2, "stamp": 2, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,-0.1,0.1]}]})"
-                      "\n"
-                      "{not json\n"
-                      "\n"
-                      R"({"type": "frame", "seq": 3, "stamp": 3, "detections": []})"
-                      "\n");
+  testing::write_file(
+      input,
+      R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,0.1,0.1]}]})"
+      "\n"
+      R"({"type": "frame", "seq": 2, "stamp": 2, "detections": [{"label": "mug", "min": [0,0,0], "max": [0.1,-0.1,0.1]}]})"
+      "\n"
+      "{not json\n"
+      "\n"
+      R"({"type": "frame", "seq": 3, "stamp": 3, "detections": []})"
+      "\n");
   const auto db = dir / "scene.db";
   auto result = run_lost3dsg("ingest " + quoted(db) + " " + quoted(input));
   EXPECT_EQ(result.status, 1);
@@ -178,13 +180,15 @@ TEST(Cli, VersionIsTheProjectVersion) {
 // Writes a long stream: many frames of many detections, so that an ingest can be killed midway.
 void write_long_stream(const std::filesystem::path& path, int frames, int per_frame) {
   std::ostringstream out;
-  out << R"({"type": "map", "rooms": [{"name": "hall", "min": [0,0,0], "max": [100,100,3]}]})" << '\n';
+  out << R"({"type": "map", "rooms": [{"name": "hall", "min": [0,0,0], "max": [100,100,3]}]})"
+      << '\n';
   for (int seq = 1; seq <= frames; ++seq) {
-    out << R"({"type": "frame", "seq": )" << seq << R"(, "stamp": )" << seq << R"(, "detections": [)";
+    out << R"({"type": "frame", "seq": )" << seq << R"(, "stamp": )" << seq
+        << R"(, "detections": [)";
     for (int i = 0; i < per_frame; ++i) {
       double x = i * 2.0 + (seq % 7) * 0.01;
-      out << (i ? "," : "") << R"({"label": "box)" << i << R"(", "min": [)" << x << ",1,0], \"max\": [" << x + 0.3
-          << ",1.3,0.3]}";
+      out << (i ? "," : "") << R"({"label": "box)" << i << R"(", "min": [)" << x
+          << ",1,0], \"max\": [" << x + 0.3 << ",1.3,0.3]}";
     }
     out << "]}\n";
   }

@@ -68,7 +68,8 @@ TEST_F(QueryCli, TheDefaultScorerSaysWhichItUsed) {
   const auto result = run_lost3dsg("query " + quoted(db()) + " 'where is the red hammer' --json");
   ASSERT_EQ(result.status, 0) << result.err;
   const std::string scorer = nlohmann::json::parse(result.out)["scorer"];
-  EXPECT_TRUE(scorer == "semantic" || (scorer == "lexical" && result.err.find("lost3dsg: note:") == 0))
+  EXPECT_TRUE(scorer == "semantic" ||
+              (scorer == "lexical" && result.err.find("lost3dsg: note:") == 0))
       << scorer << ": " << result.err;
 }
 
@@ -158,8 +159,8 @@ TEST_F(QueryCli, ShellReadsPipedLinesWithoutPrompts) {
 
 TEST_F(QueryCli, ShellReportsFailedLinesAndKeepsGoing) {
   const std::string before = testing::read_file(db());
-  const auto result = shell(
-      "wher is the mug\n.sql DELETE FROM nodes\n.sql SELECT count(*) AS n FROM nodes\n");
+  const auto result =
+      shell("wher is the mug\n.sql DELETE FROM nodes\n.sql SELECT count(*) AS n FROM nodes\n");
   EXPECT_EQ(result.status, 1);
   EXPECT_THAT(result.err, HasSubstr("did you mean: where is the mug"));
   EXPECT_THAT(result.err, HasSubstr(".sql is read-only"));

@@ -17,8 +17,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/tracking/scene_update.h"
 #include "engine/store/store.h"
+#include "engine/tracking/scene_update.h"
 #include "ingest/ingest.h"
 #include "query/executor.h"
 #include "query/format.h"
@@ -145,8 +145,8 @@ std::string answer(const Record& record, QueryEngine& engine) {
     if (record.kind == "query") {
       options.force_versions = true;
       const std::string from_versions = golden_json(to_json(engine.ask(record.text, options)));
-      EXPECT_EQ(from_versions, json) << "node_versions and the head tables disagree on: "
-                                     << record.text;
+      EXPECT_EQ(from_versions, json)
+          << "node_versions and the head tables disagree on: " << record.text;
     }
     return record.kind == "error" ? "(no error)\n" + json : json;
   } catch (const QueryError& error) {
@@ -179,8 +179,8 @@ TEST_P(QueryGolden, AnswersMatch) {
     if (updating) {
       record.expected = actual;
     } else {
-      EXPECT_EQ(actual, record.expected) << file.filename() << ": " << record.kind << " "
-                                         << record.text;
+      EXPECT_EQ(actual, record.expected)
+          << file.filename() << ": " << record.kind << " " << record.text;
     }
   }
   if (updating) write_records(file, records);

@@ -57,22 +57,22 @@ struct DepthGrid {
 };
 
 struct Detection {
-  std::string label;                       //!< non-empty
-  std::optional<std::string> color;        //!< nullopt: missing ("unknown", "" or absent)
+  std::string label;                 //!< non-empty
+  std::optional<std::string> color;  //!< nullopt: missing ("unknown", "" or absent)
   std::optional<std::string> material;
   std::optional<std::string> description;
   Box box;
-  std::optional<double> confidence;        //!< in [0, 1]
-  std::optional<Layer> layer;              //!< kObject or kSupport; nullopt: infer
-  std::optional<std::string> truth;        //!< evaluation only: never used for association
+  std::optional<double> confidence;  //!< in [0, 1]
+  std::optional<Layer> layer;        //!< kObject or kSupport; nullopt: infer
+  std::optional<std::string> truth;  //!< evaluation only: never used for association
 };
 
 struct Frame {
   std::int64_t seq = 0;
   double stamp = 0;
   std::string source = "default";
-  std::optional<Mode> mode;                //!< nullopt: the source's current mode stays
-  std::optional<Camera> camera;            //!< nullopt: this frame never prunes
+  std::optional<Mode> mode;      //!< nullopt: the source's current mode stays
+  std::optional<Camera> camera;  //!< nullopt: this frame never prunes
   std::optional<DepthGrid> depth;
   std::vector<Detection> detections;
 };
@@ -90,8 +90,8 @@ struct MapSurface {
 };
 
 struct MapUpdate {
-  std::vector<Room> rooms;                 //!< replace rooms of the same name
-  std::vector<MapSurface> surfaces;        //!< replace surfaces of the same name
+  std::vector<Room> rooms;           //!< replace rooms of the same name
+  std::vector<MapSurface> surfaces;  //!< replace surfaces of the same name
 };
 
 //! A `mode` line: switches one source, or (no source) every source, including those first seen

@@ -1,7 +1,6 @@
 // engine/embedding/minilm.cpp: .lmm model file (conversion, mapping) and the BERT forward pass.
 #include "engine/embedding/minilm.h"
 
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <bit>
@@ -479,7 +478,8 @@ namespace {
 FileHeader check_file(const std::filesystem::path& path, const MappedFile& file) {
   FileHeader header;
   if (file.bytes().size() < sizeof header) {
-    refuse(path, "truncated or not a model file (" + std::to_string(file.bytes().size()) + " bytes)");
+    refuse(path,
+           "truncated or not a model file (" + std::to_string(file.bytes().size()) + " bytes)");
   }
   std::memcpy(&header, file.bytes().data(), sizeof header);
   if (std::memcmp(header.magic, kMagic, sizeof kMagic) != 0) {
@@ -490,8 +490,8 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
                      std::to_string(kVersion));
   }
   if (header.file_bytes != file.bytes().size()) {
-    refuse(path, "truncated or damaged: " + std::to_string(file.bytes().size()) + " bytes, expected " +
-                     std::to_string(header.file_bytes));
+    refuse(path, "truncated or damaged: " + std::to_string(file.bytes().size()) +
+                     " bytes, expected " + std::to_string(header.file_bytes));
   }
   // Each region starts after the previous one and ends inside the file (no sum can overflow).
   const uint64_t size = header.file_bytes;
@@ -530,7 +530,8 @@ MiniLm::~MiniLm() = default;
 std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
   std::unique_ptr<MappedFile> file;
   try {
-    file = std::make_unique<MappedFile>(MappedFile::open(model_file, MappedFile::Use::random_access));
+    file =
+        std::make_unique<MappedFile>(MappedFile::open(model_file, MappedFile::Use::random_access));
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string(e.what()) + "; " + kHowToCreate);
   }
@@ -555,7 +556,8 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
   std::map<std::string, TensorEntry, std::less<>> entries;
   for (uint32_t i = 0; i < header.tensor_count; ++i) {
     TensorEntry entry;
-    std::memcpy(&entry, m->file->bytes().data() + header.table_offset + i * sizeof entry, sizeof entry);
+    std::memcpy(&entry, m->file->bytes().data() + header.table_offset + i * sizeof entry,
+                sizeof entry);
     entries.emplace(fixed_string(entry.name, sizeof entry.name), entry);
   }
   // The payload of `name`, checked against the expected type and shape.
@@ -614,8 +616,8 @@ void MiniLm::verify(const std::filesystem::path& model_file) {
   const MappedFile& file = *model->model_->file;
   FileHeader header;
   std::memcpy(&header, file.bytes().data(), sizeof header);
-  if (fnv1a(file.bytes().data() + header.payload_offset, header.file_bytes - header.payload_offset) !=
-      header.payload_checksum) {
+  if (fnv1a(file.bytes().data() + header.payload_offset,
+            header.file_bytes - header.payload_offset) != header.payload_checksum) {
     refuse(model_file, "damaged (payload checksum mismatch)");
   }
 }

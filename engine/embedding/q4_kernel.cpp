@@ -96,8 +96,8 @@ inline void store(const Sums& s, float* y) {
 // Two rows at a time share the weight loads; a third would spill registers (measured slower).
 // Out of line: inlined into multiply_q4, GCC spilled the accumulators (measured 24 % slower).
 template <int kRows>
-[[gnu::noinline]] void multiply_tile(const WideRows& a, int first_row, int blocks, const int16_t* w, const char* tile,
-                   const float* bias, float* y, int y_stride) {
+[[gnu::noinline]] void multiply_tile(const WideRows& a, int first_row, int blocks, const int16_t* w,
+                                     const char* tile, const float* bias, float* y, int y_stride) {
   static_assert(kRows == 1 || kRows == 2);
   const size_t row_inputs = static_cast<size_t>(blocks) * kQ4Block;
   const int16_t* values0 = a.values + first_row * row_inputs;

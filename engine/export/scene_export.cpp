@@ -205,8 +205,9 @@ struct Rows {
 std::string state_columns(bool from_versions) {
   const std::string state = from_versions ? "v" : "n";
   std::string sql = "SELECT n.id, n.layer, n.name";
-  for (const char* column : {"state", "parent_id", "label", "color", "material", "description",
-                             "min_x", "min_y", "min_z", "max_x", "max_y", "max_z", "first_seen_seq"})
+  for (const char* column :
+       {"state", "parent_id", "label", "color", "material", "description", "min_x", "min_y",
+        "min_z", "max_x", "max_y", "max_z", "first_seen_seq"})
     sql += ", " + state + "." + column;
   if (!from_versions) return sql + ", n.last_seen_seq, n.observations ";
   const std::string later_sightings =

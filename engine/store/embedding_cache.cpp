@@ -50,7 +50,9 @@ std::vector<std::vector<float>> CachedEncoder::embed(std::span<const std::string
   auto insert = db_.prepare_cached(
       "INSERT OR IGNORE INTO embeddings (model, text, dim, vector) VALUES (?1, ?2, ?3, ?4)");
   for (std::size_t b = 0; b < batch.size(); ++b) {
-    insert.bind(1, model_id()).bind(2, batch[b]).bind(3, static_cast<std::int64_t>(vectors[b].size()));
+    insert.bind(1, model_id())
+        .bind(2, batch[b])
+        .bind(3, static_cast<std::int64_t>(vectors[b].size()));
     insert.bind_blob(4, to_blob(vectors[b]));
     insert.run();
     for (std::size_t i : missing[batch[b]]) result[i] = vectors[b];

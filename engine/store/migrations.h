@@ -1,4 +1,5 @@
-// engine/store/migrations.h: forward-only schema migrations, embedded from schema/*.sql at build time.
+// engine/store/migrations.h: forward-only schema migrations, embedded from schema/*.sql at build
+// time.
 #pragma once
 
 #include <string_view>
@@ -9,8 +10,8 @@
 namespace lost3dsg {
 
 struct Migration {
-  int version;             //!< NNN of schema/NNN_name.sql; PRAGMA user_version after applying it
-  std::string_view name;   //!< file name without .sql
+  int version;            //!< NNN of schema/NNN_name.sql; PRAGMA user_version after applying it
+  std::string_view name;  //!< file name without .sql
   std::string_view sql;
 };
 

@@ -38,8 +38,9 @@ Node read_node(const Statement& row, int first) {
 }
 
 Box read_box(const Statement& row, int first) {
-  return {{row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
-          {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
+  return {
+      {row.column_double(first), row.column_double(first + 1), row.column_double(first + 2)},
+      {row.column_double(first + 3), row.column_double(first + 4), row.column_double(first + 5)}};
 }
 
 void bind_box(Statement& stmt, int first, const Box& box) {

@@ -19,9 +19,12 @@ constexpr std::int64_t kOpenEnd = 9223372036854775807;  // rev_to of a current v
 
 const char* to_string(NodeState state) {
   switch (state) {
-    case NodeState::kPersistent: return "persistent";
-    case NodeState::kUncertain: return "uncertain";
-    case NodeState::kRemoved: return "removed";
+    case NodeState::kPersistent:
+      return "persistent";
+    case NodeState::kUncertain:
+      return "uncertain";
+    case NodeState::kRemoved:
+      return "removed";
   }
   return "persistent";
 }
@@ -54,8 +57,7 @@ RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
 
 std::int64_t RevisionWriter::add_observation(int det_index, const Detection& detection,
                                              std::optional<std::int64_t> node_id,
-                                             const std::string& decision,
-                                             const MatchScore& score) {
+                                             const std::string& decision, const MatchScore& score) {
   auto stmt = store_.db().prepare_cached(
       "INSERT INTO observations (rev, det_index, node_id, decision, label, color, material, "
       "description, min_x, min_y, min_z, max_x, max_y, max_z, confidence, layer, truth, score, "
@@ -66,8 +68,8 @@ std::int64_t RevisionWriter::add_observation(int det_index, const Detection& det
   stmt.bind(8, detection.description);
   bind_box(stmt, 9, detection.box);
   stmt.bind(15, detection.confidence);
-  stmt.bind(16, detection.layer ? std::optional<std::string>(to_string(*detection.layer))
-                                : std::nullopt);
+  stmt.bind(
+      16, detection.layer ? std::optional<std::string>(to_string(*detection.layer)) : std::nullopt);
   stmt.bind(17, detection.truth);
   stmt.bind(18, score.total).bind(19, score.label).bind(20, score.colour);
   stmt.bind(21, score.material).bind(22, score.description);
@@ -78,8 +80,8 @@ std::int64_t RevisionWriter::add_observation(int det_index, const Detection& det
 void RevisionWriter::resolve_observation(std::int64_t observation_id,
                                          std::optional<std::int64_t> node_id,
                                          const std::string& decision) {
-  auto stmt =
-      store_.db().prepare_cached("UPDATE observations SET node_id = ?1, decision = ?2 WHERE id = ?3");
+  auto stmt = store_.db().prepare_cached(
+      "UPDATE observations SET node_id = ?1, decision = ?2 WHERE id = ?3");
   stmt.bind(1, node_id).bind(2, decision).bind(3, observation_id).run();
 }
 
@@ -223,8 +225,8 @@ void RevisionWriter::write_filter_box(const Node& node) {
 
 void RevisionWriter::close_version(std::int64_t node_id) {
   // A version begun in this very revision is superseded, not closed: [rev, rev) would be empty.
-  auto superseded = store_.db().prepare_cached(
-      "DELETE FROM node_versions WHERE node_id = ?1 AND rev_from = ?2");
+  auto superseded =
+      store_.db().prepare_cached("DELETE FROM node_versions WHERE node_id = ?1 AND rev_from = ?2");
   superseded.bind(1, node_id).bind(2, rev_).run();
   // The open version is the node's latest: found by the primary key, not by the index on rev_to,
   // which SQLite would otherwise search through every live node's open version.
@@ -240,8 +242,8 @@ void RevisionWriter::record_event(std::int64_t node_id, const EventRecord& event
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
   stmt.bind(1, rev_).bind(2, node_id).bind(3, to_string(event.kind)).bind(4, event.reason);
   stmt.bind(5, event.observation_id);
-  stmt.bind(6, event.details.is_null() ? std::nullopt
-                                       : std::optional<std::string>(event.details.dump()));
+  stmt.bind(
+      6, event.details.is_null() ? std::nullopt : std::optional<std::string>(event.details.dump()));
   stmt.run();
   count(event.kind);
 }

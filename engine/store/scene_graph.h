@@ -24,9 +24,9 @@ const char* to_string(NodeState state);
 //! Its state is everything but the sighting counters (last_seen_seq, observations): a sighting
 //! that changes nothing else is an observation of the node, not a new version of it.
 struct Node {
-  std::int64_t id = 0;                      //!< 0 until spawned
+  std::int64_t id = 0;  //!< 0 until spawned
   Layer layer = Layer::kObject;
-  std::optional<std::string> name;          //!< rooms and map surfaces
+  std::optional<std::string> name;  //!< rooms and map surfaces
   NodeState state = NodeState::kPersistent;
   std::optional<std::int64_t> parent_id;
   std::string label;
@@ -47,9 +47,9 @@ const char* to_string(EventKind kind);
 //! Why a node changed, for the audit trail.
 struct EventRecord {
   EventKind kind;
-  std::string reason;                       //!< in words: "in view at rev 41, not detected ..."
+  std::string reason;  //!< in words: "in view at rev 41, not detected ..."
   std::optional<std::int64_t> observation_id;
-  nlohmann::json details;                   //!< null, or the figures that decided it
+  nlohmann::json details;  //!< null, or the figures that decided it
 };
 
 //! Similarity of a detection to the node it was associated with (components may be missing).
@@ -59,7 +59,7 @@ struct MatchScore {
 
 //! What one revision is about: a frame or a map line.
 struct RevisionInfo {
-  std::string kind;                         //!< "frame" or "map"
+  std::string kind;  //!< "frame" or "map"
   std::optional<std::string> source;
   std::optional<std::int64_t> seq;
   std::optional<double> stamp;

@@ -9,7 +9,8 @@
 namespace lost3dsg {
 
 std::optional<Node> SceneReader::find_node(std::int64_t id) const {
-  auto stmt = store_.db().prepare_cached("SELECT " + rows::node_columns() + " FROM nodes WHERE id = ?1");
+  auto stmt =
+      store_.db().prepare_cached("SELECT " + rows::node_columns() + " FROM nodes WHERE id = ?1");
   stmt.bind(1, id);
   if (!stmt.step()) return std::nullopt;
   return rows::read_node(stmt);
@@ -54,7 +55,8 @@ std::vector<NodeEvidence> SceneReader::node_evidence() const {
     position[e.node_id] = evidence.size();
     evidence.push_back(std::move(e));
   }
-  auto embeddings = store_.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
+  auto embeddings =
+      store_.db().prepare("SELECT node_id, model, count, vector FROM node_embeddings");
   while (embeddings.step()) {
     auto it = position.find(embeddings.column_int(0));
     if (it == position.end()) continue;

@@ -21,7 +21,7 @@ struct EventRow {
   std::optional<std::int64_t> seq;  //!< nullopt for a map revision
   std::string kind;
   std::int64_t node_id = 0;
-  std::string label;                //!< the node's current label
+  std::string label;  //!< the node's current label
   std::string reason;
 };
 
@@ -29,15 +29,15 @@ struct EventRow {
 //! 005): current belief, not history.
 struct NodeEvidence {
   std::int64_t node_id = 0;
-  int misses = 0;                         //!< consecutive frames in view and not detected
-  std::optional<std::int64_t> moved_to;   //!< the node it may be, moved (or was merged into)
-  std::optional<Box> box_mean;            //!< running mean box at its place; nullopt: none yet
+  int misses = 0;                        //!< consecutive frames in view and not detected
+  std::optional<std::int64_t> moved_to;  //!< the node it may be, moved (or was merged into)
+  std::optional<Box> box_mean;           //!< running mean box at its place; nullopt: none yet
   int box_samples = 0;
-  std::string embedding_model;            //!< empty: no description embedding
+  std::string embedding_model;  //!< empty: no description embedding
   std::int64_t embedding_count = 0;
-  std::vector<float> embedding;           //!< unit mean of its descriptions' embeddings
+  std::vector<float> embedding;  //!< unit mean of its descriptions' embeddings
   struct Vote {
-    std::string attribute;                //!< "label", "color" or "material"
+    std::string attribute;  //!< "label", "color" or "material"
     std::string value;
     std::int64_t votes = 0, last_rev = 0;
   };

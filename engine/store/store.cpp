@@ -3,9 +3,9 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "engine/similarity/sqlite_functions.h"
 #include "engine/store/migrations.h"
 #include "engine/store/rows.h"
-#include "engine/similarity/sqlite_functions.h"
 
 namespace lost3dsg {
 
@@ -47,7 +47,8 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode, const Writer
     throw std::runtime_error(name + ": not a lost3dsg database (" + error.what() + ")");
   }
   if (kind == FileKind::kForeign) {
-    throw std::runtime_error(name + ": not a lost3dsg database (an SQLite file of another "
+    throw std::runtime_error(name +
+                             ": not a lost3dsg database (an SQLite file of another "
                              "application); refusing to touch it");
   }
   if (mode == OpenMode::kReadOnly) {
@@ -96,7 +97,8 @@ Mode Store::database_mode() {
 std::vector<std::pair<std::string, Mode>> Store::source_modes() {
   auto stmt = db_.prepare("SELECT source, mode FROM sources ORDER BY source");
   std::vector<std::pair<std::string, Mode>> modes;
-  while (stmt.step()) modes.emplace_back(stmt.column_text(0), rows::parse_mode(stmt.column_text(1)));
+  while (stmt.step())
+    modes.emplace_back(stmt.column_text(0), rows::parse_mode(stmt.column_text(1)));
   return modes;
 }
 

@@ -1,8 +1,8 @@
-// engine/store/store.h: the SQLite database that is the single source of truth (schema/, docs/schema.md).
-// Opening migrates the schema and registers the similarity SQL functions (lsf, cosine, ...,
-// engine/similarity/sqlite_functions.h); revisions, and how to read the scene at one, are
-// resolved here. Writes happen through the scene update (engine/tracking/scene_update.h), one transaction
-// per revision. A Store belongs to one thread.
+// engine/store/store.h: the SQLite database that is the single source of truth (schema/,
+// docs/schema.md). Opening migrates the schema and registers the similarity SQL functions (lsf,
+// cosine, ..., engine/similarity/sqlite_functions.h); revisions, and how to read the scene at one,
+// are resolved here. Writes happen through the scene update (engine/tracking/scene_update.h), one
+// transaction per revision. A Store belongs to one thread.
 #pragma once
 
 #include <cstdint>
@@ -40,11 +40,11 @@ struct SourceState {
 
 //! An input line that was rejected (table dead_letters), with why.
 struct DeadLetter {
-  std::string input;                  //!< the file name, or "-"
+  std::string input;  //!< the file name, or "-"
   std::int64_t line_no = 0;
-  std::string_view line;              //!< the raw bytes, as received
-  std::optional<std::string> field;   //!< the offending field's path, if one
-  std::string error;                  //!< the message, naming line, field and value
+  std::string_view line;             //!< the raw bytes, as received
+  std::optional<std::string> field;  //!< the offending field's path, if one
+  std::string error;                 //!< the message, naming line, field and value
 };
 
 class Store {
@@ -52,8 +52,8 @@ class Store {
   //! Opens `path` and brings its schema up to date (except read-only). Throws std::runtime_error
   //! naming the file when it is not a lost3dsg database (a foreign SQLite or non-SQLite file is
   //! left unmodified), or when it comes from a newer lost3dsg. Opened for writing, the Store holds
-  //! the database's writer lock (engine/store/writer_lock.h) until it is destroyed, waiting for another
-  //! writer as `wait` says; WriterBusy when it cannot. ":memory:" takes no lock.
+  //! the database's writer lock (engine/store/writer_lock.h) until it is destroyed, waiting for
+  //! another writer as `wait` says; WriterBusy when it cannot. ":memory:" takes no lock.
   static Store open(const std::filesystem::path& path, OpenMode mode, const WriterWait& wait = {});
 
   Database& db() { return db_; }

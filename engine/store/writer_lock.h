@@ -4,7 +4,7 @@
 // included (flock(2) on the lock file `<database>.lock`, which the kernel releases with the
 // process; the file holds the holder's pid for messages and stays beside the database).
 // Every writer holds one for its whole run: the scene update keeps the scene in memory, so a
-// second writer's frames would be invisible to it (docs/running-on-a-robot.md).
+// second writer's frames would be invisible to it (docs/ingest-format.md, "One writer at a time").
 // Thread safety: a WriterLock belongs to one thread; one process takes one per database.
 #pragma once
 

@@ -35,7 +35,8 @@ std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>
     for (const Node& surface : live) {
       if (surface.layer != Layer::kSupport || surface.id == node.id) continue;
       if (surface.state != NodeState::kPersistent) continue;
-      if (std::abs(node.box.min.z() - surface.box.max.z()) > config.support_height_tolerance) continue;
+      if (std::abs(node.box.min.z() - surface.box.max.z()) > config.support_height_tolerance)
+        continue;
       const std::optional<double> overlap = footprint_overlap(node.box, surface.box);
       if (overlap && *overlap > best_overlap) {
         best_overlap = *overlap;

@@ -73,7 +73,8 @@ void NodeIndex::place(std::size_t node, const Box& box, const std::string& label
       entry->column = column_node_.size();
       column_node_.push_back(node);
       if (static_cast<Eigen::Index>(column_node_.size()) > descriptions_.cols()) {
-        descriptions_.conservativeResize(dimension, std::max<Eigen::Index>(64, 2 * descriptions_.cols()));
+        descriptions_.conservativeResize(dimension,
+                                         std::max<Eigen::Index>(64, 2 * descriptions_.cols()));
       }
     }
   }
@@ -117,8 +118,12 @@ void NodeIndex::clear() {
 
 std::vector<std::size_t> NodeIndex::near(const Eigen::Vector3d& centre, double radius) const {
   std::vector<std::size_t> nodes;
-  const auto low = [&](double v) { return static_cast<std::int64_t>(std::floor((v - radius) / cell_)); };
-  const auto high = [&](double v) { return static_cast<std::int64_t>(std::floor((v + radius) / cell_)); };
+  const auto low = [&](double v) {
+    return static_cast<std::int64_t>(std::floor((v - radius) / cell_));
+  };
+  const auto high = [&](double v) {
+    return static_cast<std::int64_t>(std::floor((v + radius) / cell_));
+  };
   for (std::int64_t x = low(centre.x()); x <= high(centre.x()); ++x) {
     for (std::int64_t y = low(centre.y()); y <= high(centre.y()); ++y) {
       for (std::int64_t z = low(centre.z()); z <= high(centre.z()); ++z) {

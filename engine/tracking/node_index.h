@@ -1,5 +1,5 @@
-// engine/tracking/node_index.h: the scene update's candidate search. Node indices by place (a uniform
-// grid over box centres), by label, and by description embedding (one matrix product per
+// engine/tracking/node_index.h: the scene update's candidate search. Node indices by place (a
+// uniform grid over box centres), by label, and by description embedding (one matrix product per
 // query), so that a frame looks at the nodes near its detections and at the nodes described
 // alike, not at every node in the store.
 // Contract: the index holds whatever it was told (place/erase); it never reads the nodes.
@@ -8,8 +8,8 @@
 
 #include <cstdint>
 #include <map>
-#include <span>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -60,7 +60,7 @@ class NodeIndex {
   std::vector<std::optional<Entry>> entries_;  // by node
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
   std::map<std::string, std::vector<std::size_t>> labels_;
-  Eigen::MatrixXf descriptions_;       // one column per described node, dimension x capacity
+  Eigen::MatrixXf descriptions_;          // one column per described node, dimension x capacity
   std::vector<std::size_t> column_node_;  // column -> node; columns_used_ = its size
   std::vector<std::size_t> free_columns_;
 };

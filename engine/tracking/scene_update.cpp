@@ -7,12 +7,12 @@
 #include <map>
 #include <set>
 
-#include "engine/tracking/assignment.h"
 #include "engine/store/embedding_cache.h"
-#include "engine/tracking/hierarchy.h"
-#include "engine/tracking/node_index.h"
 #include "engine/store/scene_graph.h"
 #include "engine/store/scene_reader.h"
+#include "engine/tracking/assignment.h"
+#include "engine/tracking/hierarchy.h"
+#include "engine/tracking/node_index.h"
 #include "engine/tracking/visibility.h"
 
 namespace lost3dsg {
@@ -62,8 +62,12 @@ json camera_json(const Camera& camera) {
   return {{"position", {t.x(), t.y(), t.z()}},
           {"orientation", {q.x(), q.y(), q.z(), q.w()}},
           {"intrinsics",
-           {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy},
-            {"cx", k.cx}, {"cy", k.cy}}},
+           {{"width", k.width},
+            {"height", k.height},
+            {"fx", k.fx},
+            {"fy", k.fy},
+            {"cx", k.cx},
+            {"cy", k.cy}}},
           {"range", {camera.near, camera.far}}};
 }
 
@@ -80,7 +84,8 @@ std::string describe(const LsfComponents& c) {
 json components_json(const LsfComponents& c) {
   json j = {{"lsf", c.total ? json(*c.total) : json()}};
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
-    j[std::string(kLsfPartNames[i])] = c.parts[i].similarity ? json(*c.parts[i].similarity) : json();
+    j[std::string(kLsfPartNames[i])] =
+        c.parts[i].similarity ? json(*c.parts[i].similarity) : json();
   }
   return j;
 }
@@ -105,13 +110,13 @@ constexpr const char* kVotedAttributes[] = {"label", "color", "material"};
 
 struct Tracked {
   Node node;
-  int misses = 0;                  // consecutive frames in view and not detected
+  int misses = 0;  // consecutive frames in view and not detected
   // Live: a node seen far away that may be this one, moved. Removed: the node it was merged into.
   std::optional<std::int64_t> moved_to;
   std::vector<float> description;  // unit mean of the descriptions' embeddings; empty: none
   std::int64_t description_count = 0;
-  Box box_mean;                    // running mean of the detections' boxes at its place
-  int box_samples = 0;             // detections in box_mean (at most box_window); 0: none yet
+  Box box_mean;                          // running mean of the detections' boxes at its place
+  int box_samples = 0;                   // detections in box_mean (at most box_window); 0: none yet
   std::map<std::string, Vote> votes[3];  // per kVotedAttributes: value -> votes
   LsfAttributes attributes;              // encoded label, colour, material (+ description view)
 
@@ -152,13 +157,13 @@ struct Pending {
 // What the association decided for one detection.
 struct Decision {
   enum class Kind { kSpawn, kUpdate, kMove, kRecover, kReplace, kDrop } kind = Kind::kSpawn;
-  std::size_t node = 0;            // index into State::nodes (update, move, recover, replace)
-  LsfComponents components;        // against that node (or the best node, for a spawn)
-  double distance = 0;             // between centres
+  std::size_t node = 0;      // index into State::nodes (update, move, recover, replace)
+  LsfComponents components;  // against that node (or the best node, for a spawn)
+  double distance = 0;       // between centres
   std::optional<std::int64_t> best_other;  // spawn: the best node that did not match
-  bool ambiguous_move = false;     // spawn beside a look-alike far away: mark `node` uncertain
-  bool far = false;                // matched beyond the node's near gate (a move)
-  bool place_only = false;         // matched at the node's place on the place alone
+  bool ambiguous_move = false;      // spawn beside a look-alike far away: mark `node` uncertain
+  bool far = false;                 // matched beyond the node's near gate (a move)
+  bool place_only = false;          // matched at the node's place on the place alone
   std::optional<std::size_t> link;  // spawn: the far node it may be, moved (its moved_to)
 };
 
@@ -191,7 +196,8 @@ struct SceneUpdater::State {
         options(lsf_options(config.lsf)),
         attribute_memo(models.lexicon()) {
     config.validate();
-    if (models.sentences()) encoder = std::make_unique<CachedEncoder>(store.db(), *models.sentences());
+    if (models.sentences())
+      encoder = std::make_unique<CachedEncoder>(store.db(), *models.sentences());
     load();
   }
 
@@ -379,7 +385,8 @@ std::vector<Encoded> SceneUpdater::State::encode(std::vector<Detection> detectio
     if (d.description && encoder) texts.push_back(*d.description);
     LsfAttributes attributes{attribute_memo.term(d.label),
                              attribute_memo.colour(d.color.value_or("")),
-                             attribute_memo.term(d.material.value_or("")), {}};
+                             attribute_memo.term(d.material.value_or("")),
+                             {}};
     const Layer layer = layer_of(d);
     encoded.push_back({std::move(d), layer, {}, attributes});
   }
@@ -576,8 +583,9 @@ std::vector<Decision> SceneUpdater::State::associate(std::vector<Encoded>& detec
     Decision& decision = decisions[d];
     if (!paired[d]) {
       const auto& confidence = detections[d].detection.confidence;
-      decision.kind = confidence && *confidence < rule.spawn_min_confidence ? Decision::Kind::kDrop
-                                                                              : Decision::Kind::kSpawn;
+      decision.kind = confidence && *confidence < rule.spawn_min_confidence
+                          ? Decision::Kind::kDrop
+                          : Decision::Kind::kSpawn;
       if (maybe_moved[d] && !taken[maybe_moved[d]->node]) decision.link = maybe_moved[d]->node;
       continue;
     }
@@ -596,7 +604,8 @@ std::vector<Decision> SceneUpdater::State::associate(std::vector<Encoded>& detec
     }
     // A far match moves the node only when no other free node is about as similar: with a
     // look-alike around, the detection is a new node and the matched node's place is doubtful.
-    const double bar = std::max(rule.tau_move, *chosen.components.total - match.move_ambiguity_margin);
+    const double bar =
+        std::max(rule.tau_move, *chosen.components.total - match.move_ambiguity_margin);
     for (const Candidate& other : candidates[d]) {
       if (other.node != n && !taken[other.node] && other.components.total.value_or(0.0) >= bar) {
         decision.ambiguous_move = true;
@@ -624,7 +633,8 @@ std::vector<Decision> SceneUpdater::State::associate(std::vector<Encoded>& detec
     std::optional<double> best;
     for (std::size_t n = 0; n < nodes.size(); ++n) {
       Tracked& t = nodes[n];
-      if (t.node.state != NodeState::kPersistent || t.node.layer != e.layer || t.node.name) continue;
+      if (t.node.state != NodeState::kPersistent || t.node.layer != e.layer || t.node.name)
+        continue;
       if (mode == Mode::kTracking && t.description.empty()) continue;
       LsfComponents c = lsf(e.attributes, t.lsf_view(), options);
       if (!c.total || *c.total <= rule.tau) continue;
@@ -660,8 +670,8 @@ void SceneUpdater::State::follow_box(Tracked& tracked, const Box& seen, bool new
   // A box whose centre is beyond half a diagonal from the mean's is elsewhere (a nudge), not
   // jitter; a test of overlap instead would start over at every frame for a flat object.
   const double reach = 0.5 * std::max(mean.size().norm(), seen.size().norm());
-  const bool start = new_place || tracked.box_samples == 0 ||
-                     (seen.center() - mean.center()).norm() > reach;
+  const bool start =
+      new_place || tracked.box_samples == 0 || (seen.center() - mean.center()).norm() > reach;
   if (start) {
     mean = seen;
     tracked.box_samples = 1;
@@ -682,8 +692,9 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
   const Detection& d = e.detection;
   Node& node = tracked.node;
   // A move, or a recovery far away, puts the node at a new place.
-  const bool new_place = decision && (decision->kind == Decision::Kind::kMove ||
-                                      (decision->kind == Decision::Kind::kRecover && decision->far));
+  const bool new_place =
+      decision && (decision->kind == Decision::Kind::kMove ||
+                   (decision->kind == Decision::Kind::kRecover && decision->far));
   if (!node.name) follow_box(tracked, d.box, new_place);  // the map's boxes are authoritative
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
@@ -783,8 +794,8 @@ void SceneUpdater::State::link_move(RevisionWriter& writer, Tracked& tracked,
 
 // `index`'s place was seen empty and `found` is the node it may have become: one object that
 // moved. The old node takes the found node's place and keeps its id; the found node goes.
-void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
-                                      std::size_t found, const std::string& why) {
+void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index, std::size_t found,
+                                      const std::string& why) {
   Tracked& old = nodes[index];
   const Tracked& twin = nodes[found];
   const Box from = old.node.box;
@@ -796,14 +807,16 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   old.node.last_seen_seq = twin.node.last_seen_seq;
   old.node.observations += twin.node.observations;
   if (!twin.description.empty() && old.description.size() == twin.description.size()) {
-    const auto n = static_cast<float>(old.description_count), m = static_cast<float>(twin.description_count);
+    const auto n = static_cast<float>(old.description_count),
+               m = static_cast<float>(twin.description_count);
     for (std::size_t i = 0; i < old.description.size(); ++i) {
       old.description[i] = (old.description[i] * n + twin.description[i] * m) / (n + m);
     }
     l2_normalise(old.description);
     old.description_count += twin.description_count;
     if (encoder) {
-      writer.set_embedding(old.node.id, encoder->model_id(), old.description_count, old.description);
+      writer.set_embedding(old.node.id, encoder->model_id(), old.description_count,
+                           old.description);
     }
   }
   clear_misses(writer, old);
@@ -889,7 +902,8 @@ void SceneUpdater::State::prune(RevisionWriter& writer, const Frame& frame,
   std::vector<std::size_t> in_range;
   for (Layer layer : {Layer::kSupport, Layer::kObject}) {
     const NodeIndex& by_place = index[static_cast<int>(layer)];
-    std::vector<std::size_t> found = by_place.near(camera_at, frame.camera->far + by_place.max_diagonal());
+    std::vector<std::size_t> found =
+        by_place.near(camera_at, frame.camera->far + by_place.max_diagonal());
     in_range.insert(in_range.end(), found.begin(), found.end());
   }
   std::sort(in_range.begin(), in_range.end());
@@ -949,7 +963,8 @@ ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
   Transaction transaction(store.db());
   if (change.source) {
     SourceState state = store.source_state(*change.source);
-    if (state.mode != change.mode) result.switched.push_back({change.source, state.mode, change.mode});
+    if (state.mode != change.mode)
+      result.switched.push_back({change.source, state.mode, change.mode});
     state.mode = change.mode;
     store.save_source_state(*change.source, state);
   } else {
@@ -977,16 +992,20 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
   }
   state.last_seq = frame.seq;
 
-  RevisionInfo info{"frame", frame.source, frame.seq, frame.stamp, state.mode,
+  RevisionInfo info{"frame",
+                    frame.source,
+                    frame.seq,
+                    frame.stamp,
+                    state.mode,
                     frame.camera ? std::optional(camera_json(*frame.camera)) : std::nullopt,
                     static_cast<std::int64_t>(frame.detections.size())};
   try {
     RevisionWriter writer(store, info);
     const std::int64_t rev = writer.revision();
     std::vector<Encoded> detections = encode(frame.detections);
-    std::vector<Decision> decisions = std::visit(
-        [&](const auto& rule) { return associate(detections, state.mode, rule); },
-        config.association);
+    std::vector<Decision> decisions =
+        std::visit([&](const auto& rule) { return associate(detections, state.mode, rule); },
+                   config.association);
     std::vector<bool> seen(nodes.size(), false);
     for (std::size_t d = 0; d < detections.size(); ++d) {
       const Encoded& e = detections[d];
@@ -1030,11 +1049,10 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             Tracked& old = nodes[decision.node];
             const auto& paper = std::get<PaperAssociation>(config.association);  // its decision
             const bool far = decision.distance > paper.uncertain_distance;
-            const std::string why = "paper: matched by " + describe(decision.components) +
-                                    " but the boxes overlap by IoU " +
-                                    fixed(iou(old.node.box, e.detection.box)) + " < " +
-                                    fixed(paper.tracking_iou) + ", " +
-                                    fixed(decision.distance) + " m away";
+            const std::string why =
+                "paper: matched by " + describe(decision.components) +
+                " but the boxes overlap by IoU " + fixed(iou(old.node.box, e.detection.box)) +
+                " < " + fixed(paper.tracking_iou) + ", " + fixed(decision.distance) + " m away";
             seen[decision.node] = true;
             if (far) {
               old.node.state = NodeState::kUncertain;
@@ -1050,18 +1068,18 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                      std::to_string(*decision.best_other) + ": a new node, not a move";
             if (matched.node.state == NodeState::kPersistent) {
               matched.node.state = NodeState::kUncertain;
-              writer.update(matched.node,
-                            {EventKind::kUncertain,
-                             "a look-alike was seen " + fixed(decision.distance) +
-                                 " m away at seq " + std::to_string(frame.seq) +
-                                 "; its place is doubtful",
-                             std::nullopt, details()});
+              writer.update(matched.node, {EventKind::kUncertain,
+                                           "a look-alike was seen " + fixed(decision.distance) +
+                                               " m away at seq " + std::to_string(frame.seq) +
+                                               "; its place is doubtful",
+                                           std::nullopt, details()});
             }
           } else if (decision.best_other) {
             reason = "no node matched; the best, #" + std::to_string(*decision.best_other) + " " +
                      fixed(decision.distance) + " m away, has " + describe(decision.components);
           } else {
-            reason = "no node of layer " + std::string(to_string(e.layer)) + " at its place or like it";
+            reason =
+                "no node of layer " + std::string(to_string(e.layer)) + " at its place or like it";
           }
           if (confirmed) {
             const Detection& first = confirmed->encoded.detection;
@@ -1119,13 +1137,14 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                              " m from its box: " + describe(decision.components);
             } else if (decision.kind == Decision::Kind::kMove) {
               event.kind = EventKind::kMove;
-              event.reason = "moved " + fixed(decision.distance) + " m: " +
-                             describe(decision.components) + ", no other candidate as close";
+              event.reason = "moved " + fixed(decision.distance) +
+                             " m: " + describe(decision.components) +
+                             ", no other candidate as close";
               event.details["from"] = box_json(before.box);
             } else {
               event.kind = EventKind::kRecover;
-              event.reason = std::string("seen again (it was ") + to_string(before.state) +
-                             "), " + fixed(decision.distance) + " m from its box" +
+              event.reason = std::string("seen again (it was ") + to_string(before.state) + "), " +
+                             fixed(decision.distance) + " m from its box" +
                              (decision.far ? ", moved while unobserved: " : ": ") +
                              describe(decision.components);
               if (decision.far) event.details["from"] = box_json(before.box);
@@ -1212,8 +1231,8 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
       std::string what = std::string(change.node.layer == Layer::kRoom ? "room" : "surface") +
                          " \"" + *change.node.name + "\"";
       if (change.is_new) {
-        writer.spawn(change.node,
-                     {EventKind::kMap, what + " added by the map", std::nullopt, box_json(change.node.box)});
+        writer.spawn(change.node, {EventKind::kMap, what + " added by the map", std::nullopt,
+                                   box_json(change.node.box)});
         Tracked tracked;
         tracked.node = change.node;
         tracked.encode(attribute_memo);
@@ -1235,7 +1254,9 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
       std::optional<std::int64_t> parent = parent_for(t.node, parents, config.hierarchy);
       if (parent == t.node.parent_id) continue;
       t.node.parent_id = parent;
-      writer.update(t.node, {EventKind::kReparent, "the map changed where it belongs", std::nullopt,
+      writer.update(t.node, {EventKind::kReparent,
+                             "the map changed where it belongs",
+                             std::nullopt,
                              {{"parent", parent ? json(*parent) : json()}}});
     }
     writer.commit();

@@ -1,5 +1,5 @@
-// engine/tracking/scene_update.h: the Scene Update Module — input lines -> revisions of the scene graph.
-// Contract: apply() either commits exactly one revision (kApplied) or changes no scene data
+// engine/tracking/scene_update.h: the Scene Update Module — input lines -> revisions of the scene
+// graph. Contract: apply() either commits exactly one revision (kApplied) or changes no scene data
 // (kDuplicate: seq not above the source's last applied seq; kUnchanged: a map line that changes
 // nothing, or a mode line). A failure rolls the whole line back and throws. The updater keeps
 // the live nodes in memory: it must be the only writer of its store while it lives.
@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "engine/base/frame.h"
-#include "engine/tracking/similarity_models.h"
 #include "engine/store/store.h"
+#include "engine/tracking/similarity_models.h"
 #include "engine/tracking/update_config.h"
 
 namespace lost3dsg {
@@ -29,9 +29,9 @@ struct ModeSwitch {
 struct ApplyResult {
   enum class Outcome { kApplied, kDuplicate, kUnchanged };
   Outcome outcome = Outcome::kUnchanged;
-  std::int64_t revision = 0;        //!< the committed revision when kApplied
-  std::string source;               //!< a frame's source (empty for map and mode lines)
-  std::optional<Mode> mode;         //!< a frame: the mode it ran in (or would have, if duplicate)
+  std::int64_t revision = 0;         //!< the committed revision when kApplied
+  std::string source;                //!< a frame's source (empty for map and mode lines)
+  std::optional<Mode> mode;          //!< a frame: the mode it ran in (or would have, if duplicate)
   std::vector<ModeSwitch> switched;  //!< the modes this line changed, in order
 };
 

@@ -149,7 +149,8 @@ Box paper_visible_volume(const Camera& camera, const DepthGrid* depth, double ne
       for (int c = 0; c < depth->cols; ++c) {
         const double d = depth->data[static_cast<std::size_t>(r) * depth->cols + c];
         if (d < near || d > far) continue;
-        add(back_project(k, (c + 0.5) * k.width / depth->cols, (r + 0.5) * k.height / depth->rows, d));
+        add(back_project(k, (c + 0.5) * k.width / depth->cols, (r + 0.5) * k.height / depth->rows,
+                         d));
       }
     }
   } else {

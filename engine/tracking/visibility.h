@@ -19,7 +19,8 @@ inline bool in_view(Visibility visibility) {
   return visibility == Visibility::kInView || visibility == Visibility::kSeenThrough;
 }
 
-//! How `visibility_of` judges a box: the thresholds of ViewConfig (update_config.h, visibility_rule).
+//! How `visibility_of` judges a box: the thresholds of ViewConfig (update_config.h,
+//! visibility_rule).
 struct VisibilityRule {
   double occlusion_margin;  //!< metres in front of the box that still count as "it"
   double min_visible;       //!< fraction of the box's sample points that must be in view

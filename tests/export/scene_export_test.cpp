@@ -1,6 +1,7 @@
-// The scene export (engine/export/scene_export.h) on scenes written through RevisionWriter: the text
-// export_scene_json() writes is the tree export_scene() returns, at the head (read from `nodes`)
-// and at past revisions (read from node_versions by either access path), whatever the texts hold.
+// The scene export (engine/export/scene_export.h) on scenes written through RevisionWriter: the
+// text export_scene_json() writes is the tree export_scene() returns, at the head (read from
+// `nodes`) and at past revisions (read from node_versions by either access path), whatever the
+// texts hold.
 #include "engine/export/scene_export.h"
 
 #include <gmock/gmock.h>

@@ -70,7 +70,8 @@ TEST(FrameParser, ParsesAFullFrame) {
 }
 
 TEST(FrameParser, DefaultsWhenOptionalFieldsAreAbsent) {
-  Frame frame = accepted_frame(frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]})"));
+  Frame frame =
+      accepted_frame(frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]})"));
   EXPECT_EQ(frame.source, "default");
   EXPECT_EQ(frame.mode, std::nullopt);
   EXPECT_TRUE(frame.detections.empty());
@@ -80,9 +81,10 @@ TEST(FrameParser, DefaultsWhenOptionalFieldsAreAbsent) {
 }
 
 TEST(FrameParser, ParsesMapAndModeLines) {
-  auto map = parse_line(R"({"type": "map", "rooms": [{"name": "kitchen", "min": [0,0,0], "max": [5,4,3]}],
+  auto map =
+      parse_line(R"({"type": "map", "rooms": [{"name": "kitchen", "min": [0,0,0], "max": [5,4,3]}],
     "surfaces": [{"name": "kitchen table", "label": "table", "min": [1,1,0], "max": [2.2,1.8,0.75]}]})",
-                        {1, {}});
+                 {1, {}});
   const auto& update = std::get<MapUpdate>(std::get<InputLine>(map));
   ASSERT_EQ(update.rooms.size(), 1u);
   EXPECT_EQ(update.rooms[0].name, "kitchen");
@@ -163,16 +165,25 @@ INSTANTIATE_TEST_SUITE_P(
 // clang-format on
 
 TEST(FrameParser, ValueIsShownAndShortened) {
-  InputError error = rejected(R"({"type": "frame", "stamp": 1, "seq": ")" + std::string(500, 'x') + R"("})");
+  InputError error =
+      rejected(R"({"type": "frame", "stamp": 1, "seq": ")" + std::string(500, 'x') + R"("})");
   EXPECT_FALSE(error.value.empty());
   EXPECT_LE(error.value.size(), 80u);
-  InputError quaternion = rejected(frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,2]})"));
+  InputError quaternion =
+      rejected(frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,2]})"));
   EXPECT_EQ(quaternion.value, "[0,0,0,2]");
 }
 
 TEST(FrameParser, NeverThrowsOnGarbage) {
-  const std::string inputs[] = {"", " ", "null", "1", "\"x\"", "{}", "{\"type\": null}",
-                                std::string("\0\0\0", 3), "{\"type\":\"frame\",\"seq\":99999999999999999999999,\"stamp\":1}",
+  const std::string inputs[] = {"",
+                                " ",
+                                "null",
+                                "1",
+                                "\"x\"",
+                                "{}",
+                                "{\"type\": null}",
+                                std::string("\0\0\0", 3),
+                                "{\"type\":\"frame\",\"seq\":99999999999999999999999,\"stamp\":1}",
                                 "{\"type\":\"frame\",\"seq\":1,\"stamp\":1,\"detections\":[null]}"};
   for (const std::string& input : inputs) {
     EXPECT_NO_THROW(parse_line(input, {1, {}})) << input;

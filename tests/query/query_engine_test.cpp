@@ -87,7 +87,8 @@ class ScriptedScene : public ::testing::Test {
       for (Node* node : {&hammer_, &tape_, &mug}) {
         const std::int64_t observation =
             writer.add_observation(index++, detection_of(*node), std::nullopt, "spawn", {});
-        writer.spawn(*node, event(lost3dsg::EventKind::kSpawn, "no live node like it", observation));
+        writer.spawn(*node,
+                     event(lost3dsg::EventKind::kSpawn, "no live node like it", observation));
         writer.resolve_observation(observation, node->id, "spawn");
       }
       writer.commit();
@@ -96,17 +97,19 @@ class ScriptedScene : public ::testing::Test {
       RevisionWriter writer(store, frame(2));
       hammer_.box = box(3.0, 3.0, 0.0, 3.2, 3.1, 0.05);
       hammer_.parent_id = kitchen.id;
-      const std::int64_t observation = writer.add_observation(
-          0, detection_of(hammer_), hammer_.id, "move", {0.86, 1.0, 0.93, 1.0, 0.71});
-      writer.update(hammer_, event(lost3dsg::EventKind::kMove, "moved 2.40 m: same identity, new place",
-                                   observation, {{"distance", 2.4}}));
+      const std::int64_t observation = writer.add_observation(0, detection_of(hammer_), hammer_.id,
+                                                              "move", {0.86, 1.0, 0.93, 1.0, 0.71});
+      writer.update(hammer_,
+                    event(lost3dsg::EventKind::kMove, "moved 2.40 m: same identity, new place",
+                          observation, {{"distance", 2.4}}));
       writer.commit();
     }
     {
       RevisionWriter writer(store, frame(3));
       hammer_.state = NodeState::kUncertain;
-      writer.update(hammer_, event(lost3dsg::EventKind::kUncertain, "identity conflict with a new hammer",
-                                   std::nullopt, {{"lsf", 0.79}}));
+      writer.update(hammer_,
+                    event(lost3dsg::EventKind::kUncertain, "identity conflict with a new hammer",
+                          std::nullopt, {{"lsf", 0.79}}));
       writer.commit();
     }
     {

@@ -37,7 +37,8 @@ std::string pointed(const std::string& text) {
 }
 
 TEST(QueryLexer, SplitsWordsNumbersTimestampsAndEndPunctuation) {
-  const std::vector<Token> tokens = tokenize("Where's the MUG within 1.5m, at 2026-12-13T10:00:00Z?");
+  const std::vector<Token> tokens =
+      tokenize("Where's the MUG within 1.5m, at 2026-12-13T10:00:00Z?");
   ASSERT_EQ(tokens.size(), 10u);
   EXPECT_EQ(tokens[0].text, "where's");
   EXPECT_EQ(tokens[2].text, "mug");
@@ -249,7 +250,7 @@ TEST(QueryParser, HistoryChangesAndWhy) {
   const std::string history_list = to_string(parse("list history a of the mug"));
   EXPECT_EQ(to_string(parse(history_list)), history_list);
   EXPECT_EQ(parse("show changes at revision 2").form, Form::kChanges);
-  EXPECT_THROW(parse("where's near to to"), QueryError);       // found by the fuzzer
+  EXPECT_THROW(parse("where's near to to"), QueryError);  // found by the fuzzer
 
   query = parse("changes since revision 10");
   EXPECT_EQ(query.form, Form::kChanges);
@@ -326,10 +327,10 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
     const std::string canonical = to_string(query);
     EXPECT_EQ(to_string(parse(canonical)), canonical) << example;
   }
-  for (const char* text : {"how many mugs on the table are there in the kitchen",
-                           "changes since 2026-12-13 10:00 until revision 20",
-                           "where is the mug 0.1 minutes ago", "list objects at time 12.25",
-                           "what is within 0.3 m of the mug on the desk at head"}) {
+  for (const char* text :
+       {"how many mugs on the table are there in the kitchen",
+        "changes since 2026-12-13 10:00 until revision 20", "where is the mug 0.1 minutes ago",
+        "list objects at time 12.25", "what is within 0.3 m of the mug on the desk at head"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }

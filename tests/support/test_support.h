@@ -19,7 +19,8 @@ namespace lost3dsg::testing {
 class TempDir {
  public:
   TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "lost3dsg-test-XXXXXX").string();
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "lost3dsg-test-XXXXXX").string();
     if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
     path_ = pattern;
   }

@@ -1,4 +1,5 @@
-// engine/tracking/node_index.h: candidates by place, label and description, kept right as nodes move.
+// engine/tracking/node_index.h: candidates by place, label and description, kept right as nodes
+// move.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 

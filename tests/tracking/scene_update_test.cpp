@@ -57,7 +57,8 @@ TEST_F(SceneUpdateTest, ModeLinesAndUnchangedMapsMakeNoRevision) {
   MapUpdate map{{{"kitchen", {{0, 0, 0}, {5, 4, 3}}}}, {}};
   EXPECT_EQ(updater.apply(map).outcome, ApplyResult::Outcome::kApplied);
   EXPECT_EQ(updater.apply(map).outcome, ApplyResult::Outcome::kUnchanged);
-  EXPECT_EQ(updater.apply(ModeChange{Mode::kTracking, std::nullopt}).outcome, ApplyResult::Outcome::kUnchanged);
+  EXPECT_EQ(updater.apply(ModeChange{Mode::kTracking, std::nullopt}).outcome,
+            ApplyResult::Outcome::kUnchanged);
   EXPECT_EQ(store.head_revision(), 1);
   updater.apply(frame(1, {}));
   auto mode = store.db().prepare("SELECT mode FROM revisions WHERE rev = 2");
@@ -201,9 +202,9 @@ TEST_F(SceneUpdateTest, AJitteringDetectorNeitherMovesTheNodeNorWritesAVersionPe
   // per sighting.
   testing::TempDir other;
   Store latest_store = Store::open(other / "latest.db", OpenMode::kCreate);
-  SceneUpdater latest{latest_store, UpdateConfig::with_overrides(UpdateConfig::builtin("default"),
-                                                                 {{"box_window", 1},
-                                                                  {"box_tolerance", 0}})};
+  SceneUpdater latest{latest_store,
+                      UpdateConfig::with_overrides(UpdateConfig::builtin("default"),
+                                                   {{"box_window", 1}, {"box_tolerance", 0}})};
   for (const Frame& f : jittered_mug_frames(20)) latest.apply(f);
   EXPECT_EQ(SceneReader(latest_store).live_nodes()[0].box.min,
             jittered_mug_frames(20).back().detections[0].box.min);

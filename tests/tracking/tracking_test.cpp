@@ -6,11 +6,11 @@
 
 #include "engine/embedding/minilm.h"
 #include "engine/export/scene_export.h"
+#include "engine/similarity/word_vectors.h"
+#include "engine/similarity/wordnet.h"
 #include "engine/store/scene_graph.h"
 #include "engine/store/scene_reader.h"
 #include "engine/tracking/scene_update.h"
-#include "engine/similarity/word_vectors.h"
-#include "engine/similarity/wordnet.h"
 #include "engine/tracking/visibility.h"
 #include "tests/support/test_support.h"
 
@@ -125,7 +125,8 @@ class TrackingTest : public ::testing::Test {
 const Eigen::Vector3d kHere(1.5, 0, 0.5);
 const Eigen::Vector3d kThere(-2.0, 0.5, 0.5);  // behind the camera looking +x
 
-Detection mug(Eigen::Vector3d center, const std::string& description = "white mug with a blue logo") {
+Detection mug(Eigen::Vector3d center,
+              const std::string& description = "white mug with a blue logo") {
   return object("mug", "white", "ceramic", description, center);
 }
 
@@ -165,7 +166,8 @@ TEST_F(TrackingTest, APlaceOnlyMatchNeitherRenamesNorBlocksARecovery) {
   EXPECT_TRUE(s.live("banana").empty());
   for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
   ASSERT_TRUE(s.live("mug").empty()) << "premise: removed after three misses";
-  s.frame(Mode::kTracking, camera_looking(1), {object("mug", "unknown", "unknown", "unknown", kHere)});
+  s.frame(Mode::kTracking, camera_looking(1),
+          {object("mug", "unknown", "unknown", "unknown", kHere)});
   EXPECT_EQ(s.live("mug"), mug_id);
 }
 
@@ -175,7 +177,8 @@ TEST_F(TrackingTest, AParaphrasedDescriptionIsNotAChange) {
                                "white ceramic mug, a blue logo on its side"};
   auto run = [&](const std::string& profile) {
     Scenario s(profile);
-    for (int i = 0; i < 6; ++i) s.frame(Mode::kExploration, camera_looking(1), {mug(kHere, texts[i % 3])});
+    for (int i = 0; i < 6; ++i)
+      s.frame(Mode::kExploration, camera_looking(1), {mug(kHere, texts[i % 3])});
     const std::vector<Node> live = SceneReader(s.store()).live_nodes();
     EXPECT_EQ(live.size(), 1u) << profile;
     auto versions = s.store().db().prepare("SELECT count(*) FROM node_versions");
@@ -233,7 +236,8 @@ TEST_F(TrackingTest, AnObjectMovedWhileUnobservedKeepsItsId) {
     s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
     const std::int64_t id = s.live("mug").at(0);
     // Moved while the robot looked away; then seen at its new place.
-    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere, "white coffee mug with a blue logo")});
+    s.frame(Mode::kTracking, camera_looking(-1),
+            {mug(kThere, "white coffee mug with a blue logo")});
     return std::pair(id, s.live("mug"));
   };
   auto [ours_id, ours_live] = run("default");
@@ -292,7 +296,8 @@ TEST_F(TrackingTest, ADoubtfulMoveIsResolvedWhenTheOldPlaceIsSeenEmpty) {
   s.frame(Mode::kExploration, camera_looking(1), {mug(kHere)});
   const std::int64_t id = s.live("mug").at(0);
   // Seen far away with a failed attribute call: the label alone cannot claim a move.
-  s.frame(Mode::kTracking, camera_looking(-1), {object("mug", "unknown", "unknown", "unknown", kThere)});
+  s.frame(Mode::kTracking, camera_looking(-1),
+          {object("mug", "unknown", "unknown", "unknown", kThere)});
   EXPECT_EQ(s.live("mug").size(), 2u) << "until the old place is seen, two candidates";
   for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
   ASSERT_EQ(s.live("mug"), std::vector<std::int64_t>{id}) << "one object that moved: its id";
@@ -399,7 +404,8 @@ TEST_F(TrackingTest, AnObjectPutWhereAnotherWasIsTheObjectMovedNotTheOther) {
   const Outcome without = run({{"weak_near_yields", false}});
   ASSERT_TRUE(without.to_glass) << "the premise: at the glass's place, it matches the glass";
   EXPECT_FALSE(without.glass_kept) << "the glass node is renamed a lunch box";
-  EXPECT_LT(without.s_label, OursAssociation{}.near_min_agreement) << "the premise: labels disagree";
+  EXPECT_LT(without.s_label, OursAssociation{}.near_min_agreement)
+      << "the premise: labels disagree";
   EXPECT_LT(without.score, OursAssociation{}.tau_move) << "the premise: a weak match";
 }
 
@@ -439,7 +445,8 @@ TEST_F(TrackingTest, ASecondSightingConfirmsADoubtfulDetectionEvenAfterARestart)
   s.frame(Mode::kTracking, camera_looking(1), {with_confidence(mug(kHere), 0.6)});
   const std::vector<std::int64_t> ids = s.live("mug");
   ASSERT_EQ(ids.size(), 1u);
-  EXPECT_EQ(SceneReader(s.store()).find_node(ids[0])->observations, 2) << "both sightings make the node";
+  EXPECT_EQ(SceneReader(s.store()).find_node(ids[0])->observations, 2)
+      << "both sightings make the node";
   EXPECT_EQ(SceneReader(s.store()).find_node(ids[0])->first_seen_seq, 1);
   auto decisions = s.store().db().prepare("SELECT decision FROM observations ORDER BY id");
   std::vector<std::string> seen;
@@ -492,7 +499,9 @@ TEST_F(TrackingTest, AFailedVlmCallDoesNotMergeTwoObjects) {
     Scenario s(profile);
     const Eigen::Vector3d a = kHere + Eigen::Vector3d(0, 0.4, 0);
     const Eigen::Vector3d b = kHere - Eigen::Vector3d(0, 0.4, 0);
-    auto failed = [](Eigen::Vector3d at) { return object("unknown", "unknown", "unknown", "unknown", at); };
+    auto failed = [](Eigen::Vector3d at) {
+      return object("unknown", "unknown", "unknown", "unknown", at);
+    };
     s.frame(Mode::kExploration, camera_looking(1), {failed(a), failed(b)});
     const std::vector<std::int64_t> first = s.live("unknown");
     s.frame(Mode::kTracking, camera_looking(1), {failed(a), failed(b)});

@@ -3,8 +3,8 @@
 #include <fstream>
 #include <iostream>
 
-#include <lost3dsg/engine/tracking/scene_update.h>
 #include <lost3dsg/engine/store/store.h>
+#include <lost3dsg/engine/tracking/scene_update.h>
 #include <lost3dsg/ingest/ingest.h>
 #include <lost3dsg/query/command.h>
 
