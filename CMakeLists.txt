@@ -9,6 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
+# A gate (docs/architecture.md, "Gates"): our code builds without a warning. Off for a build with
+# a newer compiler whose new warnings should not stop a user: -DLOST3DSG_WERROR=OFF.
+option(LOST3DSG_WERROR "treat compiler warnings as errors" ON)
+if(LOST3DSG_WERROR)
+  add_compile_options(-Werror)
+endif()
 # Link only the shared libraries actually used: OpenCV (and PCL) pull in ~140 libraries whose
 # loading alone took 0.25 s at every start of the CLI.
 add_link_options(-Wl,--as-needed)

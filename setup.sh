@@ -14,6 +14,8 @@ packages=(
   wordnet-base nodejs npm
   # clang with its libFuzzer and sanitizer runtime (only a recommendation of clang): the fuzz test
   clang libclang-rt-dev
+  # the formatting gate (tests/format_test.sh)
+  clang-format
 )
 
 missing=()

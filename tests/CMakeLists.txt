@@ -88,3 +88,6 @@ add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test
 # with find_package(lost3dsg) and with pkg-config, and run. `ctest -L install` runs it alone.
 add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
+
+# Formatting (docs/architecture.md, "Gates"): every C++ file is as clang-format writes it.
+add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh ${CMAKE_SOURCE_DIR})
