@@ -22,20 +22,17 @@ Node SceneReader::get_node(std::int64_t id) const {
   return *node;
 }
 
-std::vector<Node> SceneReader::live_nodes() const {
-  auto stmt = store_.db().prepare("SELECT " + rows::node_columns() +
-                                  " FROM nodes WHERE state != 'removed' ORDER BY id");
+std::vector<Node> SceneReader::nodes_where(std::string_view condition) const {
+  auto stmt = store_.db().prepare("SELECT " + rows::node_columns() + " FROM nodes WHERE " +
+                                  std::string(condition) + " ORDER BY id");
   std::vector<Node> nodes;
   while (stmt.step()) nodes.push_back(rows::read_node(stmt));
   return nodes;
 }
 
-std::vector<Node> SceneReader::all_nodes() const {
-  auto stmt = store_.db().prepare("SELECT " + rows::node_columns() + " FROM nodes ORDER BY id");
-  std::vector<Node> nodes;
-  while (stmt.step()) nodes.push_back(rows::read_node(stmt));
-  return nodes;
-}
+std::vector<Node> SceneReader::live_nodes() const { return nodes_where("state != 'removed'"); }
+
+std::vector<Node> SceneReader::all_nodes() const { return nodes_where("1"); }
 
 std::vector<NodeEvidence> SceneReader::node_evidence() const {
   std::vector<NodeEvidence> evidence;

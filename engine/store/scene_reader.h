@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "engine/store/scene_graph.h"
@@ -64,6 +65,9 @@ class SceneReader {
   std::vector<EventRow> events_at(std::int64_t rev) const;
 
  private:
+  //! The nodes satisfying `condition` (fixed SQL text, never input), ordered by id.
+  std::vector<Node> nodes_where(std::string_view condition) const;
+
   Store& store_;
 };
 
