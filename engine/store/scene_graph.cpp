@@ -157,6 +157,13 @@ void RevisionWriter::set_box_mean(std::int64_t node_id, const Box& mean, int sam
   stmt.bind(7, samples).bind(8, node_id).run();
 }
 
+void RevisionWriter::set_seen_revisions(std::int64_t node_id, std::int64_t first,
+                                        std::int64_t last) {
+  auto stmt = store_.db().prepare_cached(
+      "UPDATE nodes SET first_seen_rev = ?1, last_seen_rev = ?2 WHERE id = ?3");
+  stmt.bind(1, first).bind(2, last).bind(3, node_id).run();
+}
+
 void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,
                                    std::int64_t count, std::span<const float> unit_vector) {
   auto stmt = store_.db().prepare_cached(

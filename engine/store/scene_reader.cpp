@@ -39,7 +39,7 @@ std::vector<NodeEvidence> SceneReader::node_evidence() const {
   std::map<std::int64_t, std::size_t> position;  // node id -> index into evidence
   auto nodes = store_.db().prepare(
       "SELECT id, misses, moved_to, mean_min_x, mean_min_y, mean_min_z, mean_max_x, mean_max_y, "
-      "mean_max_z, mean_samples FROM nodes ORDER BY id");
+      "mean_max_z, mean_samples, first_seen_rev, last_seen_rev FROM nodes ORDER BY id");
   while (nodes.step()) {
     NodeEvidence e;
     e.node_id = nodes.column_int(0);
@@ -49,6 +49,8 @@ std::vector<NodeEvidence> SceneReader::node_evidence() const {
       e.box_mean = rows::read_box(nodes, 3);
       e.box_samples = static_cast<int>(nodes.column_int(9));
     }
+    e.first_seen_rev = nodes.column_optional_int(10);
+    e.last_seen_rev = nodes.column_optional_int(11);
     position[e.node_id] = evidence.size();
     evidence.push_back(std::move(e));
   }

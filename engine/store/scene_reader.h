@@ -34,6 +34,8 @@ struct NodeEvidence {
   std::optional<std::int64_t> moved_to;  //!< the node it may be, moved (or was merged into)
   std::optional<Box> box_mean;           //!< running mean box at its place; nullopt: none yet
   int box_samples = 0;
+  //! Revisions of its first and last detections (seqs are per source; revisions order them all)
+  std::optional<std::int64_t> first_seen_rev, last_seen_rev;
   std::string embedding_model;  //!< empty: no description embedding
   std::int64_t embedding_count = 0;
   std::vector<float> embedding;  //!< unit mean of its descriptions' embeddings

@@ -117,6 +117,9 @@ struct Tracked {
   std::int64_t description_count = 0;
   Box box_mean;                          // running mean of the detections' boxes at its place
   int box_samples = 0;                   // detections in box_mean (at most box_window); 0: none yet
+  // Revisions of the first and last detections: the one order of all sources' frames (seqs are
+  // per source). 0: never detected.
+  std::int64_t first_seen_rev = 0, last_seen_rev = 0;
   std::map<std::string, Vote> votes[3];  // per kVotedAttributes: value -> votes
   LsfAttributes attributes;              // encoded label, colour, material (+ description view)
 
@@ -341,6 +344,8 @@ void SceneUpdater::State::load() {
       tracked.box_mean = *e.box_mean;
       tracked.box_samples = e.box_samples;
     }
+    tracked.first_seen_rev = e.first_seen_rev.value_or(0);
+    tracked.last_seen_rev = e.last_seen_rev.value_or(0);
     // Vectors of another model than the current one are never compared: the node starts over.
     if (encoder && !e.embedding.empty() && e.embedding_model == encoder->model_id()) {
       tracked.description_count = e.embedding_count;
@@ -698,6 +703,8 @@ void SceneUpdater::State::observe(Tracked& tracked, const Encoded& e, std::int64
   if (!node.name) follow_box(tracked, d.box, new_place);  // the map's boxes are authoritative
   if (!node.first_seen_seq) node.first_seen_seq = seq;
   node.last_seen_seq = seq;
+  if (!tracked.first_seen_rev) tracked.first_seen_rev = rev;
+  tracked.last_seen_rev = rev;
   ++node.observations;
   const std::optional<std::string> observed[3] = {voted_label(e, decision), d.color, d.material};
   for (int a = 0; a < 3; ++a) {
@@ -757,6 +764,7 @@ void SceneUpdater::State::write_aggregates(RevisionWriter& writer, Tracked& trac
                                            const Encoded& e, const Decision* decision) {
   const Detection& d = e.detection;
   writer.vote(tracked.node.id, voted_label(e, decision), d.color, d.material);
+  writer.set_seen_revisions(tracked.node.id, tracked.first_seen_rev, tracked.last_seen_rev);
   if (tracked.box_samples > 0) {
     writer.set_box_mean(tracked.node.id, tracked.box_mean, tracked.box_samples);
   }
@@ -805,6 +813,8 @@ void SceneUpdater::State::merge_moved(RevisionWriter& writer, std::size_t index,
   writer.set_box_mean(old.node.id, old.box_mean, old.box_samples);
   old.node.state = NodeState::kPersistent;
   old.node.last_seen_seq = twin.node.last_seen_seq;
+  old.last_seen_rev = twin.last_seen_rev;
+  writer.set_seen_revisions(old.node.id, old.first_seen_rev, old.last_seen_rev);
   old.node.observations += twin.node.observations;
   if (!twin.description.empty() && old.description.size() == twin.description.size()) {
     const auto n = static_cast<float>(old.description_count),
@@ -853,11 +863,12 @@ std::optional<SceneUpdater::State::SameObject> SceneUpdater::State::same_object(
   for (std::size_t n : far_candidates(self.node.layer, attributes)) {
     Tracked& t = nodes[n];
     if (n == index || live(t) == among_removed || t.moved_to || t.node.name) continue;
-    const Node& older = among_removed ? t.node : self.node;
-    const Node& newer = among_removed ? self.node : t.node;
-    if (!older.last_seen_seq || !newer.first_seen_seq ||
-        *older.last_seen_seq >= *newer.first_seen_seq ||
-        (within && *newer.first_seen_seq - *older.last_seen_seq > *within)) {
+    // Never seen together: the older's last sighting before the newer's first, in revisions.
+    const Tracked& older = among_removed ? t : self;
+    const Tracked& newer = among_removed ? self : t;
+    if (!older.last_seen_rev || !newer.first_seen_rev ||
+        older.last_seen_rev >= newer.first_seen_rev ||
+        (within && newer.first_seen_rev - older.last_seen_rev > *within)) {
       continue;
     }
     const LsfComponents c = lsf(attributes, t.lsf_view(), options);
@@ -1155,8 +1166,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
           link_move(writer, tracked, std::nullopt);  // seen: no longer a question
           file(decision.node);
           write_aggregates(writer, tracked, e, &decision);
-          const bool young = tracked.node.first_seen_seq &&
-                             frame.seq - *tracked.node.first_seen_seq <= config.reidentify.within;
+          const bool young = rev - tracked.first_seen_rev <= config.reidentify.within;
           if ((first_description || young) && state.mode == Mode::kTracking &&
               config.reidentify.enabled) {
             const auto within =
@@ -1165,8 +1175,8 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
               const std::string how =
                   first_description ? "described for the first time"
                                     : "first seen " +
-                                          std::to_string(*tracked.node.first_seen_seq -
-                                                         *nodes[old->node].node.last_seen_seq) +
+                                          std::to_string(tracked.first_seen_rev -
+                                                         nodes[old->node].last_seen_rev) +
                                           " frames after it";
               merge_moved(writer, old->node, decision.node,
                           "removed when its place was seen empty; #" +

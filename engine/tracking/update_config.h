@@ -175,9 +175,11 @@ using AbsenceConfig = std::variant<FrustumAbsence, PaperVolumeAbsence>;
 struct ReidentifyConfig {
   bool enabled = true;        //!< false: every node seen anew stays a new node
   double description = 0.75;  //!< description similarity a re-identification needs
-  //! A node in its first this many frames takes the id of the one removed node last seen at most
-  //! this many frames before it and described alike (an object moved in sight: its old place seen
-  //! empty before its new one, where a noisy detection spawned a node).
+  //! A node in its first this many revisions takes the id of the one removed node last seen at
+  //! most this many revisions before it and described alike (an object moved in sight: its old
+  //! place seen empty before its new one, where a noisy detection spawned a node). Revisions, not
+  //! seqs: they order the frames of all sources; with k sources interleaving, each source's share
+  //! of the window is about within / k frames.
   std::int64_t within = 5;
 };
 

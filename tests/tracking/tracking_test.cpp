@@ -1,6 +1,8 @@
 // The Scene Update Module against the paper's known weaknesses (docs/similarity.md): each
 // scenario runs with both profiles; ours must keep the scene right, and the paper profile must
 // show the weakness it is known for (so the test can tell the two apart).
+#include <map>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -86,9 +88,15 @@ class Scenario {
 
   void frame(Mode mode, std::optional<Camera> camera, std::vector<Detection> detections,
              std::optional<DepthGrid> depth = std::nullopt) {
+    frame_of("default", mode, std::move(camera), std::move(detections), std::move(depth));
+  }
+  //! A frame of `source`, numbered by that source's own seqs.
+  void frame_of(const std::string& source, Mode mode, std::optional<Camera> camera,
+                std::vector<Detection> detections, std::optional<DepthGrid> depth = std::nullopt) {
     Frame f;
-    f.seq = ++seq_;
-    f.stamp = static_cast<double>(seq_);
+    f.source = source;
+    f.seq = ++seqs_[source];
+    f.stamp = static_cast<double>(++frames_);
     f.mode = mode;
     f.camera = camera;
     f.depth = depth;
@@ -112,7 +120,8 @@ class Scenario {
   testing::TempDir dir_;
   Store store_;
   std::unique_ptr<SceneUpdater> updater_;
-  std::int64_t seq_ = 0;
+  std::map<std::string, std::int64_t> seqs_;
+  std::int64_t frames_ = 0;
 };
 
 class TrackingTest : public ::testing::Test {
@@ -663,6 +672,30 @@ TEST_F(TrackingTest, AnObjectMovedInSightKeepsItsIdThoughItsFirstDetectionThereI
   };
   const auto [before, after] = ids_after_move(ReidentifyConfig{}.within);
   EXPECT_EQ(after, before);
+  const auto [before_off, after_off] = ids_after_move(0);
+  EXPECT_NE(after_off, before_off) << "premise: without the window the new node stays";
+}
+
+// Two robots number their frames each from 1: robot-a's sightings of the mug (seqs 1-5) and
+// robot-b's first detection of it moved (its seq 1) are ordered by the database's revisions, not
+// by seqs that mean nothing across sources.
+TEST_F(TrackingTest, AnObjectMovedInOneRobotsSightIsFoundByTheOtherWithItsId) {
+  auto ids_after_move = [](std::int64_t reidentify_within) {
+    Scenario s("default", {{"reidentify_within", reidentify_within}});
+    for (int i = 0; i < 5; ++i)
+      s.frame_of("robot-a", Mode::kExploration, camera_looking(1), {mug(kHere)});
+    const std::vector<std::int64_t> before = s.live("mug");
+    s.frame_of("robot-a", Mode::kTracking, camera_looking(1), {}, flat_depth(2.5f));
+    EXPECT_TRUE(s.live("mug").empty()) << "premise: its place seen empty removes it";
+    s.frame_of("robot-b", Mode::kTracking, camera_looking(-1),
+               {object("mug", "black", "metal", "white mug with a blue logo", kThere)});
+    EXPECT_NE(s.live("mug"), before) << "premise: the noisy detection spawns a node";
+    for (int i = 0; i < 2; ++i)
+      s.frame_of("robot-b", Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    return std::make_pair(before, s.live("mug"));
+  };
+  const auto [before, after] = ids_after_move(ReidentifyConfig{}.within);
+  EXPECT_EQ(after, before) << "robot-b found robot-a's mug: the same id";
   const auto [before_off, after_off] = ids_after_move(0);
   EXPECT_NE(after_off, before_off) << "premise: without the window the new node stays";
 }
