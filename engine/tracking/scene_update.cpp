@@ -115,8 +115,8 @@ struct Tracked {
   std::optional<std::int64_t> moved_to;
   std::vector<float> description;  // unit mean of the descriptions' embeddings; empty: none
   std::int64_t description_count = 0;
-  Box box_mean;                          // running mean of the detections' boxes at its place
-  int box_samples = 0;                   // detections in box_mean (at most box_window); 0: none yet
+  Box box_mean;         // running mean of the detections' boxes at its place
+  int box_samples = 0;  // detections in box_mean (at most box_window); 0: none yet
   // Revisions of the first and last detections: the one order of all sources' frames (seqs are
   // per source). 0: never detected.
   std::int64_t first_seen_rev = 0, last_seen_rev = 0;
@@ -1172,12 +1172,12 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
             const auto within =
                 first_description ? std::nullopt : std::optional(config.reidentify.within);
             if (const auto old = same_object(decision.node, true, within)) {
-              const std::string how =
-                  first_description ? "described for the first time"
-                                    : "first seen " +
-                                          std::to_string(tracked.first_seen_rev -
-                                                         nodes[old->node].last_seen_rev) +
-                                          " frames after it";
+              const std::string how = first_description
+                                          ? "described for the first time"
+                                          : "first seen " +
+                                                std::to_string(tracked.first_seen_rev -
+                                                               nodes[old->node].last_seen_rev) +
+                                                " frames after it";
               merge_moved(writer, old->node, decision.node,
                           "removed when its place was seen empty; #" +
                               std::to_string(tracked.node.id) + ", " + how +
