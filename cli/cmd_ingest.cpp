@@ -18,7 +18,7 @@ struct IngestArgs {
   std::vector<std::string> files;
   bool verbose = false;
   bool quiet = false;
-  double wait = 0;
+  WaitOptions wait;
   ProfileOptions profile;
 };
 
@@ -41,11 +41,7 @@ void print_revision(Store& store, std::int64_t revision) {
 
 int run_ingest(const IngestArgs& args) {
   UpdateConfig config = args.profile.load();
-  WriterWait wait{args.wait, [&](pid_t holder) {
-                    std::fprintf(stderr, "ingest: %s: waiting for the writer pid %lld\n",
-                                 args.db.c_str(), static_cast<long long>(holder));
-                  }};
-  Store store = Store::open(args.db, OpenMode::kCreate, wait);
+  Store store = Store::open(args.db, OpenMode::kCreate, args.wait.writer_wait("ingest", args.db));
   SceneUpdater updater(store, config);
   std::int64_t rejected = 0;
   for (const std::string& file : args.files) {
@@ -107,10 +103,7 @@ void add_ingest_command(CLI::App& app, int& exit_status) {
       ->required();
   command->add_flag("-v,--verbose", args->verbose, "print every change (event) as it is made");
   command->add_flag("-q,--quiet", args->quiet, "no progress line");
-  command
-      ->add_option("--wait", args->wait,
-                   "seconds to wait for another writer of DB to finish (default 0: refuse)")
-      ->check(CLI::NonNegativeNumber);
+  args->wait.add_to(*command);
   args->profile.add_to(*command);
   command->callback(
       [args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });

@@ -1,5 +1,6 @@
 #include "cli/options.h"
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace lost3dsg::cli {
@@ -12,6 +13,20 @@ void ProfileOptions::add_to(CLI::App& command) {
 }
 
 UpdateConfig ProfileOptions::load() const { return UpdateConfig::load(profile, config_file); }
+
+void WaitOptions::add_to(CLI::App& command) {
+  command
+      .add_option("--wait", seconds,
+                  "seconds to wait for another writer of DB to finish (default 0: refuse)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+WriterWait WaitOptions::writer_wait(const std::string& command, const std::string& db) const {
+  return {seconds, [command, db](pid_t holder) {
+            std::fprintf(stderr, "%s: %s: waiting for the writer pid %lld\n", command.c_str(),
+                         db.c_str(), static_cast<long long>(holder));
+          }};
+}
 
 void RevisionOptions::add_to(CLI::App& command) {
   auto* seq =

@@ -20,6 +20,14 @@ struct ProfileOptions {
   UpdateConfig load() const;
 };
 
+//! --wait SECONDS of a command that writes: how long to wait for another writer of the database,
+//! saying so on standard error ("COMMAND: DB: waiting for the writer pid N"); 0 refuses at once.
+struct WaitOptions {
+  double seconds = 0;
+  void add_to(CLI::App& command);
+  WriterWait writer_wait(const std::string& command, const std::string& db) const;
+};
+
 //! --at-seq N | --at-revision R (mutually exclusive; neither: the head revision).
 struct RevisionOptions {
   std::optional<std::int64_t> at_seq;

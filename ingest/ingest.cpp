@@ -1,7 +1,10 @@
 #include "ingest/ingest.h"
 
+#include "ingest/line_splitter.h"
+
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -58,50 +61,75 @@ std::int64_t count_lines(const std::filesystem::path& path) {
   return lines;
 }
 
+StreamIngester::StreamIngester(Store& store, SceneUpdater& updater, IngestOptions options,
+                               IngestCallbacks callbacks)
+    : store_(store),
+      updater_(updater),
+      options_(std::move(options)),
+      callbacks_(std::move(callbacks)) {}
+
+void StreamIngester::consume(std::string_view text, std::size_t length, std::int64_t line_no) {
+  if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+  ++summary_.lines;
+  if (text.find_first_not_of(" \t") == std::string_view::npos && length <= kMaxLineBytes) return;
+  std::variant<InputLine, InputError> parsed =
+      length > kMaxLineBytes ? std::variant<InputLine, InputError>(InputError{
+                                   line_no, "", "",
+                                   "line of " + std::to_string(length) + " bytes, longer than " +
+                                       std::to_string(kMaxLineBytes) + " (the first " +
+                                       std::to_string(text.size()) + " are kept)"})
+                             : parse_line(text, {line_no, options_.base_dir});
+  if (auto* error = std::get_if<InputError>(&parsed)) {
+    ++summary_.rejected;
+    store_.record_dead_letter({options_.input_name, error->line_no, text,
+                               error->field.empty() ? std::nullopt : std::optional(error->field),
+                               error->to_string()});
+    if (callbacks_.on_reject) callbacks_.on_reject(*error);
+    return;
+  }
+  const InputLine& input = std::get<InputLine>(parsed);
+  ApplyResult result = updater_.apply(input);
+  if (callbacks_.on_mode_switch) {
+    for (const ModeSwitch& change : result.switched) callbacks_.on_mode_switch(change, line_no);
+  }
+  switch (result.outcome) {
+    case ApplyResult::Outcome::kApplied:
+      ++summary_.applied;
+      if (result.mode) ++summary_.frames_by_mode[result.source][static_cast<int>(*result.mode)];
+      if (const auto* frame = std::get_if<Frame>(&input)) {
+        summary_.newest_stamp =
+            std::max(summary_.newest_stamp.value_or(frame->stamp), frame->stamp);
+      }
+      if (summary_.first_revision == 0) summary_.first_revision = result.revision;
+      summary_.last_revision = result.revision;
+      if (callbacks_.on_applied) callbacks_.on_applied(result);
+      break;
+    case ApplyResult::Outcome::kDuplicate:
+      ++summary_.duplicates;
+      break;
+    case ApplyResult::Outcome::kUnchanged:
+      ++summary_.unchanged;
+      break;
+  }
+}
+
 IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& updater,
                             const IngestOptions& options, const IngestCallbacks& callbacks) {
-  IngestSummary summary;
   const auto start = Clock::now();
   Progress progress(options.progress && isatty(STDERR_FILENO), options.total_lines);
-  std::string line;
-  for (std::int64_t line_no = 1; std::getline(in, line); ++line_no) {
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    ++summary.lines;
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    std::variant<InputLine, InputError> parsed =
-        line.size() > kMaxLineBytes
-            ? std::variant<InputLine, InputError>(InputError{
-                  line_no, "", "", "line longer than " + std::to_string(kMaxLineBytes) + " bytes"})
-            : parse_line(line, {line_no, options.base_dir});
-    if (auto* error = std::get_if<InputError>(&parsed)) {
-      ++summary.rejected;
-      store.record_dead_letter(
-          {options.input_name, error->line_no, std::string_view(line).substr(0, kMaxLineBytes),
-           error->field.empty() ? std::nullopt : std::optional(error->field), error->to_string()});
-      if (callbacks.on_reject) callbacks.on_reject(*error);
-    } else {
-      ApplyResult result = updater.apply(std::get<InputLine>(parsed));
-      if (callbacks.on_mode_switch) {
-        for (const ModeSwitch& change : result.switched) callbacks.on_mode_switch(change, line_no);
-      }
-      switch (result.outcome) {
-        case ApplyResult::Outcome::kApplied:
-          ++summary.applied;
-          if (result.mode) ++summary.frames_by_mode[result.source][static_cast<int>(*result.mode)];
-          if (summary.first_revision == 0) summary.first_revision = result.revision;
-          summary.last_revision = result.revision;
-          if (callbacks.on_applied) callbacks.on_applied(result);
-          break;
-        case ApplyResult::Outcome::kDuplicate:
-          ++summary.duplicates;
-          break;
-        case ApplyResult::Outcome::kUnchanged:
-          ++summary.unchanged;
-          break;
-      }
-    }
-    progress.update(summary);
+  StreamIngester ingester(store, updater, options, callbacks);
+  LineSplitter splitter(kMaxLineBytes);
+  std::int64_t line_no = 0;
+  const LineSplitter::OnLine on_line = [&](std::string_view text, std::size_t length) {
+    ingester.consume(text, length, ++line_no);
+    progress.update(ingester.summary());
+  };
+  std::vector<char> buffer(1 << 16);
+  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0) {
+    splitter.feed({buffer.data(), static_cast<std::size_t>(in.gcount())}, on_line);
   }
+  splitter.finish(on_line);
+  IngestSummary summary = ingester.summary();
   progress.update(summary, true);
   progress.finish();
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();

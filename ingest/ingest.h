@@ -11,6 +11,7 @@
 #include <functional>
 #include <istream>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "engine/store/store.h"
@@ -35,6 +36,7 @@ struct IngestSummary {
   std::int64_t first_revision = 0, last_revision = 0;  //!< 0 when nothing was applied
   //! Applied frames per source, in exploration ([0]) and tracking ([1]).
   std::map<std::string, std::array<std::int64_t, 2>> frames_by_mode;
+  std::optional<double> newest_stamp;  //!< of the frames applied: now minus it is the lag
   double seconds = 0;
 };
 
@@ -47,6 +49,25 @@ struct IngestCallbacks {
 
 //! Lines longer than this are rejected without being parsed.
 constexpr std::size_t kMaxLineBytes = 64 << 20;
+
+//! Applies lines one at a time, in arrival order: the contract above, for any reader of bytes
+//! (ingest_stream below; the daemon's files, pipes and sockets).
+class StreamIngester {
+ public:
+  StreamIngester(Store& store, SceneUpdater& updater, IngestOptions options,
+                 IngestCallbacks callbacks);
+  //! One line without its '\n'; `length` > kMaxLineBytes: `text` is only its start (see
+  //! LineSplitter). Blank lines count as lines and do nothing.
+  void consume(std::string_view text, std::size_t length, std::int64_t line_no);
+  const IngestSummary& summary() const { return summary_; }
+
+ private:
+  Store& store_;
+  SceneUpdater& updater_;
+  IngestOptions options_;
+  IngestCallbacks callbacks_;
+  IngestSummary summary_;
+};
 
 IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& updater,
                             const IngestOptions& options, const IngestCallbacks& callbacks);

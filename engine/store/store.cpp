@@ -117,6 +117,28 @@ void Store::record_dead_letter(const DeadLetter& letter) {
   stmt.run();
 }
 
+std::optional<InputPosition> Store::input_position(const std::string& input) {
+  auto stmt = db_.prepare_cached(
+      "SELECT device, inode, offset, line_no FROM input_positions WHERE input = ?1");
+  stmt.bind(1, input);
+  if (!stmt.step()) return std::nullopt;
+  return InputPosition{input, stmt.column_int(0), stmt.column_int(1), stmt.column_int(2),
+                       stmt.column_int(3)};
+}
+
+void Store::save_input_position(const InputPosition& position) {
+  auto stmt = db_.prepare_cached(
+      "INSERT INTO input_positions (input, device, inode, offset, line_no) "
+      "VALUES (?1, ?2, ?3, ?4, ?5) ON CONFLICT (input) DO UPDATE SET device = excluded.device, "
+      "inode = excluded.inode, offset = excluded.offset, line_no = excluded.line_no");
+  stmt.bind(1, position.input).bind(2, position.device).bind(3, position.inode);
+  stmt.bind(4, position.offset).bind(5, position.line_no).run();
+}
+
+void Store::set_sync(Sync sync) {
+  db_.exec(sync == Sync::kFull ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
+}
+
 std::int64_t Store::head_revision() {
   auto stmt = db_.prepare_cached("SELECT coalesce(max(rev), 0) FROM revisions");
   stmt.step();

@@ -47,6 +47,20 @@ struct DeadLetter {
   std::string error;                 //!< the message, naming line, field and value
 };
 
+//! How far a followed file was consumed (table input_positions): whole lines only.
+struct InputPosition {
+  std::string input;  //!< the path as given
+  std::int64_t device = 0, inode = 0;
+  std::int64_t offset = 0;   //!< bytes
+  std::int64_t line_no = 0;  //!< lines
+};
+
+//! What a commit survives (PRAGMA synchronous in WAL mode, docs/running-on-a-robot.md).
+enum class Sync {
+  kNormal,  //!< a crash of the process loses nothing; a power loss may lose the last commits
+  kFull,    //!< a power loss loses nothing committed either; every commit waits for the disk
+};
+
 class Store {
  public:
   //! Opens `path` and brings its schema up to date (except read-only). Throws std::runtime_error
@@ -78,6 +92,11 @@ class Store {
   void set_every_mode(Mode mode);
   //! Records a rejected line; it changes no scene data.
   void record_dead_letter(const DeadLetter& letter);
+  //! Where a followed file was left; nullopt if never.
+  std::optional<InputPosition> input_position(const std::string& input);
+  void save_input_position(const InputPosition& position);
+  //! For a writable store; the default is Sync::kNormal.
+  void set_sync(Sync sync);
 
   //! The latest committed revision; 0 for an empty database.
   std::int64_t head_revision();
