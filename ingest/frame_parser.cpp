@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <string>
 
 namespace lost3dsg {
 
@@ -307,6 +309,41 @@ MapUpdate parse_map(const Reader& line) {
   return map;
 }
 
+// Nesting deeper than this, or more values than this, is rejected before the line is parsed:
+// the parsed value's size (16 bytes a value, doubled while an array grows) and the depth of the
+// walks over it (a message's value is printed recursively) stay bounded, whatever the line.
+constexpr int kMaxNesting = 64;
+constexpr std::size_t kMaxValues = std::size_t{1} << 22;  // a 2048 x 2048 depth grid
+
+std::optional<std::string> oversized_structure(std::string_view text) {
+  int depth = 0;
+  std::size_t separators = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxNesting)
+        return "nested deeper than " + std::to_string(kMaxNesting) + " levels";
+    } else if (c == ']' || c == '}') {
+      --depth;
+    } else if (c == ',' && ++separators >= kMaxValues) {
+      return "more than " + std::to_string(kMaxValues) + " values";
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string InputError::to_string() const {
@@ -318,6 +355,9 @@ std::string InputError::to_string() const {
 }
 
 std::variant<InputLine, InputError> parse_line(std::string_view text, const ParseContext& context) {
+  if (const std::optional<std::string> oversized = oversized_structure(text)) {
+    return InputError{context.line_no, "", "", "not parsed: " + *oversized};
+  }
   json object;
   try {
     object = json::parse(text);

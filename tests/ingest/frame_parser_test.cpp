@@ -174,6 +174,19 @@ TEST(FrameParser, ValueIsShownAndShortened) {
   EXPECT_EQ(quaternion.value, "[0,0,0,2]");
 }
 
+TEST(FrameParser, RejectsDeepNestingAndHugeArraysBeforeParsing) {
+  EXPECT_EQ(rejected(std::string(100000, '[') + std::string(100000, ']')).message,
+            "not parsed: nested deeper than 64 levels");
+  std::string many = R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [)";
+  for (int i = 0; i < (1 << 22); ++i) many += "1,";
+  EXPECT_EQ(rejected(many + "1]}").message, "not parsed: more than 4194304 values");
+  // Brackets and commas inside strings are text.
+  const Frame frame = accepted_frame(
+      frame_with(R"(, "detections": [{"label": "a", "description": ")" + std::string(100, '[') +
+                 std::string(100, ',') + R"(\"", "min": [0,0,0], "max": [1,1,1]}])"));
+  EXPECT_EQ(frame.detections.at(0).description->size(), 201u);
+}
+
 TEST(FrameParser, NeverThrowsOnGarbage) {
   const std::string inputs[] = {"",
                                 " ",

@@ -1,0 +1,249 @@
+// The daemon's reliability figures (docs/running-on-a-robot.md, "Reliability"). Each test prints
+// its figures on lines starting "figure:". CI runs the short version; the long one, by hand:
+//   LOST3DSG_RELIABILITY_FRAMES=2000 LOST3DSG_RELIABILITY_KILLS=200 build/tests/reliability_test
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "engine/store/scene_reader.h"
+#include "engine/store/store.h"
+#include "tests/support/test_support.h"
+
+namespace lost3dsg {
+namespace {
+
+using testing::quoted;
+using testing::run_lost3dsg;
+using testing::TempDir;
+
+std::int64_t knob(const char* name, std::int64_t fallback) {
+  const char* value = std::getenv(name);
+  return value ? std::atoll(value) : fallback;
+}
+const std::int64_t kFrames = knob("LOST3DSG_RELIABILITY_FRAMES", 300);
+const std::int64_t kKills = knob("LOST3DSG_RELIABILITY_KILLS", 15);
+
+std::vector<std::string> lines_of(const std::filesystem::path& file) {
+  std::vector<std::string> lines;
+  std::istringstream in(testing::read_file(file));
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Level-3 simulated streams of seeds 1, 2, ... one after another, renumbered into one stream of
+// at least `frames` frames: one map line, then seqs and stamps that only grow.
+std::filesystem::path long_stream(const TempDir& dir, std::int64_t frames) {
+  std::string text;
+  std::int64_t seq = 0;
+  for (int seed = 1; seq < frames; ++seed) {
+    const auto sim = dir / ("sim-" + std::to_string(seed));
+    EXPECT_EQ(run_lost3dsg("sim --level 3 --seed " + std::to_string(seed) + " --out " + quoted(sim))
+                  .status,
+              0);
+    for (const std::string& line : lines_of(sim / "frames.jsonl")) {
+      nlohmann::json value = nlohmann::json::parse(line);
+      if (value["type"] == "map") {
+        if (seed == 1) text += line + "\n";
+        continue;
+      }
+      value["seq"] = ++seq;
+      value["stamp"] = 1765650000.0 + 0.5 * static_cast<double>(seq);
+      text += value.dump() + "\n";
+    }
+  }
+  const auto stream = dir / "long.jsonl";
+  testing::write_file(stream, text);
+  return stream;
+}
+
+// Starts `lost3dsg daemon ARGS` (stdin from `input`, stderr to `err`); returns its pid.
+pid_t start_daemon(const std::string& args, const std::string& input,
+                   const std::filesystem::path& err) {
+  const std::string command = "exec " + quoted(testing::lost3dsg_binary()) + " daemon " + args +
+                              " <" + input + " 2>>" + quoted(err);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+    _exit(127);
+  }
+  return pid;
+}
+
+std::int64_t count(const std::filesystem::path& db, const std::string& sql) {
+  try {
+    Store store = Store::open(db, OpenMode::kReadOnly);
+    auto stmt = store.db().prepare(sql);
+    return stmt.step() ? stmt.column_int(0) : -1;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+const std::string kFrameRevisions = "SELECT count(*) FROM revisions WHERE kind = 'frame'";
+const std::string kDistinctFrames =
+    "SELECT count(*) FROM (SELECT DISTINCT source, seq FROM revisions WHERE kind = 'frame')";
+
+std::string export_text(const std::filesystem::path& db) {
+  auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance");
+  EXPECT_EQ(result.status, 0) << result.err;
+  return result.out;
+}
+
+std::string integrity(const std::filesystem::path& db) {
+  Store store = Store::open(db, OpenMode::kReadOnly);
+  auto stmt = store.db().prepare("PRAGMA integrity_check");
+  return stmt.step() ? stmt.column_text(0) : "no answer";
+}
+
+// kill -9 at random moments, restart each time: every frame applied exactly once, the file sound,
+// and the scene byte for byte that of an uninterrupted run.
+TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene) {
+  TempDir dir;
+  const auto stream = long_stream(dir, kFrames);
+  const std::int64_t frames = static_cast<std::int64_t>(lines_of(stream).size()) - 1;
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(dir / "whole.db") + " " + quoted(stream)).status, 0);
+  const auto db = dir / "scene.db";
+  const std::string args = "--progress 0 " + quoted(db) + " --input " + quoted(stream);
+  std::mt19937 random(7);
+  std::uniform_int_distribution<int> delay_ms(50, 900);
+  std::int64_t kills = 0, kills_mid_stream = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (kills < kKills) {
+    const pid_t pid = start_daemon(args, "/dev/null", dir / "err");
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    ++kills;
+    const std::int64_t applied = count(db, kFrameRevisions);
+    kills_mid_stream += applied < frames;
+    if (applied == frames) break;  // the rest of the kills would hit an idle daemon
+  }
+  // The last run, to the end of the stream.
+  const pid_t pid = start_daemon(args, "/dev/null", dir / "err");
+  for (int i = 0; i < 6000 && count(db, kFrameRevisions) < frames; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("figure: kill -9 loop: %lld frames, %lld kills (%lld mid-stream), %.0f s\n",
+              static_cast<long long>(frames), static_cast<long long>(kills),
+              static_cast<long long>(kills_mid_stream), seconds);
+  EXPECT_EQ(integrity(db), "ok");
+  EXPECT_EQ(count(db, kFrameRevisions), frames) << "every frame applied";
+  EXPECT_EQ(count(db, kDistinctFrames), frames) << "none twice";
+  EXPECT_EQ(export_text(db), export_text(dir / "whole.db"));
+}
+
+// Peak resident memory of a finished child, in MiB.
+double peak_mib(const rusage& usage) { return static_cast<double>(usage.ru_maxrss) / 1024.0; }
+
+// Every malformed kind, interleaved with good frames, plus a 50 MB line, 100,000-deep nesting,
+// bytes that are not UTF-8 and NUL bytes: every good frame applied, every bad line a dead letter.
+TEST(Reliability, BadInputIsRecordedAndNeverStopsTheDaemonNorGrowsItsMemory) {
+  TempDir dir;
+  const std::vector<std::string> good = lines_of(long_stream(dir, 1));
+  std::vector<std::string> bad =
+      lines_of(std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "malformed_lines.jsonl");
+  std::string many(R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [)");
+  while (many.size() < (50 << 20)) many += "1,";
+  bad.push_back(many + "1]}");  // 25 million values in 50 MB
+  bad.push_back(std::string(100000, '[') + std::string(100000, ']'));
+  bad.push_back("{\"type\": \"frame\", \"seq\": 1, \"stamp\": 1, \"source\": \"\xff\xfe\"}");
+  bad.push_back(std::string("{\"type\": \"fr\0me\"}", 17));
+  bad.push_back(std::string(70 << 20, 'x'));  // over the line limit: not even kept
+  std::string text;
+  std::size_t next_bad = 0;
+  std::int64_t good_frames = 0;
+  for (const std::string& line : good) {
+    text += line + "\n";
+    good_frames += line.find("\"frame\"") != std::string::npos;
+    if (next_bad < bad.size()) text += bad[next_bad++] + "\n";
+  }
+  while (next_bad < bad.size()) text += bad[next_bad++] + "\n";
+  testing::write_file(dir / "mixed.jsonl", text);
+  const auto db = dir / "scene.db";
+  const pid_t pid =
+      start_daemon(quoted(db) + " --input -", quoted(dir / "mixed.jsonl"), dir / "err");
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir / "err");
+  std::printf("figure: bad input: %zu bad lines among %lld good frames, peak RSS %.0f MiB\n",
+              bad.size(), static_cast<long long>(good_frames), peak_mib(usage));
+  EXPECT_EQ(count(db, kFrameRevisions), good_frames);
+  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters"), static_cast<std::int64_t>(bad.size()));
+  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters WHERE error = '' OR error IS NULL"), 0);
+  EXPECT_LT(peak_mib(usage), 1024) << "memory bounded by the line limit";
+  EXPECT_EQ(integrity(db), "ok");
+}
+
+// A reader in a loop while the daemon writes: no error, and never half a frame. A frame's
+// revision row, its observations (one per detection) and its source's last seq are written in
+// one transaction (docs/schema.md), so a reader sees all of them or none.
+TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
+  TempDir dir;
+  const auto stream = long_stream(dir, kFrames);
+  const std::int64_t frames = static_cast<std::int64_t>(lines_of(stream).size()) - 1;
+  const auto db = dir / "scene.db";
+  const pid_t pid = start_daemon("--progress 0 " + quoted(db) + " --input " + quoted(stream),
+                                 "/dev/null", dir / "err");
+  std::int64_t reads = 0, errors = 0, half_frames = 0, cli_queries = 0;
+  std::string first_error;
+  for (int i = 0; i < 100000; ++i) {
+    try {
+      Store store = Store::open(db, OpenMode::kReadOnly);
+      ReadTransaction snapshot(store.db());
+      auto stmt = store.db().prepare(
+          "SELECT (SELECT count(*) FROM revisions r WHERE r.kind = 'frame' AND r.n_detections <> "
+          "(SELECT count(*) FROM observations o WHERE o.rev = r.rev)) + (SELECT count(*) FROM "
+          "sources s WHERE s.last_seq IS NOT (SELECT max(seq) FROM revisions r WHERE r.source = "
+          "s.source)), (SELECT count(*) FROM revisions WHERE kind = 'frame')");
+      stmt.step();
+      half_frames += stmt.column_int(0);
+      SceneReader(store).live_nodes();
+      ++reads;
+      if (stmt.column_int(1) == frames) break;
+    } catch (const std::exception& error) {
+      // Before the daemon made the file, it is not a database yet.
+      if (std::filesystem::exists(db) && count(db, "SELECT 1") == 1) {
+        ++errors;
+        if (first_error.empty()) first_error = error.what();
+      }
+    }
+    if (i % 25 == 0 && std::filesystem::exists(db)) {
+      auto query = run_lost3dsg("query " + quoted(db) + " 'where is the mug' --json");
+      errors += query.status != 0 && query.err.find("not a lost3dsg") == std::string::npos;
+      ++cli_queries;
+    }
+  }
+  kill(pid, SIGTERM);
+  waitpid(pid, nullptr, 0);
+  std::printf(
+      "figure: reader/writer: %lld frames, %lld reads, %lld CLI queries, %lld errors, "
+      "%lld half frames\n",
+      static_cast<long long>(frames), static_cast<long long>(reads),
+      static_cast<long long>(cli_queries), static_cast<long long>(errors),
+      static_cast<long long>(half_frames));
+  EXPECT_EQ(errors, 0) << first_error;
+  EXPECT_EQ(half_frames, 0);
+  EXPECT_GT(reads, 10);
+}
+
+}  // namespace
+}  // namespace lost3dsg
