@@ -28,6 +28,7 @@ void say(const std::string& line) {
 }
 
 int run_daemon_command(const DaemonArgs& args) {
+  hold_daemon_signals();  // a SIGTERM while the store opens and the models load ends it cleanly
   DaemonOptions options;
   options.input = args.input;
   if (!args.listen.empty()) {

@@ -59,12 +59,16 @@ class Fd {
 // a frame being applied is always finished.
 class Signals {
  public:
-  Signals() {
-    sigemptyset(&set_);
-    for (int signal : {SIGTERM, SIGINT, SIGUSR1}) sigaddset(&set_, signal);
+  Signals() : set_(daemon_signals()) {
     if (pthread_sigmask(SIG_BLOCK, &set_, &previous_) != 0) fail("sigprocmask");
-    fd_ = Fd(signalfd(-1, &set_, SFD_NONBLOCK | SFD_CLOEXEC));
+    fd_ = Fd(signalfd(-1, &set_, SFD_NONBLOCK | SFD_CLOEXEC));  // pending ones included
     if (!fd_) fail("signalfd");
+  }
+  static sigset_t daemon_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int signal : {SIGTERM, SIGINT, SIGUSR1}) sigaddset(&set, signal);
+    return set;
   }
   Signals(const Signals&) = delete;
   Signals& operator=(const Signals&) = delete;
@@ -331,6 +335,11 @@ std::string progress_line(const IngestSummary& summary, std::int64_t applied_bef
 }
 
 }  // namespace
+
+void hold_daemon_signals() {
+  const sigset_t set = Signals::daemon_signals();
+  if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0) fail("sigprocmask");
+}
 
 IngestSummary run_daemon(Store& store, SceneUpdater& updater, const DaemonOptions& options,
                          const DaemonCallbacks& callbacks) {

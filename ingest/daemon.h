@@ -35,6 +35,10 @@ struct DaemonCallbacks {
   std::function<void(const std::string&)> log;
 };
 
+//! Blocks SIGTERM, SIGINT and SIGUSR1 from now on, so that a stop during the start (opening the
+//! store, loading models) is taken as soon as run_daemon runs, and ends it cleanly. Call first.
+void hold_daemon_signals();
+
 //! Runs until a stop signal, or the end of standard input; returns what was done.
 IngestSummary run_daemon(Store& store, SceneUpdater& updater, const DaemonOptions& options,
                          const DaemonCallbacks& callbacks);

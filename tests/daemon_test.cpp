@@ -181,6 +181,14 @@ TEST(Daemon, ASecondDaemonOnTheDatabaseIsRefusedNamingTheFirst) {
   EXPECT_EQ(daemon.stop(), 0);
 }
 
+TEST(Daemon, ASigtermWhileItStartsEndsItCleanly) {
+  TempDir dir;
+  Daemon daemon(quoted(dir / "scene.db") + " --input " + quoted(dir / "later.jsonl"), dir / "err");
+  // The database exists: the daemon is past its options and opening the store or loading models.
+  ASSERT_TRUE(eventually([&] { return std::filesystem::exists(dir / "scene.db"); }));
+  EXPECT_EQ(daemon.stop(SIGTERM), 0) << daemon.err();
+}
+
 TEST(Daemon, ReportsProgressOnSigusr1AndEndsWithStandardInput) {
   Stream s;
   const auto db = s.dir / "scene.db";

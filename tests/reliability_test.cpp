@@ -117,7 +117,7 @@ TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene
   const auto db = dir / "scene.db";
   const std::string args = "--progress 0 " + quoted(db) + " --input " + quoted(stream);
   std::mt19937 random(7);
-  std::uniform_int_distribution<int> delay_ms(50, 900);
+  std::uniform_int_distribution<int> delay_ms(50, 500);
   std::int64_t kills = 0, kills_mid_stream = 0;
   const auto start = std::chrono::steady_clock::now();
   while (kills < kKills) {
