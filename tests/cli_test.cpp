@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "engine/store/store.h"
+#include "tests/support/end_to_end.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
@@ -20,6 +21,7 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing::quoted;
+using testing::read_lines;
 using testing::run_command;
 using testing::run_lost3dsg;
 using testing::TempDir;
@@ -30,13 +32,6 @@ nlohmann::json export_json(const std::filesystem::path& db, const std::string& e
   auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance " + extra);
   EXPECT_EQ(result.status, 0) << result.err;
   return nlohmann::json::parse(result.out);
-}
-
-std::vector<std::string> lines_of(const std::string& path) {
-  std::istringstream in(testing::read_file(path));
-  std::vector<std::string> lines;
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
 }
 
 TEST(Cli, ExampleIngestsAndExports) {
@@ -72,7 +67,7 @@ TEST(Cli, ExportAtEverySeqEqualsTheStateRightAfterThatFrame) {
   TempDir dir;
   const auto full = dir / "full.db";
   ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(full) + " " + quoted(kExample)).status, 0);
-  const std::vector<std::string> lines = lines_of(kExample);
+  const std::vector<std::string> lines = read_lines(kExample);
   for (std::size_t n = 1; n <= lines.size(); ++n) {
     nlohmann::json line = nlohmann::json::parse(lines[n - 1]);
     if (line["type"] != "frame") continue;

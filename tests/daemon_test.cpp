@@ -18,13 +18,20 @@
 #include <thread>
 
 #include "engine/store/store.h"
+#include "tests/support/end_to_end.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
 namespace {
 
+using testing::eventually;
+using testing::export_text;
 using ::testing::HasSubstr;
+using testing::kDistinctFrames;
+using testing::kFrameRevisions;
+using testing::query_int;
 using testing::quoted;
+using testing::read_lines;
 using testing::run_lost3dsg;
 using testing::TempDir;
 
@@ -62,37 +69,7 @@ class Daemon {
   pid_t pid_ = -1;
 };
 
-//! Waits up to 60 s for `done`; false if it never came.
-bool eventually(const std::function<bool()>& done) {
-  for (int i = 0; i < 1200; ++i) {
-    if (done()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  return false;
-}
-
-//! One integer from the database; -1 while it cannot be read (not created yet).
-std::int64_t count(const std::filesystem::path& db, const std::string& sql) {
-  try {
-    Store store = Store::open(db, OpenMode::kReadOnly);
-    auto stmt = store.db().prepare(sql);
-    return stmt.step() ? stmt.column_int(0) : -1;
-  } catch (const std::exception&) {
-    return -1;
-  }
-}
-
-const std::string kFrames = "SELECT count(*) FROM revisions WHERE kind = 'frame'";
-const std::string kDistinctFrames =
-    "SELECT count(*) FROM (SELECT DISTINCT source, seq FROM revisions WHERE kind = 'frame')";
 const std::string kDeadLetters = "SELECT count(*) FROM dead_letters";
-
-std::vector<std::string> lines_of(const std::filesystem::path& file) {
-  std::vector<std::string> lines;
-  std::istringstream in(testing::read_file(file));
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
 
 std::int64_t frames_in(const std::vector<std::string>& lines) {
   std::int64_t frames = 0;
@@ -111,12 +88,6 @@ void append(const std::filesystem::path& file, const std::string& text) {
   std::ofstream(file, std::ios::app | std::ios::binary) << text;
 }
 
-std::string export_text(const std::filesystem::path& db) {
-  auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance");
-  EXPECT_EQ(result.status, 0) << result.err;
-  return result.out;
-}
-
 // A simulated stream and the export of an uninterrupted ingest of it.
 struct Stream {
   TempDir dir;
@@ -124,7 +95,7 @@ struct Stream {
   std::string uninterrupted;
   Stream() {
     EXPECT_EQ(run_lost3dsg("sim --level 1 --seed 3 --out " + quoted(dir.path())).status, 0);
-    lines = lines_of(dir / "frames.jsonl");
+    lines = read_lines(dir / "frames.jsonl");
     EXPECT_EQ(
         run_lost3dsg("ingest -q " + quoted(dir / "whole.db") + " " + quoted(dir / "frames.jsonl"))
             .status,
@@ -143,28 +114,31 @@ TEST(Daemon, FollowsAFileThroughAppendsAndRotationAndResumesWhereItStopped) {
   {
     Daemon daemon("--progress 0 " + quoted(db) + " --input " + quoted(log), s.dir / "err1");
     const auto first = frames_in(std::vector<std::string>(s.lines.cbegin(), s.at(2)));
-    ASSERT_TRUE(eventually([&] { return count(db, kFrames) == first; })) << daemon.err();
+    ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == first; }))
+        << daemon.err();
     append(log, join(s.at(2), s.at(4)) + "{\"type\": \"frame\", \"seq\": \n");
-    ASSERT_TRUE(eventually([&] { return count(db, kDeadLetters) == 1; })) << daemon.err();
+    ASSERT_TRUE(eventually([&] { return query_int(db, kDeadLetters) == 1; })) << daemon.err();
     // Rotation: the file is renamed and a new one takes its path.
     std::filesystem::rename(log, s.dir / "robot.jsonl.1");
     testing::write_file(log, join(s.at(4), s.at(6)));
     const auto before_stop = frames_in(std::vector<std::string>(s.lines.cbegin(), s.at(6)));
-    ASSERT_TRUE(eventually([&] { return count(db, kFrames) == before_stop; })) << daemon.err();
+    ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == before_stop; }))
+        << daemon.err();
     EXPECT_EQ(daemon.stop(SIGTERM), 0) << daemon.err();
     EXPECT_THAT(daemon.err(), HasSubstr("robot.jsonl: rotated; reading the new file"));
   }
   // Stopped, then restarted on the same file while it grew.
   append(log, join(s.at(6), s.lines.end()));
   Daemon daemon("--progress 0 " + quoted(db) + " --input " + quoted(log), s.dir / "err2");
-  ASSERT_TRUE(eventually([&] { return count(db, kFrames) == frames_in(s.lines); })) << daemon.err();
+  ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == frames_in(s.lines); }))
+      << daemon.err();
   EXPECT_EQ(daemon.stop(SIGINT), 0);
   EXPECT_THAT(daemon.err(), HasSubstr("resuming after line"));
   EXPECT_THAT(daemon.err(), HasSubstr("0 duplicates")) << "the restart read on, not again";
-  EXPECT_EQ(count(db, kDistinctFrames), frames_in(s.lines));
-  EXPECT_EQ(count(db, kDeadLetters), 1) << "a rejected line is recorded once";
-  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters WHERE line_no = " +
-                          std::to_string(s.at(4) - s.lines.begin() + 1)),
+  EXPECT_EQ(query_int(db, kDistinctFrames), frames_in(s.lines));
+  EXPECT_EQ(query_int(db, kDeadLetters), 1) << "a rejected line is recorded once";
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters WHERE line_no = " +
+                              std::to_string(s.at(4) - s.lines.begin() + 1)),
             1);
   EXPECT_EQ(export_text(db), s.uninterrupted);
 }
@@ -173,7 +147,7 @@ TEST(Daemon, ASecondDaemonOnTheDatabaseIsRefusedNamingTheFirst) {
   Stream s;
   const auto db = s.dir / "scene.db";
   Daemon daemon(quoted(db) + " --input " + quoted(s.dir / "frames.jsonl"), s.dir / "err");
-  ASSERT_TRUE(eventually([&] { return count(db, kFrames) == frames_in(s.lines); }));
+  ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == frames_in(s.lines); }));
   auto second = run_lost3dsg("daemon " + quoted(db) + " --input " + quoted(s.dir / "frames.jsonl"));
   EXPECT_EQ(second.status, 1);
   EXPECT_THAT(second.err,
@@ -195,11 +169,11 @@ TEST(Daemon, ReportsProgressOnSigusr1AndEndsWithStandardInput) {
   {
     Daemon daemon("--progress 0 " + quoted(db) + " --input " + quoted(s.dir / "frames.jsonl"),
                   s.dir / "err");
-    ASSERT_TRUE(eventually([&] { return count(db, kFrames) == frames_in(s.lines); }));
+    ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == frames_in(s.lines); }));
     daemon.signal(SIGUSR1);
     ASSERT_TRUE(eventually([&] { return daemon.err().find("frames/s") != std::string::npos; }));
     EXPECT_THAT(daemon.err(),
-                HasSubstr(std::to_string(count(db, "SELECT count(*) FROM revisions")) +
+                HasSubstr(std::to_string(query_int(db, "SELECT count(*) FROM revisions")) +
                           " applied, 0 rejected"));
     EXPECT_THAT(daemon.err(), HasSubstr("; lag "));
     EXPECT_EQ(daemon.stop(), 0);
@@ -218,7 +192,8 @@ TEST(Daemon, ReadsANamedPipeWhoseWritersComeAndGo) {
   Daemon daemon(quoted(db) + " --input " + quoted(fifo), s.dir / "err");
   append(fifo, join(s.lines.begin(), s.at(4)));  // one writer opens, writes and closes
   append(fifo, join(s.at(4), s.lines.end()));    // then another
-  ASSERT_TRUE(eventually([&] { return count(db, kFrames) == frames_in(s.lines); })) << daemon.err();
+  ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == frames_in(s.lines); }))
+      << daemon.err();
   EXPECT_EQ(daemon.stop(), 0);
   EXPECT_EQ(export_text(db), s.uninterrupted);
 }
@@ -263,11 +238,11 @@ TEST(Daemon, ListensOnAUnixSocketForSeveralWritersAndRemovesItOnExit) {
   close(other);
   send_all(robot, join(s.at(4), s.lines.end()));
   close(robot);
-  ASSERT_TRUE(eventually([&] { return count(db, kFrames) == frames_in(s.lines) + 1; }))
+  ASSERT_TRUE(eventually([&] { return query_int(db, kFrameRevisions) == frames_in(s.lines) + 1; }))
       << daemon.err();
-  EXPECT_EQ(count(db, kDeadLetters), 1);
-  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters WHERE input = 'unix:" +
-                          socket_path.string() + "'"),
+  EXPECT_EQ(query_int(db, kDeadLetters), 1);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters WHERE input = 'unix:" +
+                              socket_path.string() + "'"),
             1);
   EXPECT_EQ(daemon.stop(SIGTERM), 0) << daemon.err();
   EXPECT_FALSE(std::filesystem::exists(socket_path));

@@ -19,12 +19,18 @@
 
 #include "engine/store/scene_reader.h"
 #include "engine/store/store.h"
+#include "tests/support/end_to_end.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
 namespace {
 
+using testing::export_text;
+using testing::kDistinctFrames;
+using testing::kFrameRevisions;
+using testing::query_int;
 using testing::quoted;
+using testing::read_lines;
 using testing::run_lost3dsg;
 using testing::TempDir;
 
@@ -32,15 +38,8 @@ std::int64_t knob(const char* name, std::int64_t fallback) {
   const char* value = std::getenv(name);
   return value ? std::atoll(value) : fallback;
 }
-const std::int64_t kFrames = knob("LOST3DSG_RELIABILITY_FRAMES", 300);
+const std::int64_t kStreamFrames = knob("LOST3DSG_RELIABILITY_FRAMES", 300);
 const std::int64_t kKills = knob("LOST3DSG_RELIABILITY_KILLS", 15);
-
-std::vector<std::string> lines_of(const std::filesystem::path& file) {
-  std::vector<std::string> lines;
-  std::istringstream in(testing::read_file(file));
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
 
 // Level-3 simulated streams of seeds 1, 2, ... one after another, renumbered into one stream of
 // at least `frames` frames: one map line, then seqs and stamps that only grow.
@@ -52,7 +51,7 @@ std::filesystem::path long_stream(const TempDir& dir, std::int64_t frames) {
     EXPECT_EQ(run_lost3dsg("sim --level 3 --seed " + std::to_string(seed) + " --out " + quoted(sim))
                   .status,
               0);
-    for (const std::string& line : lines_of(sim / "frames.jsonl")) {
+    for (const std::string& line : read_lines(sim / "frames.jsonl")) {
       nlohmann::json value = nlohmann::json::parse(line);
       if (value["type"] == "map") {
         if (seed == 1) text += line + "\n";
@@ -81,26 +80,6 @@ pid_t start_daemon(const std::string& args, const std::string& input,
   return pid;
 }
 
-std::int64_t count(const std::filesystem::path& db, const std::string& sql) {
-  try {
-    Store store = Store::open(db, OpenMode::kReadOnly);
-    auto stmt = store.db().prepare(sql);
-    return stmt.step() ? stmt.column_int(0) : -1;
-  } catch (const std::exception&) {
-    return -1;
-  }
-}
-
-const std::string kFrameRevisions = "SELECT count(*) FROM revisions WHERE kind = 'frame'";
-const std::string kDistinctFrames =
-    "SELECT count(*) FROM (SELECT DISTINCT source, seq FROM revisions WHERE kind = 'frame')";
-
-std::string export_text(const std::filesystem::path& db) {
-  auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance");
-  EXPECT_EQ(result.status, 0) << result.err;
-  return result.out;
-}
-
 std::string integrity(const std::filesystem::path& db) {
   Store store = Store::open(db, OpenMode::kReadOnly);
   auto stmt = store.db().prepare("PRAGMA integrity_check");
@@ -111,8 +90,8 @@ std::string integrity(const std::filesystem::path& db) {
 // and the scene byte for byte that of an uninterrupted run.
 TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene) {
   TempDir dir;
-  const auto stream = long_stream(dir, kFrames);
-  const std::int64_t frames = static_cast<std::int64_t>(lines_of(stream).size()) - 1;
+  const auto stream = long_stream(dir, kStreamFrames);
+  const std::int64_t frames = static_cast<std::int64_t>(read_lines(stream).size()) - 1;
   ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(dir / "whole.db") + " " + quoted(stream)).status, 0);
   const auto db = dir / "scene.db";
   const std::string args = "--progress 0 " + quoted(db) + " --input " + quoted(stream);
@@ -126,13 +105,13 @@ TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, 0);
     ++kills;
-    const std::int64_t applied = count(db, kFrameRevisions);
+    const std::int64_t applied = query_int(db, kFrameRevisions);
     kills_mid_stream += applied < frames;
     if (applied == frames) break;  // the rest of the kills would hit an idle daemon
   }
   // The last run, to the end of the stream.
   const pid_t pid = start_daemon(args, "/dev/null", dir / "err");
-  for (int i = 0; i < 6000 && count(db, kFrameRevisions) < frames; ++i) {
+  for (int i = 0; i < 6000 && query_int(db, kFrameRevisions) < frames; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   kill(pid, SIGTERM);
@@ -145,8 +124,8 @@ TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene
               static_cast<long long>(frames), static_cast<long long>(kills),
               static_cast<long long>(kills_mid_stream), seconds);
   EXPECT_EQ(integrity(db), "ok");
-  EXPECT_EQ(count(db, kFrameRevisions), frames) << "every frame applied";
-  EXPECT_EQ(count(db, kDistinctFrames), frames) << "none twice";
+  EXPECT_EQ(query_int(db, kFrameRevisions), frames) << "every frame applied";
+  EXPECT_EQ(query_int(db, kDistinctFrames), frames) << "none twice";
   EXPECT_EQ(export_text(db), export_text(dir / "whole.db"));
 }
 
@@ -157,9 +136,9 @@ double peak_mib(const rusage& usage) { return static_cast<double>(usage.ru_maxrs
 // bytes that are not UTF-8 and NUL bytes: every good frame applied, every bad line a dead letter.
 TEST(Reliability, BadInputIsRecordedAndNeverStopsTheDaemonNorGrowsItsMemory) {
   TempDir dir;
-  const std::vector<std::string> good = lines_of(long_stream(dir, 1));
+  const std::vector<std::string> good = read_lines(long_stream(dir, 1));
   std::vector<std::string> bad =
-      lines_of(std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "malformed_lines.jsonl");
+      read_lines(std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "malformed_lines.jsonl");
   std::string many(R"({"type": "frame", "seq": 1, "stamp": 1, "detections": [)");
   while (many.size() < (50 << 20)) many += "1,";
   bad.push_back(many + "1]}");  // 25 million values in 50 MB
@@ -186,9 +165,11 @@ TEST(Reliability, BadInputIsRecordedAndNeverStopsTheDaemonNorGrowsItsMemory) {
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << testing::read_file(dir / "err");
   std::printf("figure: bad input: %zu bad lines among %lld good frames, peak RSS %.0f MiB\n",
               bad.size(), static_cast<long long>(good_frames), peak_mib(usage));
-  EXPECT_EQ(count(db, kFrameRevisions), good_frames);
-  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters"), static_cast<std::int64_t>(bad.size()));
-  EXPECT_EQ(count(db, "SELECT count(*) FROM dead_letters WHERE error = '' OR error IS NULL"), 0);
+  EXPECT_EQ(query_int(db, kFrameRevisions), good_frames);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters"),
+            static_cast<std::int64_t>(bad.size()));
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters WHERE error = '' OR error IS NULL"),
+            0);
   EXPECT_LT(peak_mib(usage), 1024) << "memory bounded by the line limit";
   EXPECT_EQ(integrity(db), "ok");
 }
@@ -198,8 +179,8 @@ TEST(Reliability, BadInputIsRecordedAndNeverStopsTheDaemonNorGrowsItsMemory) {
 // one transaction (docs/schema.md), so a reader sees all of them or none.
 TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
   TempDir dir;
-  const auto stream = long_stream(dir, kFrames);
-  const std::int64_t frames = static_cast<std::int64_t>(lines_of(stream).size()) - 1;
+  const auto stream = long_stream(dir, kStreamFrames);
+  const std::int64_t frames = static_cast<std::int64_t>(read_lines(stream).size()) - 1;
   const auto db = dir / "scene.db";
   const pid_t pid = start_daemon("--progress 0 " + quoted(db) + " --input " + quoted(stream),
                                  "/dev/null", dir / "err");
@@ -210,8 +191,10 @@ TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
       Store store = Store::open(db, OpenMode::kReadOnly);
       ReadTransaction snapshot(store.db());
       auto stmt = store.db().prepare(
-          "SELECT (SELECT count(*) FROM revisions r WHERE r.kind = 'frame' AND r.n_detections <> "
-          "(SELECT count(*) FROM observations o WHERE o.rev = r.rev)) + (SELECT count(*) FROM "
+          "SELECT (SELECT count(*) FROM revisions r WHERE r.kind = 'frame' AND "
+          "r.n_detections <> "
+          "(SELECT count(*) FROM observations o WHERE o.rev = r.rev)) + (SELECT "
+          "count(*) FROM "
           "sources s WHERE s.last_seq IS NOT (SELECT max(seq) FROM revisions r WHERE r.source = "
           "s.source)), (SELECT count(*) FROM revisions WHERE kind = 'frame')");
       stmt.step();
@@ -221,7 +204,7 @@ TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
       if (stmt.column_int(1) == frames) break;
     } catch (const std::exception& error) {
       // Before the daemon made the file, it is not a database yet.
-      if (std::filesystem::exists(db) && count(db, "SELECT 1") == 1) {
+      if (std::filesystem::exists(db) && query_int(db, "SELECT 1") == 1) {
         ++errors;
         if (first_error.empty()) first_error = error.what();
       }

@@ -7,13 +7,18 @@
 #include <sstream>
 
 #include "engine/store/store.h"
+#include "tests/support/end_to_end.h"
 #include "tests/support/test_support.h"
 
 namespace lost3dsg {
 namespace {
 
+using testing::export_text;
 using ::testing::HasSubstr;
+using testing::kDistinctFrames;
+using testing::kFrameRevisions;
 using ::testing::Not;
+using testing::query_int;
 using testing::quoted;
 using testing::run_command;
 using testing::run_lost3dsg;
@@ -41,19 +46,6 @@ std::string join(const std::vector<std::string>& lines) {
   return text;
 }
 
-std::string export_text(const std::filesystem::path& db) {
-  auto result = run_lost3dsg("export " + quoted(db) + " --format json --provenance");
-  EXPECT_EQ(result.status, 0) << result.err;
-  return result.out;
-}
-
-std::int64_t count(const std::filesystem::path& db, const std::string& sql) {
-  Store store = Store::open(db, OpenMode::kReadOnly);
-  auto stmt = store.db().prepare(sql);
-  EXPECT_TRUE(stmt.step());
-  return stmt.column_int(0);
-}
-
 // The stream of the report: exploration set by the frames' field, tracking by a `mode` line
 // without `source`, then frames of the named source without a `mode` field.
 TEST(Streams, AModeLineWithoutSourceSwitchesANamedSourceToTracking) {
@@ -72,14 +64,15 @@ TEST(Streams, AModeLineWithoutSourceSwitchesANamedSourceToTracking) {
               HasSubstr("line 4: mode of sources not seen yet: exploration -> tracking"));
   // The mug was in view and not detected in tracking frames: removed.
   EXPECT_THAT(ingest.out, HasSubstr("remove    #2 mug: in view and not detected"));
-  EXPECT_EQ(count(db, "SELECT count(*) FROM nodes WHERE label = 'mug' AND state = 'removed'"), 1);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM nodes WHERE label = 'mug' AND state = 'removed'"),
+            1);
 
   const std::string before = export_text(db);
   auto replay = run_lost3dsg("ingest " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
   ASSERT_EQ(replay.status, 0) << replay.err;
   EXPECT_THAT(replay.err, HasSubstr("0 applied (no new revision), 8 duplicates skipped"));
   EXPECT_EQ(export_text(db), before);
-  EXPECT_EQ(count(db, "SELECT count(*) FROM sources WHERE mode = 'tracking'"), 1);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM sources WHERE mode = 'tracking'"), 1);
 }
 
 TEST(Streams, AModeLineWithSourceSwitchesThatSourceAlone) {
@@ -114,9 +107,6 @@ TEST(Streams, TwoWritersStartedTogetherNeverApplyAFrameTwice) {
   TempDir dir;
   ASSERT_EQ(run_lost3dsg("sim --level 1 --seed 3 --out " + quoted(dir.path())).status, 0);
   const std::string stream = quoted(dir / "frames.jsonl");
-  const std::string frames_sql = "SELECT count(*) FROM revisions WHERE kind = 'frame'";
-  const std::string distinct_sql =
-      "SELECT count(*) FROM (SELECT DISTINCT source, seq FROM revisions WHERE kind = 'frame')";
   for (const std::string wait : {"", "--wait 120 "}) {
     const auto db = dir / ("scene" + std::to_string(wait.size()) + ".db");
     const std::string one =
@@ -127,9 +117,9 @@ TEST(Streams, TwoWritersStartedTogetherNeverApplyAFrameTwice) {
     ASSERT_EQ(both.status, 0);
     const std::string rc1 = testing::read_file(dir / "rc1"), rc2 = testing::read_file(dir / "rc2");
     const std::string errors = testing::read_file(dir / "err1") + testing::read_file(dir / "err2");
-    const std::int64_t frames = count(db, frames_sql);
+    const std::int64_t frames = query_int(db, kFrameRevisions);
     EXPECT_GT(frames, 40);
-    EXPECT_EQ(frames, count(db, distinct_sql)) << errors;
+    EXPECT_EQ(frames, query_int(db, kDistinctFrames)) << errors;
     if (wait.empty()) {
       // Refused, or one ran after the other had finished (all duplicates).
       if (rc1 != rc2) {
@@ -162,10 +152,11 @@ TEST(Streams, ASecondWriterIsRefusedNamingTheHolderOrWaitsForIt) {
     // Readers need no lock.
     EXPECT_EQ(run_lost3dsg("export " + quoted(db) + " --format json").status, 0);
   }
-  EXPECT_EQ(count(db, "SELECT count(*) FROM revisions"), 0) << "the refused writers wrote nothing";
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM revisions"), 0)
+      << "the refused writers wrote nothing";
   auto after = run_lost3dsg("ingest " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
   EXPECT_EQ(after.status, 0) << after.err;
-  EXPECT_EQ(count(db, "SELECT count(*) FROM revisions"), 1);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM revisions"), 1);
 }
 
 // A restart continues exactly where the stream stopped: the scene, every id and every revision
@@ -189,8 +180,8 @@ TEST(Streams, ARestartedIngestEndsInTheSameSceneAsAnUninterruptedOne) {
     ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(dir / "head.jsonl")).status, 0);
     ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(stream)).status, 0);
     EXPECT_EQ(export_text(db), uninterrupted) << "stopped after line " << stop;
-    EXPECT_EQ(count(db, "SELECT count(*) FROM observations"),
-              count(dir / "whole.db", "SELECT count(*) FROM observations"));
+    EXPECT_EQ(query_int(db, "SELECT count(*) FROM observations"),
+              query_int(dir / "whole.db", "SELECT count(*) FROM observations"));
   }
 }
 
