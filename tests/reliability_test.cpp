@@ -25,6 +25,7 @@
 namespace lost3dsg {
 namespace {
 
+using testing::eventually;
 using testing::export_text;
 using testing::kDistinctFrames;
 using testing::kFrameRevisions;
@@ -184,6 +185,12 @@ TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
   const auto db = dir / "scene.db";
   const pid_t pid = start_daemon("--progress 0 " + quoted(db) + " --input " + quoted(stream),
                                  "/dev/null", dir / "err");
+  // Before the daemon's first commit the file is missing or empty, and a reader is told so;
+  // any other error (such as a half-created file taken for another program's) counts.
+  const auto not_created_yet = [](const std::string& message) {
+    return message.find("no such database") != std::string::npos ||
+           message.find("empty, not a lost3dsg database") != std::string::npos;
+  };
   std::int64_t reads = 0, errors = 0, half_frames = 0, cli_queries = 0;
   std::string first_error;
   for (int i = 0; i < 100000; ++i) {
@@ -203,16 +210,16 @@ TEST(Reliability, AReaderWhileTheDaemonWritesSeesNoErrorAndNoHalfFrame) {
       ++reads;
       if (stmt.column_int(1) == frames) break;
     } catch (const std::exception& error) {
-      // Before the daemon made the file, it is not a database yet.
-      if (std::filesystem::exists(db) && query_int(db, "SELECT 1") == 1) {
-        ++errors;
-        if (first_error.empty()) first_error = error.what();
-      }
+      if (not_created_yet(error.what())) continue;
+      ++errors;
+      if (first_error.empty()) first_error = error.what();
     }
-    if (i % 25 == 0 && std::filesystem::exists(db)) {
+    if (i % 25 == 0) {
       auto query = run_lost3dsg("query " + quoted(db) + " 'where is the mug' --json");
-      errors += query.status != 0 && query.err.find("not a lost3dsg") == std::string::npos;
       ++cli_queries;
+      if (query.status == 0 || not_created_yet(query.err)) continue;
+      ++errors;
+      if (first_error.empty()) first_error = query.err;
     }
   }
   kill(pid, SIGTERM);

@@ -18,6 +18,9 @@ constexpr std::int64_t kApplicationId = 1278428243;  // 'L3DS', set by schema/00
 enum class FileKind { kOurs, kNew, kForeign };
 
 FileKind classify(Database& db) {
+  // One snapshot: a file being created by a writer is seen before or after its first commit,
+  // never with the tables but not yet the application id.
+  const ReadTransaction snapshot(db);
   std::int64_t application_id = db.pragma_int("application_id");
   if (application_id == kApplicationId) return FileKind::kOurs;
   if (application_id != 0) return FileKind::kForeign;
