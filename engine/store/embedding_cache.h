@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "engine/embedding/sentence_encoder.h"
-#include "engine/store/sqlite.h"
+#include "engine/store/store.h"
 
 namespace lost3dsg {
 
 class CachedEncoder final : public SentenceEncoder {
  public:
-  //! `db` and `model` must outlive this object.
-  CachedEncoder(Database& db, SentenceEncoder& model) : db_(db), model_(model) {}
+  //! `store` and `model` must outlive this object.
+  CachedEncoder(Store& store, SentenceEncoder& model) : db_(store.db()), model_(model) {}
 
   const std::string& model_id() const override { return model_.model_id(); }
   int dimension() const override { return model_.dimension(); }

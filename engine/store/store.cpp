@@ -138,6 +138,12 @@ void Store::save_input_position(const InputPosition& position) {
   stmt.bind(4, position.offset).bind(5, position.line_no).run();
 }
 
+void Store::in_transaction(const std::function<void()>& body) {
+  Transaction transaction(db_);
+  body();
+  transaction.commit();
+}
+
 void Store::set_sync(Sync sync) {
   db_.exec(sync == Sync::kFull ? "PRAGMA synchronous = FULL" : "PRAGMA synchronous = NORMAL");
 }

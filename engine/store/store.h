@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -79,6 +80,9 @@ class Store {
   //! but the first read of every page becomes a page fault, which made a process that reads once
   //! (lost3dsg export) 3 times slower on the development VM (bench/query_bench.cpp).
   void map_into_memory();
+
+  //! Runs `body` in one write transaction: committed when it returns, rolled back when it throws.
+  void in_transaction(const std::function<void()>& body);
 
   //! The source's last applied seq and mode; a source never seen has none and the database's.
   SourceState source_state(const std::string& source);

@@ -72,17 +72,17 @@ struct SceneUpdater::State {
 
 ApplyResult SceneUpdater::State::apply_mode(const ModeChange& change) {
   ApplyResult result;
-  Transaction transaction(store.db());
-  if (change.source) {
-    SourceState state = store.source_state(*change.source);
-    if (state.mode != change.mode)
-      result.switched.push_back({change.source, state.mode, change.mode});
-    state.mode = change.mode;
-    store.save_source_state(*change.source, state);
-  } else {
-    result.switched = switch_every_source(store, change.mode);
-  }
-  transaction.commit();
+  store.in_transaction([&] {
+    if (change.source) {
+      SourceState state = store.source_state(*change.source);
+      if (state.mode != change.mode)
+        result.switched.push_back({change.source, state.mode, change.mode});
+      state.mode = change.mode;
+      store.save_source_state(*change.source, state);
+    } else {
+      result.switched = switch_every_source(store, change.mode);
+    }
+  });
   return result;
 }
 

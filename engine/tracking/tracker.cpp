@@ -29,7 +29,7 @@ Tracker::Tracker(Store& store, const UpdateConfig& config, const SimilarityModel
     : store_(store),
       config_(config),
       options_(lsf_options(config.lsf)),
-      encoder_(models.sentences() ? std::make_unique<CachedEncoder>(store.db(), *models.sentences())
+      encoder_(models.sentences() ? std::make_unique<CachedEncoder>(store, *models.sentences())
                                   : nullptr),
       attribute_memo_(models.lexicon()) {
   load();

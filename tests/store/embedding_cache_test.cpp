@@ -55,7 +55,7 @@ TEST(EmbeddingCache, ATextEmbeddedTwiceCallsTheModelOnce) {
   TempDir dir;
   Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
   CountingEncoder model("fake-a", 1);
-  CachedEncoder cached(store.db(), model);
+  CachedEncoder cached(store, model);
   const std::vector<float> first = embed_one(cached, "red ceramic mug");
   const std::vector<float> second = embed_one(cached, "red ceramic mug");
   EXPECT_EQ(first, second);
@@ -72,8 +72,8 @@ TEST(EmbeddingCache, TwoModelsNeverShareVectors) {
   Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
   CountingEncoder model_a("fake-a", 1);
   CountingEncoder model_b("fake-b", 2);
-  CachedEncoder cached_a(store.db(), model_a);
-  CachedEncoder cached_b(store.db(), model_b);
+  CachedEncoder cached_a(store, model_a);
+  CachedEncoder cached_b(store, model_b);
   const std::vector<float> a = embed_one(cached_a, "yellow banana");
   const std::vector<float> b = embed_one(cached_b, "yellow banana");
   EXPECT_EQ(model_b.calls, 1) << "model b must embed the text itself, not reuse a's vector";
@@ -91,12 +91,12 @@ TEST(EmbeddingCache, SurvivesReopeningTheDatabase) {
   std::vector<float> before;
   {
     Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
-    CachedEncoder cached(store.db(), model);
+    CachedEncoder cached(store, model);
     before = embed_one(cached, "blue plastic bucket");
   }
   Store store = Store::open(dir / "scene.db", OpenMode::kExisting);
   CountingEncoder fresh("fake-a", 99);  // same model id: a new process with the same model
-  CachedEncoder cached(store.db(), fresh);
+  CachedEncoder cached(store, fresh);
   EXPECT_EQ(embed_one(cached, "blue plastic bucket"), before);
   EXPECT_EQ(fresh.calls, 0);
 }
@@ -105,7 +105,7 @@ TEST(EmbeddingCache, ABatchWithDuplicatesEmbedsEachNewTextOnceInOrder) {
   TempDir dir;
   Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
   CountingEncoder model("fake-a", 1);
-  CachedEncoder cached(store.db(), model);
+  CachedEncoder cached(store, model);
   embed_one(cached, "bb");  // cached before the batch
   model.asked.clear();
   const std::vector<std::string> texts = {"a", "bb", "a", "", "ccc", "", "bb"};
