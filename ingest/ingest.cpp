@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <stdexcept>
 #include <vector>
 
 namespace lost3dsg {
@@ -80,15 +81,21 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
                                        std::to_string(text.size()) + " are kept)"})
                              : parse_line(text, {line_no, options_.base_dir});
   if (auto* error = std::get_if<InputError>(&parsed)) {
-    ++summary_.rejected;
-    store_.record_dead_letter({options_.input_name, error->line_no, text,
-                               error->field.empty() ? std::nullopt : std::optional(error->field),
-                               error->to_string()});
-    if (callbacks_.on_reject) callbacks_.on_reject(*error);
+    reject(text, *error);
     return;
   }
   const InputLine& input = std::get<InputLine>(parsed);
-  ApplyResult result = updater_.apply(input);
+  ApplyResult result;
+  try {
+    result = updater_.apply(input);
+  } catch (const SqliteError& error) {
+    if (!error.data_fault()) throw;  // the store's failure, not the line's: the ingest ends
+    reject(text, {line_no, "", "", std::string("could not be applied: ") + error.what()});
+    return;
+  } catch (const std::logic_error& error) {  // a rule of ours the line broke: never stop here
+    reject(text, {line_no, "", "", std::string("could not be applied: ") + error.what()});
+    return;
+  }
   if (callbacks_.on_mode_switch) {
     for (const ModeSwitch& change : result.switched) callbacks_.on_mode_switch(change, line_no);
   }
@@ -111,6 +118,14 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
       ++summary_.unchanged;
       break;
   }
+}
+
+void StreamIngester::reject(std::string_view text, const InputError& error) {
+  ++summary_.rejected;
+  store_.record_dead_letter({options_.input_name, error.line_no, text,
+                             error.field.empty() ? std::nullopt : std::optional(error.field),
+                             error.to_string()});
+  if (callbacks_.on_reject) callbacks_.on_reject(error);
 }
 
 IngestSummary ingest_stream(std::istream& in, Store& store, SceneUpdater& updater,

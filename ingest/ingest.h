@@ -1,8 +1,9 @@
 // ingest/ingest.h: a JSON Lines stream (docs/ingest-format.md) -> the store, line by line.
-// Contract: each valid line is applied (one revision when it changes the scene); each invalid line
-// is reported, recorded in dead_letters with its error, and changes no scene data; the rest of
-// the stream is still applied. Errors of the store itself (disk full, I/O) end the ingest by
-// throwing: they are not the input's fault.
+// Contract: each valid line is applied (one revision when it changes the scene); each invalid line,
+// and each line that cannot be applied (a map naming two rooms alike breaks the schema's unique
+// names), is reported, recorded in dead_letters with its error, and changes no scene data; the
+// rest of the stream is still applied. Errors of the store itself (disk full, I/O) end the ingest
+// by throwing: they are not the input's fault.
 #pragma once
 
 #include <array>
@@ -62,6 +63,8 @@ class StreamIngester {
   const IngestSummary& summary() const { return summary_; }
 
  private:
+  //! Counts, records in dead_letters and reports a line that was not applied.
+  void reject(std::string_view text, const InputError& error);
   Store& store_;
   SceneUpdater& updater_;
   IngestOptions options_;

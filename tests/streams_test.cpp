@@ -159,6 +159,28 @@ TEST(Streams, ASecondWriterIsRefusedNamingTheHolderOrWaitsForIt) {
   EXPECT_EQ(query_int(db, "SELECT count(*) FROM revisions"), 1);
 }
 
+// A line the store refuses (two rooms of one name break the unique names) is a dead letter like a
+// malformed one, and the frames after it are applied: no line stops the stream for good.
+TEST(Streams, ALineTheStoreRefusesIsADeadLetterAndTheStreamGoesOn) {
+  TempDir dir;
+  const std::string twins =
+      R"({"type": "map", "rooms": [{"name": "lab", "min": [0, 0, 0], "max": [3, 5, 3]},)"
+      R"( {"name": "lab", "min": [3, 0, 0], "max": [6, 5, 3]}]})";
+  testing::write_file(dir / "stream.jsonl",
+                      join({frame(1, "a", "", kMug), twins, frame(2, "a", "", kMug)}));
+  const auto db = dir / "scene.db";
+  auto ingest = run_lost3dsg("ingest " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
+  EXPECT_EQ(ingest.status, 1) << "a rejected line";
+  EXPECT_THAT(ingest.err, HasSubstr("line 2: could not be applied: "));
+  EXPECT_EQ(query_int(db, kFrameRevisions), 2);
+  EXPECT_EQ(query_int(db,
+                      "SELECT count(*) FROM dead_letters WHERE line_no = 2 AND error LIKE "
+                      "'%UNIQUE constraint failed%'"),
+            1);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM nodes WHERE layer = 'room'"), 0)
+      << "the refused map changed nothing";
+}
+
 // A restart continues exactly where the stream stopped: the scene, every id and every revision
 // are those of an uninterrupted run, wherever the stop fell.
 TEST(Streams, ARestartedIngestEndsInTheSameSceneAsAnUninterruptedOne) {

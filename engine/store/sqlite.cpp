@@ -78,6 +78,11 @@ Database Database::open(const std::filesystem::path& path, Mode mode) {
   return Database(db);
 }
 
+bool SqliteError::data_fault() const {
+  const int primary = code_ & 0xff;
+  return primary == SQLITE_CONSTRAINT || primary == SQLITE_TOOBIG || primary == SQLITE_MISMATCH;
+}
+
 Database::Database(sqlite3* db) : db_(db), cache_(std::make_unique<StatementCache>()) {}
 Database::Database(Database&& other) noexcept
     : db_(std::exchange(other.db_, nullptr)), cache_(std::move(other.cache_)) {}

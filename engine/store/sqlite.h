@@ -22,6 +22,9 @@ class SqliteError : public std::runtime_error {
   SqliteError(const std::string& what, int code) : std::runtime_error(what), code_(code) {}
   //! The SQLite result code (SQLITE_BUSY, SQLITE_NOTADB, ...).
   int code() const { return code_; }
+  //! The data written broke a rule of the schema (a constraint, a size limit, a type): the
+  //! input's fault, unlike a full disk, an I/O error or a corrupt file, which are the store's.
+  bool data_fault() const;
 
  private:
   int code_;
