@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/store/scene_reader.h"
+
 namespace lost3dsg {
 
 namespace {
@@ -133,19 +135,19 @@ void append_optional_text(std::string& out, const std::optional<std::string_view
   }
 }
 
-void append_optional_int(std::string& out, const Statement& row, int column) {
-  if (row.is_null(column)) {
-    out += "null";
+void append_optional_int(std::string& out, const std::optional<std::int64_t>& value) {
+  if (value) {
+    append_int(out, *value);
   } else {
-    append_int(out, row.column_int(column));
+    out += "null";
   }
 }
 
-void append_point(std::string& out, const Statement& row, int first) {
+void append_point(std::string& out, const Eigen::Vector3d& point) {
   out += '[';
   for (int axis = 0; axis < 3; ++axis) {
     if (axis > 0) out += ',';
-    append_double(out, row.column_double(first + axis));
+    append_double(out, point[axis]);
   }
   out += ']';
 }
@@ -154,18 +156,15 @@ void append_point(std::string& out, const Statement& row, int first) {
 
 //! [seq, detection index] of every detection associated with each node up to `revision`, as the
 //! JSON text of the list without its closing bracket.
-std::map<std::int64_t, std::string> load_provenance(Store& store, std::int64_t revision) {
-  auto stmt = store.db().prepare(
-      "SELECT o.node_id, r.seq, o.det_index FROM observations o JOIN revisions r ON r.rev = o.rev "
-      "WHERE o.rev <= ?1 AND o.node_id IS NOT NULL ORDER BY o.rev, o.det_index");
-  stmt.bind(1, revision);
+std::map<std::int64_t, std::string> load_provenance(const SceneReader& reader,
+                                                    std::int64_t revision) {
   std::map<std::int64_t, std::string> provenance;
-  while (stmt.step()) {
-    std::string& list = provenance[stmt.column_int(0)];
+  for (const Sighting& sighting : reader.sightings_until(revision)) {
+    std::string& list = provenance[sighting.node_id];
     list += list.empty() ? "[[" : ",[";
-    append_int(list, stmt.column_int(1));
+    append_int(list, sighting.seq);
     list += ',';
-    append_int(list, stmt.column_int(2));
+    append_int(list, sighting.det_index);
     list += ']';
   }
   return provenance;
@@ -180,7 +179,8 @@ struct Piece {
 //! '{' before ',' after '}'; a surface puts its "name" and "objects" in between (alphabetical).
 struct Row {
   std::int64_t id = 0;
-  std::string layer, state;
+  Layer layer = Layer::kObject;
+  NodeState state = NodeState::kPersistent;
   std::optional<std::int64_t> parent_id;
   bool named = false;
   Piece name;    //!< the map name as a JSON string, or null
@@ -198,58 +198,37 @@ struct Rows {
   }
 };
 
-//! The select of the state columns Row reads: from `nodes` (aliased `n`, the current state), or
-//! from `node_versions` (aliased `v`) as of the revision bound as ?1. A version holds the sighting
-//! counters as of its start; the sightings after it that changed nothing are `observations`
-//! rows of the node (docs/schema.md), added here.
-std::string state_columns(bool from_versions) {
-  const std::string state = from_versions ? "v" : "n";
-  std::string sql = "SELECT n.id, n.layer, n.name";
-  for (const char* column :
-       {"state", "parent_id", "label", "color", "material", "description", "min_x", "min_y",
-        "min_z", "max_x", "max_y", "max_z", "first_seen_seq"})
-    sql += ", " + state + "." + column;
-  if (!from_versions) return sql + ", n.last_seen_seq, n.observations ";
-  const std::string later_sightings =
-      "o.node_id = v.node_id AND o.rev > v.rev_from AND o.rev <= ?1";
-  return sql +
-         ", coalesce((SELECT r.seq FROM observations o JOIN revisions r ON r.rev = o.rev WHERE " +
-         later_sightings + " ORDER BY o.rev DESC LIMIT 1), v.last_seen_seq), " +
-         "v.observations + (SELECT count(*) FROM observations o WHERE " + later_sightings + ") ";
-}
-
-Row read_row(const Statement& stmt, const std::map<std::int64_t, std::string>* provenance,
+Row read_row(const NodeAtRevision& node, const std::map<std::int64_t, std::string>* provenance,
              std::string& text) {
   Row row;
-  row.id = stmt.column_int(0);
-  row.layer = stmt.column_text(1);
-  row.state = stmt.column_text(3);
-  row.parent_id = stmt.column_optional_int(4);
-  const std::optional<std::string_view> name = stmt.column_text_view(2);
-  row.named = name.has_value();
+  row.id = node.id;
+  row.layer = node.layer;
+  row.state = node.state;
+  row.parent_id = node.parent_id;
+  row.named = node.name.has_value();
   row.name.begin = text.size();
-  append_optional_text(text, name);
+  append_optional_text(text, node.name);
   row.name.end = row.before.begin = text.size();
   Members member(text);
-  if (row.layer == "room") {
+  if (row.layer == Layer::kRoom) {
     append_int(member("id"), row.id);
-    append_point(member("max"), stmt, 12);
-    append_point(member("min"), stmt, 9);
+    append_point(member("max"), node.box.max);
+    append_point(member("min"), node.box.min);
     row.before.end = row.after.begin = row.after.end = text.size();
     return row;
   }
-  append_optional_text(member("color"), stmt.column_text_view(6));
-  append_optional_text(member("description"), stmt.column_text_view(8));
-  append_optional_int(member("first_seen_seq"), stmt, 15);
+  append_optional_text(member("color"), node.color);
+  append_optional_text(member("description"), node.description);
+  append_optional_int(member("first_seen_seq"), node.first_seen_seq);
   append_int(member("id"), row.id);
-  append_string(member("label"), stmt.column_text_view(5).value_or(""));
-  append_optional_int(member("last_seen_seq"), stmt, 16);
-  append_optional_text(member("material"), stmt.column_text_view(7));
-  append_point(member("max"), stmt, 12);
-  append_point(member("min"), stmt, 9);
+  append_string(member("label"), node.label);
+  append_optional_int(member("last_seen_seq"), node.last_seen_seq);
+  append_optional_text(member("material"), node.material);
+  append_point(member("max"), node.box.max);
+  append_point(member("min"), node.box.min);
   row.before.end = row.after.begin = text.size();
   Members later(text);
-  append_int(later("observations"), stmt.column_int(17));
+  append_int(later("observations"), node.observations);
   if (provenance != nullptr) {
     auto it = provenance->find(row.id);
     if (it == provenance->end()) {
@@ -259,28 +238,21 @@ Row read_row(const Statement& stmt, const std::map<std::int64_t, std::string>* p
       text += ']';
     }
   }
-  append_string(later("state"), row.state);
+  append_string(later("state"), to_string(row.state));
   row.after.end = text.size();
   return row;
 }
 
-//! The nodes alive right after `revision`, ordered by id: at the head from `nodes` (their current
-//! state), else from node_versions by the faster access path (Store::versions_access).
+//! The nodes alive right after `revision`, ordered by id.
 Rows load_rows(Store& store, std::int64_t revision,
                const std::map<std::int64_t, std::string>* provenance) {
-  const bool head = revision == store.head_revision();
-  const std::string sql =
-      head ? state_columns(false) + "FROM nodes n WHERE n.state != 'removed'"
-           : state_columns(true) + Store::versions_alive_at(store.versions_access(revision), "?1");
-  auto stmt = store.db().prepare(sql);
-  if (!head) stmt.bind(1, revision);
   Rows rows;
   // Room for about 400 bytes of every node ever created: address space, touched only as used,
   // so that the text never moves (copying and faulting in pages was most of the time).
-  auto nodes = store.db().prepare("SELECT coalesce(max(id), 0) FROM nodes");
-  nodes.step();
-  rows.text.reserve(static_cast<std::size_t>(nodes.column_int(0)) * 400);
-  while (stmt.step()) rows.rows.push_back(read_row(stmt, provenance, rows.text));
+  rows.text.reserve(static_cast<std::size_t>(store.max_node_id()) * 400);
+  SceneReader(store).for_each_node_at(revision, [&](const NodeAtRevision& node) {
+    rows.rows.push_back(read_row(node, provenance, rows.text));
+  });
   std::sort(rows.rows.begin(), rows.rows.end(),
             [](const Row& a, const Row& b) { return a.id < b.id; });
   return rows;
@@ -366,10 +338,11 @@ class Writer {
 }  // namespace
 
 std::string export_scene_json(Store& store, const ExportOptions& options) {
-  ReadTransaction snapshot(store.db());  // the revision and every node read from one commit
+  const ReadTransaction snapshot = store.read_snapshot();  // everything read from one commit
   const std::int64_t revision = options.revision;
+  const SceneReader reader(store);
   std::map<std::int64_t, std::string> provenance;
-  if (options.provenance) provenance = load_provenance(store, revision);
+  if (options.provenance) provenance = load_provenance(reader, revision);
   const Rows rows = load_rows(store, revision, options.provenance ? &provenance : nullptr);
 
   // Index the rooms and persistent surfaces, then hang every node under its parent; lists stay
@@ -377,18 +350,19 @@ std::string export_scene_json(Store& store, const ExportOptions& options) {
   std::map<std::int64_t, RoomPlace> rooms;
   std::map<std::int64_t, SurfacePlace> surfaces;
   for (const Row& row : rows.rows) {
-    if (row.layer == "room") rooms[row.id] = {&row, {}, {}};
-    if (row.layer == "support" && row.state == "persistent") surfaces[row.id] = {&row, {}};
+    if (row.layer == Layer::kRoom) rooms[row.id] = {&row, {}, {}};
+    if (row.layer == Layer::kSupport && row.state == NodeState::kPersistent)
+      surfaces[row.id] = {&row, {}};
   }
   std::vector<const Row*> uncertain, unplaced;
   std::vector<SurfacePlace*> loose_surfaces;
   for (const Row& row : rows.rows) {
-    if (row.layer == "room") continue;
+    if (row.layer == Layer::kRoom) continue;
     auto surface = row.parent_id ? surfaces.find(*row.parent_id) : surfaces.end();
     auto room = row.parent_id ? rooms.find(*row.parent_id) : rooms.end();
-    if (row.state == "uncertain") {
+    if (row.state == NodeState::kUncertain) {
       uncertain.push_back(&row);
-    } else if (row.layer == "support") {
+    } else if (row.layer == Layer::kSupport) {
       (room != rooms.end() ? room->second.surfaces : loose_surfaces).push_back(&surfaces[row.id]);
     } else if (surface != surfaces.end()) {
       surface->second.objects.push_back(&row);
@@ -407,13 +381,9 @@ std::string export_scene_json(Store& store, const ExportOptions& options) {
   append_int(member("revision"), revision);
   member("rooms");
   writer.rooms(rooms);
-  auto frame = store.db().prepare(
-      "SELECT seq, stamp FROM revisions WHERE kind = 'frame' AND rev <= ?1 ORDER BY rev DESC "
-      "LIMIT 1");
-  frame.bind(1, revision);
-  if (frame.step()) {
-    append_int(member("seq"), frame.column_int(0));
-    append_double(member("stamp"), frame.column_double(1));
+  if (const std::optional<FrameMark> frame = reader.last_frame_at(revision)) {
+    append_int(member("seq"), frame->seq);
+    append_double(member("stamp"), frame->stamp);
   } else {
     member("seq") += "null";
     member("stamp") += "null";

@@ -8,6 +8,46 @@
 
 namespace lost3dsg {
 
+namespace {
+
+//! The select of NodeAtRevision's columns: from `nodes` (aliased `n`, the current state), or from
+//! `node_versions` (aliased `v`) as of the revision bound as ?1. A version holds the sighting
+//! counters as of its start; the sightings after it that changed nothing are `observations`
+//! rows of the node (docs/schema.md), added here.
+std::string columns_at_revision(bool from_versions) {
+  const std::string state = from_versions ? "v." : "n.";
+  const std::string sql = "SELECT n.id, n.layer, n.name, " + rows::node_state_columns(state) +
+                          ", " + state + "first_seen_seq";
+  if (!from_versions) return sql + ", n.last_seen_seq, n.observations ";
+  const std::string later_sightings =
+      "o.node_id = v.node_id AND o.rev > v.rev_from AND o.rev <= ?1";
+  return sql +
+         ", coalesce((SELECT r.seq FROM observations o JOIN revisions r ON r.rev = o.rev WHERE " +
+         later_sightings + " ORDER BY o.rev DESC LIMIT 1), v.last_seen_seq), " +
+         "v.observations + (SELECT count(*) FROM observations o WHERE " + later_sightings + ") ";
+}
+
+//! The node in a row of columns_at_revision(); its views are into the row.
+NodeAtRevision read_node_at(const Statement& row) {
+  NodeAtRevision node;
+  node.id = row.column_int(0);
+  node.layer = rows::parse_layer(row.column_text_view(1).value_or(""));
+  node.name = row.column_text_view(2);
+  node.state = rows::parse_state(row.column_text_view(3).value_or(""));
+  node.parent_id = row.column_optional_int(4);
+  node.label = row.column_text_view(5).value_or("");
+  node.color = row.column_text_view(6);
+  node.material = row.column_text_view(7);
+  node.description = row.column_text_view(8);
+  node.box = rows::read_box(row, 9);
+  node.first_seen_seq = row.column_optional_int(15);
+  node.last_seen_seq = row.column_optional_int(16);
+  node.observations = row.column_int(17);
+  return node;
+}
+
+}  // namespace
+
 std::optional<Node> SceneReader::find_node(std::int64_t id) const {
   auto stmt =
       store_.db().prepare_cached("SELECT " + rows::node_columns() + " FROM nodes WHERE id = ?1");
@@ -113,6 +153,39 @@ std::vector<EventRow> SceneReader::events_at(std::int64_t rev) const {
                       stmt.column_int(3), stmt.column_text(4), stmt.column_text(5)});
   }
   return events;
+}
+
+void SceneReader::for_each_node_at(std::int64_t revision,
+                                   const std::function<void(const NodeAtRevision&)>& visit) const {
+  ReadTransaction snapshot(store_.db());  // whether it is the head, and the nodes, from one commit
+  const bool head = revision == store_.head_revision();
+  const std::string sql =
+      head ? columns_at_revision(false) + "FROM nodes n WHERE n.state != 'removed'"
+           : columns_at_revision(true) +
+                 Store::versions_alive_at(store_.versions_access(revision), "?1");
+  auto stmt = store_.db().prepare(sql);
+  if (!head) stmt.bind(1, revision);
+  while (stmt.step()) visit(read_node_at(stmt));
+}
+
+std::vector<Sighting> SceneReader::sightings_until(std::int64_t revision) const {
+  auto stmt = store_.db().prepare(
+      "SELECT o.node_id, r.seq, o.det_index FROM observations o JOIN revisions r ON r.rev = o.rev "
+      "WHERE o.rev <= ?1 AND o.node_id IS NOT NULL ORDER BY o.rev, o.det_index");
+  stmt.bind(1, revision);
+  std::vector<Sighting> sightings;
+  while (stmt.step())
+    sightings.push_back({stmt.column_int(0), stmt.column_int(1), stmt.column_int(2)});
+  return sightings;
+}
+
+std::optional<FrameMark> SceneReader::last_frame_at(std::int64_t revision) const {
+  auto stmt = store_.db().prepare(
+      "SELECT seq, stamp FROM revisions WHERE kind = 'frame' AND rev <= ?1 ORDER BY rev DESC "
+      "LIMIT 1");
+  stmt.bind(1, revision);
+  if (!stmt.step()) return std::nullopt;
+  return FrameMark{stmt.column_int(0), stmt.column_double(1)};
 }
 
 }  // namespace lost3dsg

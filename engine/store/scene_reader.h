@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -47,6 +48,37 @@ struct NodeEvidence {
   std::vector<Vote> votes;
 };
 
+//! A node as it was right after a revision (SceneReader::for_each_node_at). Its text views are
+//! valid only during the call that receives it: a scene of 10,000 nodes is read without copying
+//! a text (allocations were most of the export's time, bench/query_bench.cpp).
+struct NodeAtRevision {
+  std::int64_t id = 0;
+  Layer layer = Layer::kObject;
+  std::optional<std::string_view> name;
+  NodeState state = NodeState::kPersistent;
+  std::optional<std::int64_t> parent_id;
+  std::string_view label;
+  std::optional<std::string_view> color, material, description;
+  Box box;
+  std::optional<std::int64_t> first_seen_seq;
+  //! The sighting counters as of the revision, sightings that changed nothing included.
+  std::optional<std::int64_t> last_seen_seq;
+  std::int64_t observations = 0;
+};
+
+//! A detection associated with a node: the frame that brought it and its place in that frame.
+struct Sighting {
+  std::int64_t node_id = 0;
+  std::int64_t seq = 0;
+  std::int64_t det_index = 0;
+};
+
+//! The frame of a frame revision (frames always carry both).
+struct FrameMark {
+  std::int64_t seq = 0;
+  double stamp = 0;  //!< Unix seconds
+};
+
 class SceneReader {
  public:
   explicit SceneReader(Store& store) : store_(store) {}
@@ -65,6 +97,19 @@ class SceneReader {
   std::vector<StoredObservation> pending_observations(std::optional<std::int64_t> rev = {}) const;
   //! The events of revision `rev`, in the order they were made.
   std::vector<EventRow> events_at(std::int64_t rev) const;
+  // ---- the scene at a revision (time travel); revision 0 is the empty scene
+
+  //! Calls `visit` once for each node alive (persistent or uncertain) right after `revision`, in
+  //! no particular order; all of them as of one committed state. At the head they are read from
+  //! the current state, else from the nodes' versions by the faster access path
+  //! (Store::versions_access).
+  void for_each_node_at(std::int64_t revision,
+                        const std::function<void(const NodeAtRevision&)>& visit) const;
+  //! The detections associated with a node in revisions 1 .. `revision`, in the order they were
+  //! made (by revision, then detection index).
+  std::vector<Sighting> sightings_until(std::int64_t revision) const;
+  //! The frame of the last frame revision at or before `revision`; nullopt if there is none.
+  std::optional<FrameMark> last_frame_at(std::int64_t revision) const;
 
  private:
   //! The nodes satisfying `condition` (fixed SQL text, never input), ordered by id.

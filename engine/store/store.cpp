@@ -169,9 +169,7 @@ VersionsAccess Store::versions_access(std::int64_t revision) {
   // bench/query_bench.cpp): per node 3 to 4 us for each node alive at R and about 0.3 us for the
   // others; through the index about 2.4 us for every version that ended after R, which includes
   // the versions alive at R. The index wins only when the nodes ever created far outnumber them.
-  auto nodes = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
-  nodes.step();
-  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
+  const std::int64_t budget = max_node_id() / 4 + 16;
   auto probe = db_.prepare_cached(
       "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
   probe.bind(1, revision).bind(2, budget);
@@ -198,6 +196,12 @@ bool Store::has_revision(std::int64_t rev) {
   auto stmt = db_.prepare_cached("SELECT 1 FROM revisions WHERE rev = ?1");
   stmt.bind(1, rev);
   return stmt.step();
+}
+
+std::int64_t Store::max_node_id() {
+  auto stmt = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
+  stmt.step();
+  return stmt.column_int(0);
 }
 
 }  // namespace lost3dsg

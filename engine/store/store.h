@@ -106,6 +106,13 @@ class Store {
   std::optional<std::int64_t> revision_at_stamp(double stamp);
   //! Whether revision `rev` exists (0, the empty scene, always does).
   bool has_revision(std::int64_t rev);
+  //! The highest node id given, 0 before the first: ids are given in increasing order, so about
+  //! the number of nodes ever created.
+  std::int64_t max_node_id();
+
+  //! Until its destruction, every read through this Store sees the same committed state, even
+  //! while another writer commits; inside a transaction already open it does nothing.
+  [[nodiscard]] ReadTransaction read_snapshot() { return ReadTransaction(db_); }
 
   //! The faster way to read the versions alive right after `revision`: per node (two primary-key
   //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
