@@ -1,5 +1,6 @@
 #include "eval/footprint.h"
 
+#include "engine/store/scene_reader.h"
 #include "eval/temp_dir.h"
 
 namespace lost3dsg::sim {
@@ -7,12 +8,6 @@ namespace lost3dsg::sim {
 namespace {
 
 using nlohmann::json;
-
-std::int64_t file_bytes(Store& store) {
-  auto pages =
-      store.db().prepare("SELECT page_count * page_size FROM pragma_page_count, pragma_page_size");
-  return pages.step() ? pages.column_int(0) : 0;
-}
 
 // What each table (with its indexes) holds, for bytes per object.
 enum Purpose { kGraph, kNodeEmbeddings, kEmbeddingCache, kHistory, kOther, kPurposes };
@@ -32,24 +27,21 @@ Purpose purpose_of(const std::string& table) {
 
 Footprint measure_footprint(Store& store) {
   Footprint out;
-  auto count = store.db().prepare("SELECT COUNT(*) FROM nodes WHERE layer <> 'room'");
-  if (count.step()) out.nodes = count.column_int(0);
-  auto stat = store.db().prepare(
-      "SELECT s.name, SUM(s.payload), SUM(s.pgsize) FROM dbstat s GROUP BY s.name");
-  while (stat.step()) out.tables[stat.column_text(0)] = {stat.column_int(1), stat.column_int(2)};
-  out.file_bytes = file_bytes(store);
+  for (const auto& [layer, count] : SceneReader(store).nodes_per_layer())
+    if (layer != Layer::kRoom) out.nodes += count;
+  out.tables = store.space_by_table();
+  out.file_bytes = store.file_bytes();
   const TempDir scratch;
-  Store empty = Store::open(scratch.path() / "empty.db", OpenMode::kCreate);
-  out.empty_file_bytes = file_bytes(empty);
+  out.empty_file_bytes = Store::open(scratch.path() / "empty.db", OpenMode::kCreate).file_bytes();
   return out;
 }
 
 json footprint_json(const Footprint& f) {
   std::int64_t sums[kPurposes] = {};
   json tables = json::object();
-  for (const auto& [name, bytes] : f.tables) {
-    tables[name] = {{"payload", bytes.first}, {"pages", bytes.second}};
-    sums[purpose_of(name)] += bytes.first;
+  for (const auto& [name, space] : f.tables) {
+    tables[name] = {{"payload", space.payload}, {"pages", space.pages}};
+    sums[purpose_of(name)] += space.payload;
   }
   std::int64_t all = 0;
   for (std::int64_t sum : sums) all += sum;

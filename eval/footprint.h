@@ -10,7 +10,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <utility>
 
 #include "engine/store/store.h"
 
@@ -18,7 +17,7 @@ namespace lost3dsg::sim {
 
 struct Footprint {
   std::int64_t nodes = 0;  //!< surface and object nodes ever stored (rooms excluded)
-  std::map<std::string, std::pair<std::int64_t, std::int64_t>> tables;  //!< payload, pages
+  std::map<std::string, TableSpace> tables;  //!< by table or index name
   std::int64_t file_bytes = 0;
   std::int64_t empty_file_bytes = 0;  //!< a fresh database: the schema alone
 };

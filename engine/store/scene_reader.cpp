@@ -155,6 +155,13 @@ std::vector<EventRow> SceneReader::events_at(std::int64_t rev) const {
   return events;
 }
 
+std::map<Layer, std::int64_t> SceneReader::nodes_per_layer() const {
+  auto stmt = store_.db().prepare("SELECT layer, count(*) FROM nodes GROUP BY layer");
+  std::map<Layer, std::int64_t> counts;
+  while (stmt.step()) counts[rows::parse_layer(stmt.column_text(0))] = stmt.column_int(1);
+  return counts;
+}
+
 void SceneReader::for_each_node_at(std::int64_t revision,
                                    const std::function<void(const NodeAtRevision&)>& visit) const {
   ReadTransaction snapshot(store_.db());  // whether it is the head, and the nodes, from one commit

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -97,6 +98,10 @@ class SceneReader {
   std::vector<StoredObservation> pending_observations(std::optional<std::int64_t> rev = {}) const;
   //! The events of revision `rev`, in the order they were made.
   std::vector<EventRow> events_at(std::int64_t rev) const;
+  //! Every node ever stored, removed ones included, counted by layer; a layer without any is
+  //! absent.
+  std::map<Layer, std::int64_t> nodes_per_layer() const;
+
   // ---- the scene at a revision (time travel); revision 0 is the empty scene
 
   //! Calls `visit` once for each node alive (persistent or uncertain) right after `revision`, in

@@ -204,4 +204,18 @@ std::int64_t Store::max_node_id() {
   return stmt.column_int(0);
 }
 
+std::int64_t Store::file_bytes() {
+  auto pages =
+      db_.prepare("SELECT page_count * page_size FROM pragma_page_count, pragma_page_size");
+  return pages.step() ? pages.column_int(0) : 0;
+}
+
+std::map<std::string, TableSpace> Store::space_by_table() {
+  auto stat =
+      db_.prepare("SELECT s.name, SUM(s.payload), SUM(s.pgsize) FROM dbstat s GROUP BY s.name");
+  std::map<std::string, TableSpace> space;
+  while (stat.step()) space[stat.column_text(0)] = {stat.column_int(1), stat.column_int(2)};
+  return space;
+}
+
 }  // namespace lost3dsg

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -53,6 +54,12 @@ struct InputPosition {
   std::int64_t device = 0, inode = 0;
   std::int64_t offset = 0;   //!< bytes
   std::int64_t line_no = 0;  //!< lines
+};
+
+//! The space one table or index occupies: its records' bytes, and its pages' bytes.
+struct TableSpace {
+  std::int64_t payload = 0;
+  std::int64_t pages = 0;
 };
 
 //! What a commit survives (PRAGMA synchronous in WAL mode, docs/running-on-a-robot.md).
@@ -113,6 +120,13 @@ class Store {
   //! Until its destruction, every read through this Store sees the same committed state, even
   //! while another writer commits; inside a transaction already open it does nothing.
   [[nodiscard]] ReadTransaction read_snapshot() { return ReadTransaction(db_); }
+
+  // ---- for people and measurements, not for the scene update
+
+  //! The database's size in bytes: all of its pages.
+  std::int64_t file_bytes();
+  //! Every table and index, by name, with the space it occupies (SQLite's dbstat).
+  std::map<std::string, TableSpace> space_by_table();
 
   //! The faster way to read the versions alive right after `revision`: per node (two primary-key
   //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
