@@ -1,8 +1,7 @@
 #include "query/shell.h"
 
-#include <algorithm>
-#include <cctype>
-#include <memory>
+#include <type_traits>
+#include <variant>
 
 #include "query/format.h"
 #include "query/parser.h"
@@ -50,99 +49,28 @@ std::string lower(std::string_view text) {
   return out;
 }
 
-// ---- .sql: read-only by construction ----
+// ---- .sql
 
-bool one_of(std::string_view word, std::initializer_list<std::string_view> words) {
-  return std::find(words.begin(), words.end(), word) != words.end();
+json cell_json(const SqlValue& cell) {
+  return std::visit(
+      [](const auto& value) -> json {
+        using Value = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<Value, std::monostate>) {
+          return nullptr;
+        } else if constexpr (std::is_same_v<Value, BlobSize>) {
+          return "<blob " + std::to_string(value.bytes) + " bytes>";
+        } else {
+          return value;
+        }
+      },
+      cell);
 }
 
-//! Pragmas that only report. Those in the second list take a table or index name argument;
-//! any other argument would set a value and is refused.
-bool pragma_allowed(std::string_view name, const char* argument) {
-  const std::string pragma = lower(name);
-  if (one_of(pragma, {"table_info", "table_xinfo", "index_list", "index_info", "index_xinfo",
-                      "foreign_key_list"}))
-    return true;
-  return argument == nullptr &&
-         one_of(pragma, {"user_version",      "schema_version", "application_id",  "page_count",
-                         "page_size",         "freelist_count", "journal_mode",    "encoding",
-                         "database_list",     "table_list",     "compile_options", "function_list",
-                         "module_list",       "pragma_list",    "collation_list",  "data_version",
-                         "foreign_key_check", "quick_check",    "integrity_check", "query_only"});
-}
-
-int authorise(void*, int action, const char* first, const char* second, const char*, const char*) {
-  switch (action) {
-    case SQLITE_SELECT:
-    case SQLITE_READ:
-    case SQLITE_RECURSIVE:
-      return SQLITE_OK;
-    case SQLITE_FUNCTION:
-      return second != nullptr && one_of(lower(second), {"load_extension", "fts3_tokenizer",
-                                                         "readfile", "writefile", "edit"})
-                 ? SQLITE_DENY
-                 : SQLITE_OK;
-    case SQLITE_PRAGMA:
-      return first != nullptr && pragma_allowed(first, second) ? SQLITE_OK : SQLITE_DENY;
-    default:
-      return SQLITE_DENY;
-  }
-}
-
-struct StatementDeleter {
-  void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
-};
-using RawStatement = std::unique_ptr<sqlite3_stmt, StatementDeleter>;
-
-//! Prepares `sql` under the authoriser; throws std::runtime_error saying why it is refused.
-RawStatement prepare_read_only(sqlite3* db, std::string_view sql) {
-  const std::string_view body = trim(sql);
-  std::size_t word_end = 0;
-  while (word_end < body.size() && std::isalpha(static_cast<unsigned char>(body[word_end])))
-    ++word_end;
-  if (!one_of(lower(body.substr(0, word_end)), {"select", "with", "values", "explain", "pragma"}))
-    throw std::runtime_error(
-        ".sql is read-only: a statement must start with SELECT, WITH, VALUES, EXPLAIN or PRAGMA");
-  sqlite3_set_authorizer(db, authorise, nullptr);
-  sqlite3_stmt* raw = nullptr;
-  const char* tail = nullptr;
-  const int rc = sqlite3_prepare_v2(db, body.data(), static_cast<int>(body.size()), &raw, &tail);
-  sqlite3_set_authorizer(db, nullptr, nullptr);
-  RawStatement stmt(raw);
-  if (rc != SQLITE_OK) {
-    throw std::runtime_error(rc == SQLITE_AUTH
-                                 ? std::string(".sql is read-only: ") + sqlite3_errmsg(db)
-                                 : std::string(sqlite3_errmsg(db)));
-  }
-  if (!stmt) throw std::runtime_error(".sql: no statement");
-  const std::string_view rest = trim(std::string_view(tail, body.data() + body.size() - tail));
-  if (!rest.empty() && rest != ";") throw std::runtime_error(".sql runs one statement at a time");
-  if (!sqlite3_stmt_readonly(stmt.get()))
-    throw std::runtime_error(".sql is read-only: this statement would write");
-  return stmt;
-}
-
-json cell_json(sqlite3_stmt* stmt, int column) {
-  switch (sqlite3_column_type(stmt, column)) {
-    case SQLITE_INTEGER:
-      return sqlite3_column_int64(stmt, column);
-    case SQLITE_FLOAT:
-      return sqlite3_column_double(stmt, column);
-    case SQLITE_NULL:
-      return nullptr;
-    case SQLITE_BLOB:
-      return "<blob " + std::to_string(sqlite3_column_bytes(stmt, column)) + " bytes>";
-    default:
-      return std::string(reinterpret_cast<const char*>(sqlite3_column_text(stmt, column)),
-                         static_cast<std::size_t>(sqlite3_column_bytes(stmt, column)));
-  }
-}
-
-std::string cell_text(sqlite3_stmt* stmt, int column) {
-  const json cell = cell_json(stmt, column);
-  if (cell.is_null()) return "NULL";
-  if (cell.is_string()) return cell.get<std::string>();
-  return cell.dump();
+std::string cell_text(const SqlValue& cell) {
+  const json value = cell_json(cell);
+  if (value.is_null()) return "NULL";
+  if (value.is_string()) return value.get<std::string>();
+  return value.dump();
 }
 
 }  // namespace
@@ -231,20 +159,11 @@ void Shell::run_dot(std::string_view command, std::string_view argument, std::os
   } else if (command == ".sql") {
     run_sql(argument, out);
   } else if (command == ".schema") {
-    auto stmt = store_.db().prepare(
-        "SELECT sql FROM sqlite_master WHERE sql IS NOT NULL AND (?1 IS NULL OR name = ?1 OR "
-        "tbl_name = ?1) ORDER BY tbl_name, type DESC, name");
-    if (argument.empty()) {
-      stmt.bind_null(1);
-    } else {
-      stmt.bind(1, argument);
-    }
-    bool any = false;
-    while (stmt.step()) {
-      out << stmt.column_text(0) << ";\n";
-      any = true;
-    }
-    if (!any) throw std::runtime_error("no table or index named '" + std::string(argument) + "'");
+    const std::vector<std::string> statements = store_.schema_sql(
+        argument.empty() ? std::nullopt : std::optional<std::string_view>(argument));
+    if (statements.empty())
+      throw std::runtime_error("no table or index named '" + std::string(argument) + "'");
+    for (const std::string& statement : statements) out << statement << ";\n";
   } else if (command == ".explain") {
     QueryOptions options = options_;
     if (pinned_) options.at = TimeRef{TimeRef::Kind::kRevision, *pinned_, 0, {}, {}};
@@ -255,31 +174,23 @@ void Shell::run_dot(std::string_view command, std::string_view argument, std::os
 }
 
 void Shell::run_sql(std::string_view sql, std::ostream& out) {
-  RawStatement stmt = prepare_read_only(store_.db().handle(), sql);
-  const int columns = sqlite3_column_count(stmt.get());
-  std::vector<std::string> header;
-  for (int i = 0; i < columns; ++i) header.emplace_back(sqlite3_column_name(stmt.get(), i));
-  std::vector<std::vector<std::string>> rows;
-  json array = json::array();
-  int rc;
-  while ((rc = sqlite3_step(stmt.get())) == SQLITE_ROW) {
-    if (mode_ == OutputMode::kJson) {
-      json row = json::object();
-      for (int i = 0; i < columns; ++i)
-        row[header[static_cast<std::size_t>(i)]] = cell_json(stmt.get(), i);
-      array.push_back(std::move(row));
-    } else {
-      std::vector<std::string> row;
-      for (int i = 0; i < columns; ++i) row.push_back(cell_text(stmt.get(), i));
-      rows.push_back(std::move(row));
-    }
-  }
-  if (rc != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(store_.db().handle()));
+  const SqlAnswer answer = store_.run_read_only_sql(sql, ".sql");
   if (mode_ == OutputMode::kJson) {
+    json array = json::array();
+    for (const std::vector<SqlValue>& cells : answer.rows) {
+      json row = json::object();
+      for (std::size_t i = 0; i < cells.size(); ++i) row[answer.columns[i]] = cell_json(cells[i]);
+      array.push_back(std::move(row));
+    }
     out << array.dump() << "\n";
     return;
   }
-  out << render_table(header, rows);
+  std::vector<std::vector<std::string>> rows;
+  for (const std::vector<SqlValue>& cells : answer.rows) {
+    std::vector<std::string>& row = rows.emplace_back();
+    for (const SqlValue& cell : cells) row.push_back(cell_text(cell));
+  }
+  out << render_table(answer.columns, rows);
   out << "(" << rows.size() << (rows.size() == 1 ? " row)\n" : " rows)\n");
 }
 

@@ -3,10 +3,8 @@
 // Terminal handling (readline, prompts) is the caller's (cli/cmd_shell.cpp); this class only
 // turns a line into output, so that it can be tested with strings.
 // Contract: nothing a line can say modifies the database. The Store must be opened with
-// OpenMode::kReadOnly (read-only connection + PRAGMA query_only); on top of that, `.sql` takes
-// one statement, which must start with SELECT, WITH, VALUES, EXPLAIN or PRAGMA, must be
-// read-only for SQLite (sqlite3_stmt_readonly), and is authorised piece by piece: no ATTACH,
-// no PRAGMA that sets a value, no load_extension().
+// OpenMode::kReadOnly (read-only connection + PRAGMA query_only); on top of that, `.sql` runs
+// through Store::run_read_only_sql, which refuses whatever could write.
 // Thread safety: one thread, like the Store.
 #pragma once
 

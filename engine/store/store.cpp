@@ -218,4 +218,14 @@ std::map<std::string, TableSpace> Store::space_by_table() {
   return space;
 }
 
+std::vector<std::string> Store::schema_sql(std::optional<std::string_view> name) {
+  auto stmt = db_.prepare(
+      "SELECT sql FROM sqlite_master WHERE sql IS NOT NULL AND (?1 IS NULL OR name = ?1 OR "
+      "tbl_name = ?1) ORDER BY tbl_name, type DESC, name");
+  stmt.bind(1, name);
+  std::vector<std::string> statements;
+  while (stmt.step()) statements.push_back(stmt.column_text(0));
+  return statements;
+}
+
 }  // namespace lost3dsg

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/base/frame.h"
+#include "engine/store/read_only_sql.h"
 #include "engine/store/sqlite.h"
 #include "engine/store/writer_lock.h"
 
@@ -127,6 +128,15 @@ class Store {
   std::int64_t file_bytes();
   //! Every table and index, by name, with the space it occupies (SQLite's dbstat).
   std::map<std::string, TableSpace> space_by_table();
+  //! The statements that create the schema, or only table or index `name` (a table with its
+  //! indexes), ordered by table; none when there is no such name.
+  std::vector<std::string> schema_sql(std::optional<std::string_view> name);
+  //! Runs one statement a person typed and returns every row, refusing whatever could write,
+  //! whatever the connection allows: it must be one statement starting with SELECT, WITH, VALUES,
+  //! EXPLAIN or PRAGMA, read-only for SQLite (sqlite3_stmt_readonly), and is authorised piece by
+  //! piece: no ATTACH, no PRAGMA that sets a value, no load_extension(). Throws std::runtime_error,
+  //! naming `origin` (".sql") when refused and with SQLite's message when it fails.
+  SqlAnswer run_read_only_sql(std::string_view sql, std::string_view origin);
 
   //! The faster way to read the versions alive right after `revision`: per node (two primary-key
   //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
