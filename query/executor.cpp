@@ -32,6 +32,9 @@ std::optional<std::string_view> text_arg(sqlite3_value* value) {
   return std::string_view(text ? text : "", static_cast<std::size_t>(sqlite3_value_bytes(value)));
 }
 
+constexpr const char* kPhraseScore = "lost3dsg_phrase_score";
+constexpr int kPhraseScoreArity = 7;
+
 //! lost3dsg_phrase_score(slot, id, label, name, color, material, description): the prepared
 //! phrase `slot` of the running query scores one row; slot NULL (no words) scores 1.
 void phrase_score(sqlite3_context* context, int, sqlite3_value** argv) {
@@ -674,18 +677,10 @@ QueryEngine::QueryEngine(Store& store, const PhraseScorer& scorer)
     : store_(store), scorer_(scorer), state_(std::make_unique<State>()) {
   if (const std::optional<std::string> model = scorer_.description_model())
     state_->vectors = std::make_unique<StoredVectors>(store_.db(), *model);
-  const int rc = sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 7,
-                                            SQLITE_UTF8 | SQLITE_DIRECTONLY, state_.get(),
-                                            phrase_score, nullptr, nullptr, nullptr);
-  if (rc != SQLITE_OK)
-    throw SqliteError("cannot register lost3dsg_phrase_score: " + std::string(sqlite3_errstr(rc)),
-                      rc);
+  store_.db().define_function(kPhraseScore, kPhraseScoreArity, phrase_score, state_.get());
 }
 
-QueryEngine::~QueryEngine() {
-  sqlite3_create_function_v2(store_.db().handle(), "lost3dsg_phrase_score", 7, SQLITE_UTF8, nullptr,
-                             nullptr, nullptr, nullptr, nullptr);
-}
+QueryEngine::~QueryEngine() { store_.db().remove_function(kPhraseScore, kPhraseScoreArity); }
 
 Answer QueryEngine::ask(std::string_view text, const QueryOptions& options) {
   const Query query = parse(text);

@@ -122,6 +122,20 @@ std::int64_t Database::pragma_int(std::string_view name) {
   return stmt.column_int(0);
 }
 
+void Database::define_function(const std::string& name, int arity, ScalarFunction body,
+                               void* user_data) {
+  const int rc =
+      sqlite3_create_function_v2(db_, name.c_str(), arity, SQLITE_UTF8 | SQLITE_DIRECTONLY,
+                                 user_data, body, nullptr, nullptr, nullptr);
+  if (rc != SQLITE_OK)
+    throw SqliteError("cannot register " + name + ": " + std::string(sqlite3_errstr(rc)), rc);
+}
+
+void Database::remove_function(const std::string& name, int arity) noexcept {
+  sqlite3_create_function_v2(db_, name.c_str(), arity, SQLITE_UTF8, nullptr, nullptr, nullptr,
+                             nullptr, nullptr);
+}
+
 std::int64_t Database::last_insert_rowid() const { return sqlite3_last_insert_rowid(db_); }
 int Database::changes() const { return sqlite3_changes(db_); }
 

@@ -55,6 +55,15 @@ class Database {
   Statement prepare_cached(std::string_view sql);
   //! The integer a `PRAGMA name` query returns (user_version, schema_version, ...).
   std::int64_t pragma_int(std::string_view name);
+  //! A scalar SQL function's body, as SQLite calls it: it answers through sqlite3_result_*().
+  using ScalarFunction = void (*)(sqlite3_context* context, int argc, sqlite3_value** argv);
+  //! Defines SQL function `name` of `arity` arguments on this connection, callable from
+  //! top-level SQL only (SQLITE_DIRECTONLY: not from a view, trigger or the schema). `user_data`
+  //! reaches `body` through sqlite3_user_data() and must outlive the definition. Throws
+  //! SqliteError naming the function.
+  void define_function(const std::string& name, int arity, ScalarFunction body, void* user_data);
+  //! Removes the definition of `name` with `arity` arguments, if any.
+  void remove_function(const std::string& name, int arity) noexcept;
   std::int64_t last_insert_rowid() const;
   int changes() const;
   sqlite3* handle() const { return db_; }
