@@ -117,6 +117,19 @@ void Store::record_dead_letter(const DeadLetter& letter) {
   stmt.run();
 }
 
+std::vector<StoredDeadLetter> Store::dead_letters() {
+  auto stmt = db_.prepare(
+      "SELECT received_at, input, line_no, line, field, error FROM dead_letters ORDER BY id");
+  std::vector<StoredDeadLetter> letters;
+  while (stmt.step()) {
+    const std::vector<std::byte> line = stmt.column_blob(3);
+    letters.push_back({stmt.column_double(0), stmt.column_text(1), stmt.column_int(2),
+                       std::string(reinterpret_cast<const char*>(line.data()), line.size()),
+                       stmt.column_optional_text(4), stmt.column_text(5)});
+  }
+  return letters;
+}
+
 std::optional<InputPosition> Store::input_position(const std::string& input) {
   auto stmt = db_.prepare_cached(
       "SELECT device, inode, offset, line_no FROM input_positions WHERE input = ?1");

@@ -49,6 +49,16 @@ struct DeadLetter {
   std::string error;                 //!< the message, naming line, field and value
 };
 
+//! A dead letter as stored, owning its bytes.
+struct StoredDeadLetter {
+  double received_at = 0;  //!< Unix seconds
+  std::string input;
+  std::int64_t line_no = 0;
+  std::string line;  //!< the raw bytes, exactly as received (not necessarily UTF-8)
+  std::optional<std::string> field;
+  std::string error;
+};
+
 //! How far a followed file was consumed (table input_positions): whole lines only.
 struct InputPosition {
   std::string input;  //!< the path as given
@@ -100,6 +110,8 @@ class Store {
   void set_every_mode(Mode mode);
   //! Records a rejected line; it changes no scene data.
   void record_dead_letter(const DeadLetter& letter);
+  //! Every dead letter, in the order recorded.
+  std::vector<StoredDeadLetter> dead_letters();
   //! Where a followed file was left; nullopt if never.
   std::optional<InputPosition> input_position(const std::string& input);
   void save_input_position(const InputPosition& position);
