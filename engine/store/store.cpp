@@ -120,6 +120,19 @@ void Store::record_dead_letter(const DeadLetter& letter) {
   stmt.run();
 }
 
+std::vector<StoredDeadLetter> Store::dead_letters() {
+  auto stmt = db_.prepare(
+      "SELECT received_at, input, line_no, line, field, error FROM dead_letters ORDER BY id");
+  std::vector<StoredDeadLetter> letters;
+  while (stmt.step()) {
+    const std::vector<std::byte> line = stmt.column_blob(3);
+    letters.push_back({stmt.column_double(0), stmt.column_text(1), stmt.column_int(2),
+                       std::string(reinterpret_cast<const char*>(line.data()), line.size()),
+                       stmt.column_optional_text(4), stmt.column_text(5)});
+  }
+  return letters;
+}
+
 std::optional<InputPosition> Store::input_position(const std::string& input) {
   auto stmt = db_.prepare_cached(
       "SELECT device, inode, offset, line_no FROM input_positions WHERE input = ?1");
@@ -178,9 +191,7 @@ VersionsAccess Store::versions_access(std::int64_t revision) {
   // bench/query_bench.cpp): per node 3 to 4 us for each node alive at R and about 0.3 us for the
   // others; through the index about 2.4 us for every version that ended after R, which includes
   // the versions alive at R. The index wins only when the nodes ever created far outnumber them.
-  auto nodes = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
-  nodes.step();
-  const std::int64_t budget = nodes.column_int(0) / 4 + 16;
+  const std::int64_t budget = max_node_id() / 4 + 16;
   auto probe = db_.prepare_cached(
       "SELECT count(*) FROM (SELECT 1 FROM node_versions WHERE rev_to > ?1 LIMIT ?2)");
   probe.bind(1, revision).bind(2, budget);
@@ -207,6 +218,36 @@ bool Store::has_revision(std::int64_t rev) {
   auto stmt = db_.prepare_cached("SELECT 1 FROM revisions WHERE rev = ?1");
   stmt.bind(1, rev);
   return stmt.step();
+}
+
+std::int64_t Store::max_node_id() {
+  auto stmt = db_.prepare_cached("SELECT coalesce(max(id), 0) FROM nodes");
+  stmt.step();
+  return stmt.column_int(0);
+}
+
+std::int64_t Store::file_bytes() {
+  auto pages =
+      db_.prepare("SELECT page_count * page_size FROM pragma_page_count, pragma_page_size");
+  return pages.step() ? pages.column_int(0) : 0;
+}
+
+std::map<std::string, TableSpace> Store::space_by_table() {
+  auto stat =
+      db_.prepare("SELECT s.name, SUM(s.payload), SUM(s.pgsize) FROM dbstat s GROUP BY s.name");
+  std::map<std::string, TableSpace> space;
+  while (stat.step()) space[stat.column_text(0)] = {stat.column_int(1), stat.column_int(2)};
+  return space;
+}
+
+std::vector<std::string> Store::schema_sql(std::optional<std::string_view> name) {
+  auto stmt = db_.prepare(
+      "SELECT sql FROM sqlite_master WHERE sql IS NOT NULL AND (?1 IS NULL OR name = ?1 OR "
+      "tbl_name = ?1) ORDER BY tbl_name, type DESC, name");
+  stmt.bind(1, name);
+  std::vector<std::string> statements;
+  while (stmt.step()) statements.push_back(stmt.column_text(0));
+  return statements;
 }
 
 }  // namespace lost3dsg

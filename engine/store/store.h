@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "engine/base/frame.h"
+#include "engine/store/read_only_sql.h"
 #include "engine/store/sqlite.h"
 #include "engine/store/writer_lock.h"
 
@@ -48,12 +50,28 @@ struct DeadLetter {
   std::string error;                 //!< the message, naming line, field and value
 };
 
+//! A dead letter as stored, owning its bytes.
+struct StoredDeadLetter {
+  double received_at = 0;  //!< Unix seconds
+  std::string input;
+  std::int64_t line_no = 0;
+  std::string line;  //!< the raw bytes, exactly as received (not necessarily UTF-8)
+  std::optional<std::string> field;
+  std::string error;
+};
+
 //! How far a followed file was consumed (table input_positions): whole lines only.
 struct InputPosition {
   std::string input;  //!< the path as given
   std::int64_t device = 0, inode = 0;
   std::int64_t offset = 0;   //!< bytes
   std::int64_t line_no = 0;  //!< lines
+};
+
+//! The space one table or index occupies: its records' bytes, and its pages' bytes.
+struct TableSpace {
+  std::int64_t payload = 0;
+  std::int64_t pages = 0;
 };
 
 //! What a commit survives (PRAGMA synchronous in WAL mode, docs/running-on-a-robot.md).
@@ -96,6 +114,8 @@ class Store {
   void set_every_mode(Mode mode);
   //! Records a rejected line; it changes no scene data.
   void record_dead_letter(const DeadLetter& letter);
+  //! Every dead letter, in the order recorded.
+  std::vector<StoredDeadLetter> dead_letters();
   //! Where a followed file was left; nullopt if never.
   std::optional<InputPosition> input_position(const std::string& input);
   void save_input_position(const InputPosition& position);
@@ -110,6 +130,29 @@ class Store {
   std::optional<std::int64_t> revision_at_stamp(double stamp);
   //! Whether revision `rev` exists (0, the empty scene, always does).
   bool has_revision(std::int64_t rev);
+  //! The highest node id given, 0 before the first: ids are given in increasing order, so about
+  //! the number of nodes ever created.
+  std::int64_t max_node_id();
+
+  //! Until its destruction, every read through this Store sees the same committed state, even
+  //! while another writer commits; inside a transaction already open it does nothing.
+  [[nodiscard]] ReadTransaction read_snapshot() { return ReadTransaction(db_); }
+
+  // ---- for people and measurements, not for the scene update
+
+  //! The database's size in bytes: all of its pages.
+  std::int64_t file_bytes();
+  //! Every table and index, by name, with the space it occupies (SQLite's dbstat).
+  std::map<std::string, TableSpace> space_by_table();
+  //! The statements that create the schema, or only table or index `name` (a table with its
+  //! indexes), ordered by table; none when there is no such name.
+  std::vector<std::string> schema_sql(std::optional<std::string_view> name);
+  //! Runs one statement a person typed and returns every row, refusing whatever could write,
+  //! whatever the connection allows: it must be one statement starting with SELECT, WITH, VALUES,
+  //! EXPLAIN or PRAGMA, read-only for SQLite (sqlite3_stmt_readonly), and is authorised piece by
+  //! piece: no ATTACH, no PRAGMA that sets a value, no load_extension(). Throws std::runtime_error,
+  //! naming `origin` (".sql") when refused and with SQLite's message when it fails.
+  SqlAnswer run_read_only_sql(std::string_view sql, std::string_view origin);
 
   //! The faster way to read the versions alive right after `revision`: per node (two primary-key
   //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it
