@@ -175,7 +175,11 @@ void DecisionApplier::sight(int index, const Encoded& e, const Decision& decisio
   tracker_.file(decision.node);
   tracker_.write_aggregates(writer_, tracked, e, &decision);
   if (mode_ == Mode::kTracking) {
-    reidentification_.seen(writer_, decision.node, first_description, rev_);
+    // The node that takes this one's place was seen here: no miss for it in this frame.
+    if (const auto merged =
+            reidentification_.seen(writer_, decision.node, first_description, rev_)) {
+      seen_[*merged] = true;
+    }
   }
 }
 

@@ -6,11 +6,11 @@
 
 namespace lost3dsg {
 
-void Reidentification::seen(RevisionWriter& writer, std::size_t n, bool first_description,
-                            std::int64_t rev) {
+std::optional<std::size_t> Reidentification::seen(RevisionWriter& writer, std::size_t n,
+                                                  bool first_description, std::int64_t rev) {
   const Tracked& tracked = tracker_.nodes()[n];
   const bool young = rev - tracked.first_seen_rev <= config_.reidentify.within;
-  if (!(first_description || young) || !config_.reidentify.enabled) return;
+  if (!(first_description || young) || !config_.reidentify.enabled) return std::nullopt;
   const auto within = first_description ? std::nullopt : std::optional(config_.reidentify.within);
   if (const auto old = same_object(n, true, within)) {
     const std::int64_t revisions_after =
@@ -18,7 +18,9 @@ void Reidentification::seen(RevisionWriter& writer, std::size_t n, bool first_de
     merge_moved(writer, old->node, n,
                 reasons::removed_then_seen(tracked.node.id, first_description, revisions_after,
                                            old->components));
+    return old->node;
   }
+  return std::nullopt;
 }
 
 void Reidentification::gone(RevisionWriter& writer, std::size_t n, std::string why,

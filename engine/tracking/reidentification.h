@@ -29,7 +29,9 @@ class Reidentification {
   //! moved unobserved, first seen again by a failed VLM call, which cannot claim a move), or in
   //! its first reidentify.within revisions, among the nodes removed at most that long before it
   //! was first seen (an object moved in sight, its old place seen empty before its new one).
-  void seen(RevisionWriter& writer, std::size_t n, bool first_description, std::int64_t rev);
+  //! Returns the node that took nodes()[n]'s place, if one did: it was seen in this frame too.
+  std::optional<std::size_t> seen(RevisionWriter& writer, std::size_t n, bool first_description,
+                                  std::int64_t rev);
 
   //! nodes()[n] is gone from its place (`why`: the evidence). It becomes the node it may have
   //! moved to — the far node linked to it (moved_to), or, with reidentify enabled, the one live

@@ -667,7 +667,15 @@ TEST_F(TrackingTest, AnObjectMovedInSightKeepsItsIdThoughItsFirstDetectionThereI
     s.frame(Mode::kTracking, camera_looking(-1),
             {object("mug", "black", "metal", "white mug with a blue logo", kThere)});
     EXPECT_NE(s.live("mug"), before) << "premise: the noisy detection spawns a node";
-    for (int i = 0; i < 2; ++i) s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    // The node that took the new one's place was seen in that frame: no miss for it.
+    auto misses = s.store().db().prepare("SELECT misses FROM nodes WHERE id = ?1");
+    misses.bind(1, before.at(0));
+    EXPECT_TRUE(misses.step());
+    if (reidentify_within > 0) {
+      EXPECT_EQ(misses.column_int(0), 0);
+    }
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
     return std::make_pair(before, s.live("mug"));
   };
   const auto [before, after] = ids_after_move(ReidentifyConfig{}.within);
