@@ -38,15 +38,8 @@ using testing::TempDir;
 // `lost3dsg daemon ARGS` in the background, its standard error in a file.
 class Daemon {
  public:
-  Daemon(const std::string& args, std::filesystem::path err) : err_(std::move(err)) {
-    const std::string command = "exec " + quoted(testing::lost3dsg_binary()) + " daemon " + args +
-                                " 2>" + quoted(err_) + " </dev/null";
-    pid_ = fork();
-    if (pid_ == 0) {
-      execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
-      _exit(127);
-    }
-  }
+  Daemon(const std::string& args, std::filesystem::path err)
+      : err_(std::move(err)), pid_(testing::start_lost3dsg("daemon " + args, "/dev/null", err_)) {}
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
   ~Daemon() {

@@ -68,17 +68,10 @@ std::filesystem::path long_stream(const TempDir& dir, std::int64_t frames) {
   return stream;
 }
 
-// Starts `lost3dsg daemon ARGS` (stdin from `input`, stderr to `err`); returns its pid.
-pid_t start_daemon(const std::string& args, const std::string& input,
+// Starts `lost3dsg daemon ARGS` (standard input from `input`, standard error to `err`).
+pid_t start_daemon(const std::string& args, const std::filesystem::path& input,
                    const std::filesystem::path& err) {
-  const std::string command = "exec " + quoted(testing::lost3dsg_binary()) + " daemon " + args +
-                              " <" + input + " 2>>" + quoted(err);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
-    _exit(127);
-  }
-  return pid;
+  return testing::start_lost3dsg("daemon " + args, input, err);
 }
 
 std::string integrity(const std::filesystem::path& db) {
@@ -158,8 +151,7 @@ TEST(Reliability, BadInputIsRecordedAndNeverStopsTheDaemonNorGrowsItsMemory) {
   while (next_bad < bad.size()) text += bad[next_bad++] + "\n";
   testing::write_file(dir / "mixed.jsonl", text);
   const auto db = dir / "scene.db";
-  const pid_t pid =
-      start_daemon(quoted(db) + " --input -", quoted(dir / "mixed.jsonl"), dir / "err");
+  const pid_t pid = start_daemon(quoted(db) + " --input -", dir / "mixed.jsonl", dir / "err");
   int status = 0;
   rusage usage{};
   wait4(pid, &status, 0, &usage);

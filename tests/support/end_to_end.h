@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <chrono>
+
 #include <filesystem>
 #include <functional>
 #include <sstream>
@@ -41,6 +43,20 @@ inline std::int64_t query_int(const std::filesystem::path& db, const std::string
   } catch (const std::exception&) {
     return -1;
   }
+}
+
+//! Starts `lost3dsg ARGS` in the background (ARGS is shell text), standard input from the file
+//! `input`, standard error appended to `err`; returns its pid (the shell execs it: the same pid).
+inline pid_t start_lost3dsg(const std::string& args, const std::filesystem::path& input,
+                            const std::filesystem::path& err) {
+  const std::string command = "exec " + quoted(lost3dsg_binary()) + " " + args + " <" +
+                              quoted(input) + " 2>>" + quoted(err);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), nullptr);
+    _exit(127);
+  }
+  return pid;
 }
 
 //! Frames applied, and distinct (source, seq) among them: equal when none was applied twice.
