@@ -102,12 +102,17 @@ class Input {
   virtual ReadResult read(const OnNumberedLine& on_line) = 0;
 };
 
-// Reads one chunk of `fd` into `splitter`; -1: nothing to read now, 0: its end.
-ssize_t read_chunk(int fd, LineSplitter& splitter, const Deliver& deliver) {
+// Reads one chunk of `fd` into `splitter`; -1: nothing to read now, 0: its end. A read error
+// ends the daemon, unless `error_ends_input` (a writer's connection): then it is that input's end.
+ssize_t read_chunk(int fd, LineSplitter& splitter, const Deliver& deliver,
+                   bool error_ends_input = false) {
   static thread_local std::vector<char> buffer(kReadBytes);
   const ssize_t n = ::read(fd, buffer.data(), buffer.size());
   if (n > 0) splitter.feed({buffer.data(), static_cast<std::size_t>(n)}, deliver);
-  if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) fail("read");
+  if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+    if (error_ends_input) return 0;
+    fail("read");
+  }
   return n;
 }
 
@@ -278,7 +283,8 @@ class Listener : public Input {
     };
     ReadResult result = ReadResult::kIdle;
     for (auto it = clients_.begin(); it != clients_.end();) {
-      const ssize_t n = read_chunk((*it)->fd.get(), (*it)->splitter, deliver);
+      // A connection reset by its writer ends that connection, never the daemon.
+      const ssize_t n = read_chunk((*it)->fd.get(), (*it)->splitter, deliver, true);
       if (n > 0) result = ReadResult::kMore;
       if (n == 0) {
         (*it)->splitter.finish(deliver);
@@ -307,10 +313,9 @@ std::unique_ptr<Input> open_input(Store& store, const DaemonOptions& options,
                                   const std::function<void(const std::string&)>& log) {
   if (!options.listen.empty()) return std::make_unique<Listener>(options.listen);
   struct stat st;
-  if (options.input != "-" && ::stat(options.input.c_str(), &st) == 0 && S_ISFIFO(st.st_mode)) {
+  if (options.input == "-" || (::stat(options.input.c_str(), &st) == 0 && S_ISFIFO(st.st_mode))) {
     return std::make_unique<Stream>(options.input);
   }
-  if (options.input == "-") return std::make_unique<Stream>(options.input);
   return std::make_unique<FollowedFile>(store, options.input, log);
 }
 
