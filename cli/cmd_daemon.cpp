@@ -63,6 +63,8 @@ int run_daemon_command(const DaemonArgs& args) {
   return 0;
 }
 
+}  // namespace
+
 void add_daemon_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<DaemonArgs>();
   CLI::App* command = app.add_subcommand(
@@ -97,9 +99,5 @@ void add_daemon_command(CLI::App& app, int& exit_status) {
     exit_status = guarded([&] { return run_daemon_command(*args); });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("daemon", add_daemon_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

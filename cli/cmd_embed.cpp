@@ -79,6 +79,8 @@ int run_embed(const EmbedArgs& args) {
   return 0;
 }
 
+}  // namespace
+
 void add_embed_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<EmbedArgs>();
   CLI::App* command = app.add_subcommand(
@@ -110,9 +112,5 @@ void add_embed_command(CLI::App& app, int& exit_status) {
   command->callback(
       [args, &exit_status] { exit_status = guarded([&] { return run_embed(*args); }); });
 }
-
-[[maybe_unused]] const bool registered = register_command("embed", add_embed_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

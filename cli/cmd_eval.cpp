@@ -56,6 +56,8 @@ int run_scenario(const EvalArgs& args) {
   return 0;
 }
 
+}  // namespace
+
 void add_eval_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* command = app.add_subcommand(
@@ -115,9 +117,5 @@ void add_eval_command(CLI::App& app, int& exit_status) {
         guarded([&] { return args->suite.empty() ? run_scenario(*args) : run_suite(*args); });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("eval", add_eval_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -17,11 +17,13 @@ struct ExportArgs {
   RevisionOptions revision;
 };
 
+}  // namespace
+
 void add_export_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<ExportArgs>();
   CLI::App* command = app.add_subcommand(
       "export", "Print the scene graph (rooms -> surfaces -> objects) at a revision as JSON");
-  command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
+  command->add_option("DB", args->db, "database file")->required();
   command->add_option("--format", args->format, "output format")
       ->check(CLI::IsMember({"json"}))
       ->capture_default_str();
@@ -40,9 +42,5 @@ void add_export_command(CLI::App& app, int& exit_status) {
     });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("export", add_export_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -15,11 +15,13 @@ struct HistoryArgs {
   query::CommandOptions options;
 };
 
+}  // namespace
+
 void add_history_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<HistoryArgs>();
   CLI::App* command = app.add_subcommand(
       "history", "Every version of the nodes a phrase names: where, when and why");
-  command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
+  command->add_option("DB", args->db, "database file")->required();
   command->add_option("PHRASE", args->phrase, "what to trace, e.g. \"the red hammer\"")->required();
   command->add_flag("--json", args->options.json, "print the answer as JSON");
   command->add_flag("--pretty", args->options.pretty, "print the answer as indented JSON");
@@ -38,9 +40,5 @@ void add_history_command(CLI::App& app, int& exit_status) {
     });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("history", add_history_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -94,6 +94,8 @@ int run_ingest(const IngestArgs& args) {
   return rejected > 0 ? 1 : 0;
 }
 
+}  // namespace
+
 void add_ingest_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<IngestArgs>();
   CLI::App* command = app.add_subcommand(
@@ -108,9 +110,5 @@ void add_ingest_command(CLI::App& app, int& exit_status) {
   command->callback(
       [args, &exit_status] { exit_status = guarded([&] { return run_ingest(*args); }); });
 }
-
-[[maybe_unused]] const bool registered = register_command("ingest", add_ingest_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -15,11 +15,13 @@ struct QueryArgs {
   query::CommandOptions options;
 };
 
+}  // namespace
+
 void add_query_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<QueryArgs>();
   CLI::App* command = app.add_subcommand(
       "query", "Answer one query, e.g. \"where is the red hammer\" (docs/query-language.md)");
-  command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
+  command->add_option("DB", args->db, "database file")->required();
   command->add_option("TEXT", args->text, "the query")->required();
   command->add_flag("--json", args->options.json, "print the answer as JSON");
   command->add_flag("--pretty", args->options.pretty, "print the answer as indented JSON");
@@ -44,9 +46,5 @@ void add_query_command(CLI::App& app, int& exit_status) {
     });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("query", add_query_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

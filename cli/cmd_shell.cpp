@@ -112,11 +112,13 @@ int run_interactive(query::Shell& shell, Store& store, const std::string& db) {
   return 0;
 }
 
+}  // namespace
+
 void add_shell_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<ShellArgs>();
   CLI::App* command = app.add_subcommand(
       "shell", "Interactive queries, history and audit on a database (read-only)");
-  command->add_option("DB", args->db, "database file")->required()->check(CLI::ExistingFile);
+  command->add_option("DB", args->db, "database file")->required();
   command->add_flag("--json", args->json, "start in .mode json");
   command->add_option("--now", args->now,
                       "Unix seconds that \"5 minutes ago\" counts from (default: the clock)");
@@ -145,9 +147,5 @@ void add_shell_command(CLI::App& app, int& exit_status) {
     });
   });
 }
-
-[[maybe_unused]] const bool registered = register_command("shell", add_shell_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

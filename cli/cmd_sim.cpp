@@ -21,6 +21,81 @@ struct SimArgs {
       size_jitter, depth_noise, depth_dropout, min_visible;
 };
 
+// The noise options: each overrides its value of the preset.
+void add_noise_options(CLI::App* command, SimArgs& args) {
+  const auto rate = CLI::Range(0.0, 1.0);
+  command->add_option("--miss-rate", args.miss_rate, "P(a visible instance is not detected)")
+      ->check(rate);
+  command
+      ->add_option("--false-rate", args.false_rate,
+                   "expected false detections per frame (truth null)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--synonym-rate", args.synonym_rate, "P(label synonym: cup for mug)")
+      ->check(rate);
+  command
+      ->add_option("--color-variant-rate", args.color_variant_rate,
+                   "P(colour variant: crimson for red)")
+      ->check(rate);
+  command
+      ->add_option("--material-variant-rate", args.material_variant_rate,
+                   "P(material variant: porcelain for ceramic)")
+      ->check(rate);
+  command->add_option("--paraphrase-rate", args.paraphrase_rate, "P(paraphrased description)")
+      ->check(rate);
+  command
+      ->add_option("--unknown-rate", args.unknown_rate,
+                   "P(failed attribute call: colour, material, description \"unknown\")")
+      ->check(rate);
+  command->add_option("--wrong-color-rate", args.wrong_color_rate, "P(colour of another family)")
+      ->check(rate);
+  command->add_option("--box-jitter", args.box_jitter, "sd of box centres, metres")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--size-jitter", args.size_jitter, "sd of box sizes, relative")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--depth-noise", args.depth_noise, "sd of depth cells, relative")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--depth-dropout", args.depth_dropout, "P(a depth cell reads 0)")
+      ->check(rate);
+  command
+      ->add_option("--min-visible", args.min_visible,
+                   "visible fraction of an instance needed to detect it")
+      ->check(rate);
+}
+
+// Generates and writes the scenario; prints what it wrote.
+int run_sim(const SimArgs& args) {
+  sim::ScenarioOptions options = args.scenario;
+  options.noise = *sim::noise_preset(args.noise);
+  sim::NoiseOptions& n = options.noise;
+  auto set = [](double& field, const std::optional<double>& value) {
+    if (value) field = *value;
+  };
+  set(n.miss_rate, args.miss_rate);
+  set(n.false_rate, args.false_rate);
+  set(n.wording.synonym_rate, args.synonym_rate);
+  set(n.wording.color_variant_rate, args.color_variant_rate);
+  set(n.wording.material_variant_rate, args.material_variant_rate);
+  set(n.wording.paraphrase_rate, args.paraphrase_rate);
+  set(n.wording.unknown_rate, args.unknown_rate);
+  set(n.wording.wrong_color_rate, args.wrong_color_rate);
+  set(n.box_jitter, args.box_jitter);
+  set(n.size_jitter, args.size_jitter);
+  set(n.depth_noise, args.depth_noise);
+  set(n.depth_dropout, args.depth_dropout);
+  set(n.min_visible, args.min_visible);
+  if (args.no_depth) options.depth_cols = options.depth_rows = 0;
+  const sim::Scenario scenario = sim::generate_scenario(options);
+  sim::write_scenario(scenario, args.out);
+  std::size_t objects = 0;
+  for (const sim::TruthObject& o : scenario.truth.objects) objects += o.support ? 0 : 1;
+  std::cout << scenario.name << ": " << scenario.lines.size() - 1 << " frames, " << objects
+            << " objects, " << scenario.truth.objects.size() - objects << " surfaces, "
+            << scenario.truth.events.size() << " events -> " << args.out << '\n';
+  return 0;
+}
+
+}  // namespace
+
 void add_sim_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<SimArgs>();
   CLI::App* command = app.add_subcommand(
@@ -39,43 +114,7 @@ void add_sim_command(CLI::App& app, int& exit_status) {
   command->add_option("--noise", args->noise, "noise preset")
       ->check(CLI::IsMember({"none", "low", "default", "high"}))
       ->capture_default_str();
-  const auto rate = CLI::Range(0.0, 1.0);
-  command->add_option("--miss-rate", args->miss_rate, "P(a visible instance is not detected)")
-      ->check(rate);
-  command
-      ->add_option("--false-rate", args->false_rate,
-                   "expected false detections per frame (truth null)")
-      ->check(CLI::NonNegativeNumber);
-  command->add_option("--synonym-rate", args->synonym_rate, "P(label synonym: cup for mug)")
-      ->check(rate);
-  command
-      ->add_option("--color-variant-rate", args->color_variant_rate,
-                   "P(colour variant: crimson for red)")
-      ->check(rate);
-  command
-      ->add_option("--material-variant-rate", args->material_variant_rate,
-                   "P(material variant: porcelain for ceramic)")
-      ->check(rate);
-  command->add_option("--paraphrase-rate", args->paraphrase_rate, "P(paraphrased description)")
-      ->check(rate);
-  command
-      ->add_option("--unknown-rate", args->unknown_rate,
-                   "P(failed attribute call: colour, material, description \"unknown\")")
-      ->check(rate);
-  command->add_option("--wrong-color-rate", args->wrong_color_rate, "P(colour of another family)")
-      ->check(rate);
-  command->add_option("--box-jitter", args->box_jitter, "sd of box centres, metres")
-      ->check(CLI::NonNegativeNumber);
-  command->add_option("--size-jitter", args->size_jitter, "sd of box sizes, relative")
-      ->check(CLI::NonNegativeNumber);
-  command->add_option("--depth-noise", args->depth_noise, "sd of depth cells, relative")
-      ->check(CLI::NonNegativeNumber);
-  command->add_option("--depth-dropout", args->depth_dropout, "P(a depth cell reads 0)")
-      ->check(rate);
-  command
-      ->add_option("--min-visible", args->min_visible,
-                   "visible fraction of an instance needed to detect it")
-      ->check(rate);
+  add_noise_options(command, *args);
   command->add_option("--depth-cols", args->scenario.depth_cols, "depth grid columns")
       ->check(CLI::Range(1, 640))
       ->capture_default_str();
@@ -89,42 +128,8 @@ void add_sim_command(CLI::App& app, int& exit_status) {
       ->check(CLI::Range(0.5, 20.0))
       ->capture_default_str();
 
-  command->callback([args, &exit_status] {
-    exit_status = guarded([&] {
-      sim::ScenarioOptions options = args->scenario;
-      options.noise = *sim::noise_preset(args->noise);
-      sim::NoiseOptions& n = options.noise;
-      auto set = [](double& field, const std::optional<double>& value) {
-        if (value) field = *value;
-      };
-      set(n.miss_rate, args->miss_rate);
-      set(n.false_rate, args->false_rate);
-      set(n.wording.synonym_rate, args->synonym_rate);
-      set(n.wording.color_variant_rate, args->color_variant_rate);
-      set(n.wording.material_variant_rate, args->material_variant_rate);
-      set(n.wording.paraphrase_rate, args->paraphrase_rate);
-      set(n.wording.unknown_rate, args->unknown_rate);
-      set(n.wording.wrong_color_rate, args->wrong_color_rate);
-      set(n.box_jitter, args->box_jitter);
-      set(n.size_jitter, args->size_jitter);
-      set(n.depth_noise, args->depth_noise);
-      set(n.depth_dropout, args->depth_dropout);
-      set(n.min_visible, args->min_visible);
-      if (args->no_depth) options.depth_cols = options.depth_rows = 0;
-      const sim::Scenario scenario = sim::generate_scenario(options);
-      sim::write_scenario(scenario, args->out);
-      std::size_t objects = 0;
-      for (const sim::TruthObject& o : scenario.truth.objects) objects += o.support ? 0 : 1;
-      std::cout << scenario.name << ": " << scenario.lines.size() - 1 << " frames, " << objects
-                << " objects, " << scenario.truth.objects.size() - objects << " surfaces, "
-                << scenario.truth.events.size() << " events -> " << args->out << '\n';
-      return 0;
-    });
-  });
+  command->callback(
+      [args, &exit_status] { exit_status = guarded([&] { return run_sim(*args); }); });
 }
-
-[[maybe_unused]] const bool registered = register_command("sim", add_sim_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -56,18 +56,6 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-const char* state_name(AttributeState state) {
-  switch (state) {
-    case AttributeState::present:
-      return "present";
-    case AttributeState::missing:
-      return "missing";
-    case AttributeState::out_of_vocabulary:
-      return "out_of_vocabulary";
-  }
-  return "present";
-}
-
 Side parse_side(const std::string& text, const std::string& name) {
   json object;
   try {
@@ -198,7 +186,7 @@ void print_table(const std::array<Side, 2>& sides, const LsfComponents& c,
   for (std::size_t i = 0; i < c.parts.size(); ++i) {
     const LsfComponents::Component& part = c.parts[i];
     row(std::string(kLsfPartNames[i]), cells[i][0], cells[i][1], number(part.similarity),
-        number(part.weight), state_name(part.state));
+        number(part.weight), to_string(part.state));
   }
   row("total", "", "", number(c.total), "",
       c.total ? "" : "no evidence: every component dropped out");
@@ -215,7 +203,7 @@ json result_json(const std::array<Side, 2>& sides, const LsfComponents& c,
     components[std::string(kLsfPartNames[i])] = {
         {"similarity", part.similarity ? json(*part.similarity) : json()},
         {"weight", part.weight},
-        {"state", state_name(part.state)}};
+        {"state", to_string(part.state)}};
   }
   return {{"profile", config.profile}, {"lsf_semantics", to_string(config.lsf.semantics)},
           {"a", side_json(sides[0])},  {"b", side_json(sides[1])},
@@ -242,6 +230,8 @@ int run_similarity(const SimilarityArgs& args) {
   return 0;
 }
 
+}  // namespace
+
 void add_similarity_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<SimilarityArgs>();
   CLI::App* command = app.add_subcommand(
@@ -266,9 +256,5 @@ void add_similarity_command(CLI::App& app, int& exit_status) {
   command->callback(
       [args, &exit_status] { exit_status = guarded([&] { return run_similarity(*args); }); });
 }
-
-[[maybe_unused]] const bool registered = register_command("similarity", add_similarity_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

@@ -1,30 +1,14 @@
 #include <malloc.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <exception>
 #include <string>
-#include <vector>
+#include <string_view>
 
 #include "cli/commands.h"
+#include "query/parser.h"
 
 namespace lost3dsg::cli {
-
-namespace {
-struct Registration {
-  const char* name;
-  AddCommand add;
-};
-std::vector<Registration>& registry() {
-  static std::vector<Registration> all;
-  return all;
-}
-}  // namespace
-
-bool register_command(const char* name, AddCommand add) {
-  registry().push_back({name, add});
-  return true;
-}
 
 int guarded(const std::function<int()>& body) {
   try {
@@ -32,13 +16,32 @@ int guarded(const std::function<int()>& body) {
   } catch (const std::exception& error) {
     std::fprintf(stderr, "lost3dsg: error: %s\n", error.what());
     return 1;
+  } catch (...) {
+    std::fprintf(stderr, "lost3dsg: error: an unknown exception\n");
+    return 1;
   }
 }
 
-}  // namespace lost3dsg::cli
+namespace {
 
-int main(int argc, char** argv) {
-  using namespace lost3dsg::cli;
+// A first argument that names no command is a usage error that says which command was meant;
+// CLI11 would only say that a subcommand is required.
+bool refuse_unknown_command(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  const std::string_view word = argv[1];
+  std::string nearest;
+  std::size_t nearest_distance = 3;  // further than 2 edits is no suggestion
+  for (const CLI::App* command : app.get_subcommands({})) {
+    if (command->get_name() == word) return false;
+    const std::size_t distance = query::edit_distance(word, command->get_name());
+    if (distance < nearest_distance) nearest = command->get_name(), nearest_distance = distance;
+  }
+  std::fprintf(stderr, "lost3dsg: unknown command '%s'%s\nRun with --help for the commands.\n",
+               argv[1], nearest.empty() ? "" : (" (did you mean '" + nearest + "'?)").c_str());
+  return true;
+}
+
+int run(int argc, char** argv) {
   // SQLite allocates and frees ~90 KB per write statement (its statement journal bitmap); with
   // glibc's default 128 KB trim threshold every free shrank the heap and the next statement grew
   // it again. Keeping 64 MB made ingest 5x faster (10.4 s -> 2.1 s for 1,000 frames).
@@ -47,12 +50,14 @@ int main(int argc, char** argv) {
   // LOST3DSG_VERSION: the project's version in CMakeLists.txt (cmake/install.cmake).
   app.set_version_flag("--version", "lost3dsg " LOST3DSG_VERSION);
   app.require_subcommand(1);
-  auto commands = registry();
-  std::sort(commands.begin(), commands.end(), [](const Registration& a, const Registration& b) {
-    return std::string(a.name) < b.name;
-  });
   int exit_status = 0;
-  for (const Registration& command : commands) command.add(app, exit_status);
+  // In the order --help lists them.
+  for (auto add : {add_daemon_command, add_embed_command, add_eval_command, add_export_command,
+                   add_history_command, add_ingest_command, add_models_command, add_query_command,
+                   add_shell_command, add_sim_command, add_similarity_command}) {
+    add(app, exit_status);
+  }
+  if (refuse_unknown_command(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
@@ -61,4 +66,12 @@ int main(int argc, char** argv) {
     return status == 0 ? 0 : 2;
   }
   return exit_status;
+}
+
+}  // namespace
+
+}  // namespace lost3dsg::cli
+
+int main(int argc, char** argv) {
+  return lost3dsg::cli::guarded([&] { return lost3dsg::cli::run(argc, argv); });
 }

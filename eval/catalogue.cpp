@@ -22,7 +22,8 @@ int find(const std::vector<Wording>& families, const std::string& canonical) {
   throw std::out_of_range("catalogue: no family named '" + canonical + "'");
 }
 
-Catalogue build() {
+// A data table: the readability-function-size limit is for logic.
+Catalogue build() {  // NOLINT(readability-function-size)
   Catalogue c;
   c.colours = {
       {"red", "crimson", "dark red", "scarlet"},

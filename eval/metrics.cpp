@@ -228,15 +228,11 @@ std::vector<std::int64_t> sample_seqs(const std::vector<std::int64_t>& frame_seq
   return out;
 }
 
-Report evaluate(const Truth& truth, const RunRecord& run) {
-  if (run.live.empty()) throw std::invalid_argument("eval: no frame was applied");
-  const Judge judge(truth, run);
-  Report report;
-  report.scenario = truth.scenario;
-  const std::int64_t end_seq = run.live.rbegin()->first;
-  const SceneSnapshot& end = run.live.rbegin()->second;
+namespace {
 
-  // detections: every object ever detected that ever had a node of its truth.
+// Detections: every object ever detected that ever had a node of its truth.
+void count_detections(const Truth& truth, const RunRecord& run, const Judge& judge,
+                      Report& report) {
   std::set<int> ever_noded;
   for (const auto& [seq, scene] : run.live)
     for (const NodeSnapshot& node : scene.nodes)
@@ -251,65 +247,75 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
       report.never_noded.push_back(truth.objects[o].id);
     }
   }
+}
 
-  // deletions and updates, each judged just before the object's next event.
-  for (std::size_t e = 0; e < truth.events.size(); ++e) {
-    const TruthEvent& event = truth.events[e];
-    if (event.kind == EventKind::kPlace) continue;
-    const int object = truth.find(event.id);
-    std::optional<std::int64_t> next_seq;
-    for (std::size_t k = e + 1; k < truth.events.size() && !next_seq; ++k)
-      if (truth.events[k].id == event.id) next_seq = truth.events[k].seq;
-    const std::int64_t horizon = next_seq.value_or(end_seq + 1);
-
-    EventOutcome outcome;
-    outcome.event = e;
-    if (event.in_view_seqs)
-      for (std::int64_t seq : *event.in_view_seqs)
-        if (seq >= event.seq && seq < horizon && run.live.count(seq)) outcome.evaluated = true;
-    const SceneSnapshot* judged = scene_before(run, horizon);
-    const std::vector<const NodeSnapshot*> nodes =
-        judged ? judge.nodes_of(*judged, object) : std::vector<const NodeSnapshot*>{};
-    outcome.live_nodes = static_cast<int>(nodes.size());
-
-    if (event.kind == EventKind::kRemove) {
-      outcome.hit = nodes.empty();
-      if (outcome.evaluated) {
-        ++report.deletions.total;
-        report.deletions.hit += outcome.hit;
+// The id of the node a moved object had before event `e`: its match at the previous place, else
+// its lowest-id live node.
+std::optional<std::int64_t> node_before_move(const Truth& truth, const RunRecord& run,
+                                             const Judge& judge, std::size_t e, int object) {
+  const TruthEvent& event = truth.events[e];
+  std::optional<std::int64_t> before_id;
+  Box previous;
+  for (std::size_t k = 0; k < e; ++k)
+    if (truth.events[k].id == event.id) previous = truth.events[k].box;
+  if (const SceneSnapshot* before = scene_before(run, event.seq)) {
+    for (const NodeSnapshot* node : judge.nodes_of(*before, object))
+      if ((node->box.center() - previous.center()).norm() <= kPositionTolerance) {
+        before_id = node->id;
+        break;
       }
-    } else {
-      outcome.hit = nodes.size() == 1 &&
-                    (nodes[0]->box.center() - event.box.center()).norm() <= kPositionTolerance;
-      // The object's node before the move: its match at the previous place, else its
-      // lowest-id live node.
-      std::optional<std::int64_t> before_id;
-      Box previous;
-      for (std::size_t k = 0; k < e; ++k)
-        if (truth.events[k].id == event.id) previous = truth.events[k].box;
-      if (const SceneSnapshot* before = scene_before(run, event.seq)) {
-        for (const NodeSnapshot* node : judge.nodes_of(*before, object))
-          if ((node->box.center() - previous.center()).norm() <= kPositionTolerance) {
-            before_id = node->id;
-            break;
-          }
-        if (!before_id) {
-          const auto all = judge.nodes_of(*before, object);
-          if (!all.empty()) before_id = all.front()->id;
-        }
-      }
-      outcome.same_id = outcome.hit && before_id && nodes[0]->id == *before_id;
-      if (outcome.evaluated) {
-        ++report.updates.total;
-        ++report.updates_same_id.total;
-        report.updates.hit += outcome.hit;
-        report.updates_same_id.hit += outcome.same_id;
-      }
+    if (!before_id) {
+      const auto all = judge.nodes_of(*before, object);
+      if (!all.empty()) before_id = all.front()->id;
     }
-    report.events.push_back(outcome);
   }
+  return before_id;
+}
 
-  // false deletions: an object present and unmoved from one frame to the next loses its nodes.
+// A deletion or update, judged just before the object's next event, counted into `report`.
+EventOutcome judge_event(const Truth& truth, const RunRecord& run, const Judge& judge,
+                         std::size_t e, Report& report) {
+  const TruthEvent& event = truth.events[e];
+  const int object = truth.find(event.id);
+  std::optional<std::int64_t> next_seq;
+  for (std::size_t k = e + 1; k < truth.events.size() && !next_seq; ++k)
+    if (truth.events[k].id == event.id) next_seq = truth.events[k].seq;
+  const std::int64_t horizon = next_seq.value_or(run.live.rbegin()->first + 1);
+
+  EventOutcome outcome;
+  outcome.event = e;
+  if (event.in_view_seqs)
+    for (std::int64_t seq : *event.in_view_seqs)
+      if (seq >= event.seq && seq < horizon && run.live.count(seq)) outcome.evaluated = true;
+  const SceneSnapshot* judged = scene_before(run, horizon);
+  const std::vector<const NodeSnapshot*> nodes =
+      judged ? judge.nodes_of(*judged, object) : std::vector<const NodeSnapshot*>{};
+  outcome.live_nodes = static_cast<int>(nodes.size());
+
+  if (event.kind == EventKind::kRemove) {
+    outcome.hit = nodes.empty();
+    if (outcome.evaluated) {
+      ++report.deletions.total;
+      report.deletions.hit += outcome.hit;
+    }
+    return outcome;
+  }
+  outcome.hit = nodes.size() == 1 &&
+                (nodes[0]->box.center() - event.box.center()).norm() <= kPositionTolerance;
+  const std::optional<std::int64_t> before_id = node_before_move(truth, run, judge, e, object);
+  outcome.same_id = outcome.hit && before_id && nodes[0]->id == *before_id;
+  if (outcome.evaluated) {
+    ++report.updates.total;
+    ++report.updates_same_id.total;
+    report.updates.hit += outcome.hit;
+    report.updates_same_id.hit += outcome.same_id;
+  }
+  return outcome;
+}
+
+// False deletions: an object present and unmoved from one frame to the next loses its nodes.
+int count_false_deletions(const Truth& truth, const RunRecord& run, const Judge& judge) {
+  int false_deletions = 0;
   std::set<int> noded_before;
   std::int64_t previous_seq = -1;
   for (const auto& [seq, scene] : run.live) {
@@ -322,10 +328,29 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
     const std::map<int, Box> present = judge.present_at(seq);
     for (int object : noded_before)
       if (object >= 0 && present.count(object) && !changed.count(object) && !noded.count(object))
-        ++report.false_deletions;
+        ++false_deletions;
     noded_before = std::move(noded);
     previous_seq = seq;
   }
+  return false_deletions;
+}
+
+}  // namespace
+
+Report evaluate(const Truth& truth, const RunRecord& run) {
+  if (run.live.empty()) throw std::invalid_argument("eval: no frame was applied");
+  const Judge judge(truth, run);
+  Report report;
+  report.scenario = truth.scenario;
+  const std::int64_t end_seq = run.live.rbegin()->first;
+  const SceneSnapshot& end = run.live.rbegin()->second;
+
+  count_detections(truth, run, judge, report);
+  for (std::size_t e = 0; e < truth.events.size(); ++e) {
+    if (truth.events[e].kind == EventKind::kPlace) continue;
+    report.events.push_back(judge_event(truth, run, judge, e, report));
+  }
+  report.false_deletions += count_false_deletions(truth, run, judge);
 
   report.final = judge.score(end, end_seq, Judge::Layers::kAll);
   report.final_objects = judge.score(end, end_seq, Judge::Layers::kObjects);

@@ -120,7 +120,7 @@ class Generator {
 
  private:
   // ---- world layout -------------------------------------------------------------------------
-  void add_room(const std::string& name, Eigen::Vector3d min, Eigen::Vector3d max) {
+  void add_room(const std::string& name, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
     world_.rooms.push_back({name, Box{min, max}});
   }
 
@@ -171,6 +171,7 @@ class Generator {
       if (!catalogue().kinds[i].support) kinds.push_back(static_cast<int>(i));
     random_.shuffle(kinds);
     std::vector<int> out;
+    out.reserve(n);
     for (int i = 0; i < n; ++i) out.push_back(kinds[i % kinds.size()]);
     return out;
   }
@@ -288,7 +289,7 @@ class Generator {
                                 target.y() + distance * std::sin(azimuth),
                                 random_.uniform(1.1, 1.25));
       if (!world_.standable(eye, kRobotRadius) || world_.room_of(eye) != room) continue;
-      const Camera camera = look_at(eye, target, options_.intrinsics, options_.near, options_.far);
+      Camera camera = look_at(eye, target, options_.intrinsics, options_.near, options_.far);
       if (!have_fallback) {
         fallback = camera;
         have_fallback = true;
@@ -399,86 +400,118 @@ class Generator {
     return std::nullopt;
   }
 
-  void track(const EventPlan& plan) {
-    Change change{plan.kind, -1, {}, -1};
-    int watch_surface = -1;  // in view: the surface the camera watches during the change
+  // A change about to happen: what changes, the surface the camera watches during it when it
+  // happens in view, and the boxes it touches.
+  struct Staged {
+    Change change{};
+    int watch_surface = -1;
     std::vector<Box> touched;
-    if (plan.kind == EventKind::kPlace) {
-      const bool twin = random_.chance(0.5);
-      const int like = pick_object(EventKind::kMove);
-      const Appearance look = twin && like >= 0
-                                  ? look_alike(world_.entities[like].look, random_)
-                                  : random_appearance(object_kinds(1).front(), 2, random_);
-      Entity e;
-      e.look = look;
-      const Eigen::Vector3d size = turned(catalogue().kinds[look.kind].size, random_);
-      std::vector<int> surfaces = world_.surfaces();
-      random_.shuffle(surfaces);
-      for (int s : surfaces)
-        if (auto spot = world_.free_spot(s, size, random_)) {
-          e.box = *spot;
-          e.surface = s;
-          break;
-        }
-      if (e.surface < 0) return;
-      e.id = world_.next_id(catalogue().kinds[look.kind].labels.front());
-      world_.entities.push_back(std::move(e));
-      change.entity = static_cast<int>(world_.entities.size()) - 1;
-      change.box = world_.entities[change.entity].box;
-      change.surface = world_.entities[change.entity].surface;
-      watch_surface = change.surface;
-      touched = {change.box};
-    } else {
-      change.entity = pick_object(plan.kind);
-      if (change.entity < 0) return;
-      const Entity& e = world_.entities[change.entity];
-      touched = {e.box};
-      watch_surface = e.surface;
-      if (plan.kind == EventKind::kMove) {
-        const auto to = destination(change.entity);
-        if (!to) return;
-        change.surface = to->first;
-        change.box = to->second;
-        touched.push_back(change.box);
-        moved_.insert(change.entity);
+  };
+
+  // A new object, like another one half of the time, on a free spot of a random surface.
+  std::optional<Staged> stage_placement() {
+    const bool twin = random_.chance(0.5);
+    const int like = pick_object(EventKind::kMove);
+    const Appearance look = twin && like >= 0
+                                ? look_alike(world_.entities[like].look, random_)
+                                : random_appearance(object_kinds(1).front(), 2, random_);
+    Entity e;
+    e.look = look;
+    const Eigen::Vector3d size = turned(catalogue().kinds[look.kind].size, random_);
+    std::vector<int> surfaces = world_.surfaces();
+    random_.shuffle(surfaces);
+    for (int s : surfaces)
+      if (auto spot = world_.free_spot(s, size, random_)) {
+        e.box = *spot;
+        e.surface = s;
+        break;
+      }
+    if (e.surface < 0) return std::nullopt;
+    e.id = world_.next_id(catalogue().kinds[look.kind].labels.front());
+    world_.entities.push_back(std::move(e));
+    Staged staged;
+    staged.change = {EventKind::kPlace, -1, {}, -1};
+    staged.change.entity = static_cast<int>(world_.entities.size()) - 1;
+    staged.change.box = world_.entities[staged.change.entity].box;
+    staged.change.surface = world_.entities[staged.change.entity].surface;
+    staged.watch_surface = staged.change.surface;
+    staged.touched = {staged.change.box};
+    return staged;
+  }
+
+  // A move or a removal of an object that may change.
+  std::optional<Staged> stage_change(EventKind kind) {
+    Staged staged;
+    staged.change = {kind, -1, {}, -1};
+    Change& change = staged.change;
+    change.entity = pick_object(kind);
+    if (change.entity < 0) return std::nullopt;
+    const Entity& e = world_.entities[change.entity];
+    staged.touched = {e.box};
+    staged.watch_surface = e.surface;
+    if (kind == EventKind::kMove) {
+      const auto to = destination(change.entity);
+      if (!to) return std::nullopt;
+      change.surface = to->first;
+      change.box = to->second;
+      staged.touched.push_back(change.box);
+      moved_.insert(change.entity);
+    }
+    return staged;
+  }
+
+  // The change happens while the camera watches it, then the camera visits where it went.
+  void happen_in_view(const Staged& staged) {
+    const Change& change = staged.change;
+    int self = change.entity;
+    const Box watched = change.kind == EventKind::kPlace ? change.box : staged.touched.front();
+    const Camera camera = viewpoint(watched.center(), room_of_entity(staged.watch_surface),
+                                    world_.entities[self].present ? self : staged.watch_surface);
+    emit(camera);
+    pending_.push_back(change);
+    emit(camera);
+    emit(camera);
+    if (change.kind == EventKind::kMove && change.surface != staged.watch_surface)
+      for (int i = 0; i < 2; ++i)
+        emit(viewpoint(change.box.center(), room_of_entity(change.surface), change.entity));
+  }
+
+  // The change happens while the camera looks at another surface, or away.
+  void happen_out_of_view(const Staged& staged) {
+    const Change& change = staged.change;
+    std::vector<int> others;
+    for (int s : world_.surfaces())
+      if (s != staged.watch_surface && s != change.surface) others.push_back(s);
+    random_.shuffle(others);
+    std::optional<Camera> camera;
+    for (int s : others) {
+      const Camera candidate = viewpoint(top_centre(s), room_of_entity(s), s);
+      if (!sees_any(candidate, staged.touched, change.entity)) {
+        camera = candidate;
+        break;
       }
     }
+    if (!camera)
+      camera = away_view(room_of_entity(staged.watch_surface), staged.touched, change.entity);
+    emit(*camera);
+    pending_.push_back(change);
+    emit(*camera);
+  }
 
+  void track(const EventPlan& plan) {
+    const std::optional<Staged> staged =
+        plan.kind == EventKind::kPlace ? stage_placement() : stage_change(plan.kind);
+    if (!staged) return;
     if (plan.in_view) {
-      int self = change.entity;
-      const Box watched = plan.kind == EventKind::kPlace ? change.box : touched.front();
-      const Camera camera = viewpoint(watched.center(), room_of_entity(watch_surface),
-                                      world_.entities[self].present ? self : watch_surface);
-      emit(camera);
-      pending_.push_back(change);
-      emit(camera);
-      emit(camera);
-      if (plan.kind == EventKind::kMove && change.surface != watch_surface)
-        for (int i = 0; i < 2; ++i)
-          emit(viewpoint(change.box.center(), room_of_entity(change.surface), change.entity));
+      happen_in_view(*staged);
     } else {
-      // Out of view: the camera looks at another surface, or away, while the change happens.
-      std::vector<int> others;
-      for (int s : world_.surfaces())
-        if (s != watch_surface && s != change.surface) others.push_back(s);
-      random_.shuffle(others);
-      std::optional<Camera> camera;
-      for (int s : others) {
-        const Camera candidate = viewpoint(top_centre(s), room_of_entity(s), s);
-        if (!sees_any(candidate, touched, change.entity)) {
-          camera = candidate;
-          break;
-        }
-      }
-      if (!camera) camera = away_view(room_of_entity(watch_surface), touched, change.entity);
-      emit(*camera);
-      pending_.push_back(change);
-      emit(*camera);
+      happen_out_of_view(*staged);
     }
     if (random_.chance(revisit_rate_)) {
+      const Change& change = staged->change;
       if (change.surface >= 0) visit(change.surface, 2);
-      if (plan.kind != EventKind::kPlace && watch_surface != change.surface)
-        visit(watch_surface, 1);
+      if (plan.kind != EventKind::kPlace && staged->watch_surface != change.surface)
+        visit(staged->watch_surface, 1);
     }
   }
 

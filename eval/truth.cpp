@@ -183,6 +183,103 @@ int Truth::find(std::string_view id) const {
   return -1;
 }
 
+namespace {
+
+// One object of "objects" at `where`, its id not among `ids`, which gets it.
+TruthObject truth_object(const LocatedJson& doc, const json& item, const std::string& where,
+                         std::set<std::string>& ids) {
+  if (!item.is_object()) doc.fail(where, "expected an object", &item);
+  TruthObject object;
+  object.id = string_field(doc, item, where, "id", true);
+  if (object.id.empty()) doc.fail(where + ".id", "must not be empty", &item["id"]);
+  if (!ids.insert(object.id).second) doc.fail(where + ".id", "duplicate id", &item["id"]);
+  object.label = string_field(doc, item, where, "label", true);
+  const std::string layer = string_field(doc, item, where, "layer", false);
+  if (!layer.empty() && layer != "object" && layer != "support")
+    doc.fail(where + ".layer", "expected \"object\" or \"support\"", &item["layer"]);
+  object.support = layer == "support";
+  object.color = string_field(doc, item, where, "color", false);
+  object.material = string_field(doc, item, where, "material", false);
+  object.description = string_field(doc, item, where, "description", false);
+  return object;
+}
+
+// One event of "events" at `where`, of an object of `truth`.
+TruthEvent truth_event(const LocatedJson& doc, const json& item, const std::string& where,
+                       const Truth& truth) {
+  if (!item.is_object()) doc.fail(where, "expected an object", &item);
+  TruthEvent event;
+  if (!item.contains("seq")) doc.fail(where + ".seq", "missing", nullptr);
+  event.seq = seq_value(doc, item["seq"], where + ".seq");
+  const std::string kind = string_field(doc, item, where, "kind", true);
+  if (kind == "place") {
+    event.kind = EventKind::kPlace;
+  } else if (kind == "move") {
+    event.kind = EventKind::kMove;
+  } else if (kind == "remove") {
+    event.kind = EventKind::kRemove;
+  } else {
+    doc.fail(where + ".kind", "expected \"place\", \"move\" or \"remove\"", &item["kind"]);
+  }
+  event.id = string_field(doc, item, where, "id", true);
+  if (truth.find(event.id) < 0) doc.fail(where + ".id", "not an id of \"objects\"", &item["id"]);
+  if (event.kind != EventKind::kRemove) {
+    event.box.min = point_field(doc, item, where, "min");
+    event.box.max = point_field(doc, item, where, "max");
+    if ((event.box.max.array() < event.box.min.array()).any())
+      doc.fail(where + ".max", "must be >= min in every component", &item["max"]);
+  }
+  if (item.contains("in_view_seqs")) {
+    const json& seqs = item["in_view_seqs"];
+    if (!seqs.is_array()) doc.fail(where + ".in_view_seqs", "expected an array", &seqs);
+    std::vector<std::int64_t> values;
+    for (std::size_t k = 0; k < seqs.size(); ++k)
+      values.push_back(seq_value(doc, seqs[k], where + ".in_view_seqs[" + std::to_string(k) + "]"));
+    std::sort(values.begin(), values.end());
+    event.in_view_seqs = std::move(values);
+  }
+  if (item.contains("witnessed")) {
+    if (!item["witnessed"].is_boolean())
+      doc.fail(where + ".witnessed", "expected true or false", &item["witnessed"]);
+    event.witnessed = item["witnessed"].get<bool>();
+  }
+  return event;
+}
+
+// The events in seq order, each move and remove checked to concern a present object, and each
+// removal given the box it had.
+void replay_in_seq_order(const LocatedJson& doc, const std::vector<std::string>& wheres,
+                         Truth& truth) {
+  const json& root = doc.root();
+  std::vector<std::size_t> order(truth.events.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return truth.events[a].seq < truth.events[b].seq;
+  });
+  std::map<std::string, Box> present;
+  for (std::size_t i : order) {
+    TruthEvent& event = truth.events[i];
+    const bool is_present = present.count(event.id) > 0;
+    const json& id = root["events"][i]["id"];
+    if (event.kind == EventKind::kPlace && is_present)
+      doc.fail(wheres[i] + ".id", "placed while already present", &id);
+    if (event.kind != EventKind::kPlace && !is_present)
+      doc.fail(wheres[i] + ".id", std::string(to_string(event.kind)) + " of an absent object", &id);
+    if (event.kind == EventKind::kRemove) {
+      event.box = present[event.id];
+      present.erase(event.id);
+    } else {
+      present[event.id] = event.box;
+    }
+  }
+  std::vector<TruthEvent> sorted;
+  sorted.reserve(order.size());
+  for (std::size_t i : order) sorted.push_back(std::move(truth.events[i]));
+  truth.events = std::move(sorted);
+}
+
+}  // namespace
+
 Truth parse_truth(std::string_view text, const std::string& name) {
   const LocatedJson doc(text, name);
   const json& root = doc.root();
@@ -206,21 +303,7 @@ Truth parse_truth(std::string_view text, const std::string& name) {
   std::set<std::string> ids;
   for (std::size_t i = 0; i < root["objects"].size(); ++i) {
     const std::string where = "objects[" + std::to_string(i) + "]";
-    const json& item = root["objects"][i];
-    if (!item.is_object()) doc.fail(where, "expected an object", &item);
-    TruthObject object;
-    object.id = string_field(doc, item, where, "id", true);
-    if (object.id.empty()) doc.fail(where + ".id", "must not be empty", &item["id"]);
-    if (!ids.insert(object.id).second) doc.fail(where + ".id", "duplicate id", &item["id"]);
-    object.label = string_field(doc, item, where, "label", true);
-    const std::string layer = string_field(doc, item, where, "layer", false);
-    if (!layer.empty() && layer != "object" && layer != "support")
-      doc.fail(where + ".layer", "expected \"object\" or \"support\"", &item["layer"]);
-    object.support = layer == "support";
-    object.color = string_field(doc, item, where, "color", false);
-    object.material = string_field(doc, item, where, "material", false);
-    object.description = string_field(doc, item, where, "description", false);
-    truth.objects.push_back(std::move(object));
+    truth.objects.push_back(truth_object(doc, root["objects"][i], where, ids));
   }
 
   if (!root.contains("events")) doc.fail("events", "missing", nullptr);
@@ -228,73 +311,10 @@ Truth parse_truth(std::string_view text, const std::string& name) {
   std::vector<std::string> wheres;
   for (std::size_t i = 0; i < root["events"].size(); ++i) {
     const std::string where = "events[" + std::to_string(i) + "]";
-    const json& item = root["events"][i];
-    if (!item.is_object()) doc.fail(where, "expected an object", &item);
-    TruthEvent event;
-    if (!item.contains("seq")) doc.fail(where + ".seq", "missing", nullptr);
-    event.seq = seq_value(doc, item["seq"], where + ".seq");
-    const std::string kind = string_field(doc, item, where, "kind", true);
-    if (kind == "place") {
-      event.kind = EventKind::kPlace;
-    } else if (kind == "move") {
-      event.kind = EventKind::kMove;
-    } else if (kind == "remove") {
-      event.kind = EventKind::kRemove;
-    } else {
-      doc.fail(where + ".kind", "expected \"place\", \"move\" or \"remove\"", &item["kind"]);
-    }
-    event.id = string_field(doc, item, where, "id", true);
-    if (truth.find(event.id) < 0) doc.fail(where + ".id", "not an id of \"objects\"", &item["id"]);
-    if (event.kind != EventKind::kRemove) {
-      event.box.min = point_field(doc, item, where, "min");
-      event.box.max = point_field(doc, item, where, "max");
-      if ((event.box.max.array() < event.box.min.array()).any())
-        doc.fail(where + ".max", "must be >= min in every component", &item["max"]);
-    }
-    if (item.contains("in_view_seqs")) {
-      const json& seqs = item["in_view_seqs"];
-      if (!seqs.is_array()) doc.fail(where + ".in_view_seqs", "expected an array", &seqs);
-      std::vector<std::int64_t> values;
-      for (std::size_t k = 0; k < seqs.size(); ++k)
-        values.push_back(
-            seq_value(doc, seqs[k], where + ".in_view_seqs[" + std::to_string(k) + "]"));
-      std::sort(values.begin(), values.end());
-      event.in_view_seqs = std::move(values);
-    }
-    if (item.contains("witnessed")) {
-      if (!item["witnessed"].is_boolean())
-        doc.fail(where + ".witnessed", "expected true or false", &item["witnessed"]);
-      event.witnessed = item["witnessed"].get<bool>();
-    }
-    truth.events.push_back(std::move(event));
+    truth.events.push_back(truth_event(doc, root["events"][i], where, truth));
     wheres.push_back(where);
   }
-
-  // Replay the lives in seq order: every move and remove needs a present object.
-  std::vector<std::size_t> order(truth.events.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return truth.events[a].seq < truth.events[b].seq;
-  });
-  std::map<std::string, Box> present;
-  for (std::size_t i : order) {
-    TruthEvent& event = truth.events[i];
-    const bool is_present = present.count(event.id) > 0;
-    const json& id = root["events"][i]["id"];
-    if (event.kind == EventKind::kPlace && is_present)
-      doc.fail(wheres[i] + ".id", "placed while already present", &id);
-    if (event.kind != EventKind::kPlace && !is_present)
-      doc.fail(wheres[i] + ".id", std::string(to_string(event.kind)) + " of an absent object", &id);
-    if (event.kind == EventKind::kRemove) {
-      event.box = present[event.id];
-      present.erase(event.id);
-    } else {
-      present[event.id] = event.box;
-    }
-  }
-  std::vector<TruthEvent> sorted;
-  for (std::size_t i : order) sorted.push_back(std::move(truth.events[i]));
-  truth.events = std::move(sorted);
+  replay_in_seq_order(doc, wheres, truth);
   return truth;
 }
 

@@ -166,6 +166,29 @@ TEST(Cli, ExitStatusesFollowTheSpec) {
   EXPECT_THAT(early.err, HasSubstr("no frame with seq <= 0"));
 }
 
+TEST(Cli, AMisspeltCommandIsAUsageErrorThatNamesTheNearestCommand) {
+  auto misspelt = run_lost3dsg("quer db \"where is the mug\"");
+  EXPECT_EQ(misspelt.status, 2);
+  EXPECT_THAT(misspelt.err, HasSubstr("unknown command 'quer' (did you mean 'query'?)"));
+  auto unlike = run_lost3dsg("frobnicate");
+  EXPECT_EQ(unlike.status, 2);
+  EXPECT_THAT(unlike.err, HasSubstr("unknown command 'frobnicate'"));
+  EXPECT_THAT(unlike.err, Not(HasSubstr("did you mean")));
+}
+
+TEST(Cli, AMissingDatabaseIsRejectedInputForEveryReadingCommand) {
+  TempDir dir;
+  const std::string missing = quoted(dir / "nothing.db");
+  for (const std::string& command :
+       {"query " + missing + " \"where is the mug\"", "export " + missing,
+        "history " + missing + " mug", "shell " + missing + " </dev/null"}) {
+    auto result = run_lost3dsg(command);
+    EXPECT_EQ(result.status, 1) << command;
+    EXPECT_THAT(result.err, HasSubstr("nothing.db: no such database")) << command;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "nothing.db")) << "no reader creates the file";
+}
+
 TEST(Cli, VersionIsTheProjectVersion) {
   auto version = run_lost3dsg("--version");
   EXPECT_EQ(version.status, 0) << version.err;

@@ -21,7 +21,7 @@ inline std::filesystem::path data_dir() {
   std::error_code error;
   const std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", error);
   if (!error) {
-    const std::filesystem::path installed =
+    std::filesystem::path installed =
         (program.parent_path() / ".." / "share" / "lost3dsg" / "data").lexically_normal();
     if (std::filesystem::is_directory(installed, error)) return installed;
   }

@@ -380,8 +380,15 @@ std::filesystem::path default_minilm_onnx_dir() {
          "onnx-community" / "all-MiniLM-L6-v2-ONNX";
 }
 
-void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
-                         const std::filesystem::path& out_file) {
+namespace {
+
+// all-MiniLM-L6-v2's shape: the forward pass is BERT, and the converter insists on the one model
+// it is named after.
+constexpr uint32_t kVocabSize = 30522, kHidden = 384, kLayers = 6, kHeads = 12, kFfn = 1536,
+                   kPositions = 512, kTypeVocab = 2;
+
+// The model folder's config.json, checked against that shape.
+nlohmann::json read_minilm_config(const std::filesystem::path& onnx_model_dir) {
   const std::filesystem::path config_file = onnx_model_dir / "config.json";
   std::ifstream config_in(config_file);
   if (!config_in) throw std::runtime_error(config_file.string() + ": cannot open");
@@ -391,15 +398,12 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(config_file.string() + ": " + e.what());
   }
-  // The forward pass is BERT; the converter insists on the one model it is named after.
-  constexpr uint32_t vocab_size = 30522, hidden = 384, layers = 6, heads = 12, ffn = 1536,
-                     positions = 512, type_vocab = 2;
   const std::pair<const char*, nlohmann::json> expected[] = {
-      {"model_type", "bert"},         {"hidden_act", "gelu"},
-      {"hidden_size", hidden},        {"num_hidden_layers", layers},
-      {"num_attention_heads", heads}, {"intermediate_size", ffn},
-      {"vocab_size", vocab_size},     {"max_position_embeddings", positions},
-      {"type_vocab_size", type_vocab}};
+      {"model_type", "bert"},          {"hidden_act", "gelu"},
+      {"hidden_size", kHidden},        {"num_hidden_layers", kLayers},
+      {"num_attention_heads", kHeads}, {"intermediate_size", kFfn},
+      {"vocab_size", kVocabSize},      {"max_position_embeddings", kPositions},
+      {"type_vocab_size", kTypeVocab}};
   for (const auto& [key, value] : expected) {
     if (!config.contains(key) || config[key] != value) {
       throw std::runtime_error(config_file.string() + ": " + key + " is " +
@@ -407,38 +411,46 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
                                ", all-MiniLM-L6-v2 has " + value.dump());
     }
   }
+  return config;
+}
+
+// The vocabulary, one token a line.
+std::string read_minilm_vocab(const std::filesystem::path& onnx_model_dir) {
   const WordPieceTokenizer tokenizer = WordPieceTokenizer::from_file(onnx_model_dir / "vocab.txt");
-  if (tokenizer.vocab().size() != vocab_size) {
+  if (tokenizer.vocab().size() != kVocabSize) {
     throw std::runtime_error((onnx_model_dir / "vocab.txt").string() + ": " +
                              std::to_string(tokenizer.vocab().size()) + " tokens, expected " +
-                             std::to_string(vocab_size));
+                             std::to_string(kVocabSize));
   }
   std::string vocab;
   for (const std::string& token : tokenizer.vocab()) {
     if (!vocab.empty()) vocab += '\n';
     vocab += token;
   }
+  return vocab;
+}
 
-  Converter converter(onnx_model_dir / "onnx" / "model_q4.onnx");
-  converter.add_f32("embeddings.word", ".model.embeddings.word_embeddings.weight", vocab_size,
-                    hidden);
+// Our tensor names for the ONNX file's, in the order the file stores them.
+void add_minilm_tensors(Converter& converter) {
+  converter.add_f32("embeddings.word", ".model.embeddings.word_embeddings.weight", kVocabSize,
+                    kHidden);
   converter.add_f32("embeddings.position", ".model.embeddings.position_embeddings.weight",
-                    positions, hidden);
+                    kPositions, kHidden);
   converter.add_f32("embeddings.token_type", ".model.embeddings.token_type_embeddings.weight",
-                    type_vocab, hidden);
+                    kTypeVocab, kHidden);
   converter.add_f32("embeddings.norm.weight", "model.layers.-1.embeddings_norm_layernorm.weight", 1,
-                    hidden);
+                    kHidden);
   converter.add_f32("embeddings.norm.bias", "model.layers.-1.embeddings_norm_layernorm.bias", 1,
-                    hidden);
-  for (int l = 0; l < static_cast<int>(layers); ++l) {
+                    kHidden);
+  for (int l = 0; l < static_cast<int>(kLayers); ++l) {
     const std::string onnx = "model.layers." + std::to_string(l) + ".";
     const struct {
       const char* ours;
       const char* theirs;
       uint32_t outputs, inputs;
-    } linears[] = {{"q", "attn.q_proj", hidden, hidden}, {"k", "attn.k_proj", hidden, hidden},
-                   {"v", "attn.v_proj", hidden, hidden}, {"o", "attn.o_proj", hidden, hidden},
-                   {"fc1", "mlp.fc1", ffn, hidden},      {"fc2", "mlp.fc2", hidden, ffn}};
+    } linears[] = {{"q", "attn.q_proj", kHidden, kHidden}, {"k", "attn.k_proj", kHidden, kHidden},
+                   {"v", "attn.v_proj", kHidden, kHidden}, {"o", "attn.o_proj", kHidden, kHidden},
+                   {"fc1", "mlp.fc1", kFfn, kHidden},      {"fc2", "mlp.fc2", kHidden, kFfn}};
     for (const auto& lin : linears) {
       const std::string ours = layer_name(l, lin.ours);
       converter.add_q4(ours + ".weight", onnx + lin.theirs + ".MatMul", lin.outputs, lin.inputs);
@@ -447,22 +459,32 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
     for (const auto& [ours, theirs] : {std::pair{"attention_norm", "attention_output_norm"},
                                        std::pair{"output_norm", "mlp_output_norm"}}) {
       converter.add_f32(layer_name(l, ours) + ".weight", onnx + theirs + "_layernorm.weight", 1,
-                        hidden);
+                        kHidden);
       converter.add_f32(layer_name(l, ours) + ".bias", onnx + theirs + "_layernorm.bias", 1,
-                        hidden);
+                        kHidden);
     }
   }
+}
+
+}  // namespace
+
+void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
+                         const std::filesystem::path& out_file) {
+  const nlohmann::json config = read_minilm_config(onnx_model_dir);
+  const std::string vocab = read_minilm_vocab(onnx_model_dir);
+  Converter converter(onnx_model_dir / "onnx" / "model_q4.onnx");
+  add_minilm_tensors(converter);
 
   FileHeader header{};
   std::memcpy(header.magic, kMagic, sizeof kMagic);
   header.version = kVersion;
-  header.vocab_size = vocab_size;
-  header.hidden = hidden;
-  header.layers = layers;
-  header.heads = heads;
-  header.ffn = ffn;
-  header.max_positions = positions;
-  header.type_vocab = type_vocab;
+  header.vocab_size = kVocabSize;
+  header.hidden = kHidden;
+  header.layers = kLayers;
+  header.heads = kHeads;
+  header.ffn = kFfn;
+  header.max_positions = kPositions;
+  header.type_vocab = kTypeVocab;
   header.layer_norm_eps = config.value("layer_norm_eps", 1e-12f);
   std::strncpy(header.model_id, kModelId, sizeof header.model_id - 1);
   converter.write(header, vocab, out_file);
@@ -522,6 +544,56 @@ FileHeader check_file(const std::filesystem::path& path, const MappedFile& file)
   return header;
 }
 
+// The vocabulary stored in the file, one token a line.
+std::vector<std::string> vocab_of(const std::filesystem::path& model_file, const FileHeader& header,
+                                  const MappedFile& file) {
+  std::vector<std::string> vocab;
+  const std::string_view vocab_text(file.bytes().data() + header.vocab_offset, header.vocab_bytes);
+  for (size_t start = 0;;) {
+    const size_t end = std::min(vocab_text.find('\n', start), vocab_text.size());
+    vocab.emplace_back(vocab_text.substr(start, end - start));
+    if (end == vocab_text.size()) break;
+    start = end + 1;
+  }
+  if (vocab.size() != header.vocab_size) refuse(model_file, "vocabulary size mismatch");
+  return vocab;
+}
+
+// The file's tensor table: the payload of a tensor by name, checked against the type and shape
+// the forward pass expects.
+class TensorTable {
+ public:
+  TensorTable(const std::filesystem::path& model_file, const FileHeader& header, const char* bytes)
+      : model_file_(model_file), header_(header), bytes_(bytes) {
+    for (uint32_t i = 0; i < header.tensor_count; ++i) {
+      TensorEntry entry;
+      std::memcpy(&entry, bytes + header.table_offset + i * sizeof entry, sizeof entry);
+      entries_.emplace(fixed_string(entry.name, sizeof entry.name), entry);
+    }
+  }
+
+  const char* payload(const std::string& name, TensorType type, uint32_t rows,
+                      uint32_t cols) const {
+    const auto it = entries_.find(name);
+    if (it == entries_.end()) refuse(model_file_, "tensor '" + name + "' is missing");
+    const TensorEntry& e = it->second;
+    if (e.type != static_cast<uint32_t>(type) || e.rows != rows || e.cols != cols ||
+        (type == TensorType::kQ4Tiled && (rows % kQ4Tile != 0 || cols % kQ4Block != 0)) ||
+        e.bytes != payload_bytes(type, rows, cols) || e.offset % kAlignment != 0 ||
+        e.offset < header_.payload_offset || e.offset > header_.file_bytes ||
+        e.bytes > header_.file_bytes - e.offset) {
+      refuse(model_file_, "tensor '" + name + "' has a wrong type, shape or location");
+    }
+    return bytes_ + e.offset;
+  }
+
+ private:
+  const std::filesystem::path& model_file_;
+  const FileHeader& header_;
+  const char* bytes_;
+  std::map<std::string, TensorEntry, std::less<>> entries_;
+};
+
 }  // namespace
 
 MiniLm::MiniLm(std::unique_ptr<Model> model) : model_(std::move(model)) {}
@@ -537,49 +609,19 @@ std::unique_ptr<MiniLm> MiniLm::load(const std::filesystem::path& model_file) {
   }
   const FileHeader header = check_file(model_file, *file);
 
-  std::vector<std::string> vocab;
-  const std::string_view vocab_text(file->bytes().data() + header.vocab_offset, header.vocab_bytes);
-  for (size_t start = 0;;) {
-    const size_t end = std::min(vocab_text.find('\n', start), vocab_text.size());
-    vocab.emplace_back(vocab_text.substr(start, end - start));
-    if (end == vocab_text.size()) break;
-    start = end + 1;
-  }
-  if (vocab.size() != header.vocab_size) refuse(model_file, "vocabulary size mismatch");
   std::unique_ptr<Model> m;
   try {
+    std::vector<std::string> vocab = vocab_of(model_file, header, *file);
     m = std::make_unique<Model>(std::move(file), WordPieceTokenizer(std::move(vocab)));
   } catch (const std::invalid_argument& e) {
     refuse(model_file, e.what());
   }
-
-  std::map<std::string, TensorEntry, std::less<>> entries;
-  for (uint32_t i = 0; i < header.tensor_count; ++i) {
-    TensorEntry entry;
-    std::memcpy(&entry, m->file->bytes().data() + header.table_offset + i * sizeof entry,
-                sizeof entry);
-    entries.emplace(fixed_string(entry.name, sizeof entry.name), entry);
-  }
-  // The payload of `name`, checked against the expected type and shape.
-  const auto payload = [&](const std::string& name, TensorType type, uint32_t rows,
-                           uint32_t cols) -> const char* {
-    const auto it = entries.find(name);
-    if (it == entries.end()) refuse(model_file, "tensor '" + name + "' is missing");
-    const TensorEntry& e = it->second;
-    if (e.type != static_cast<uint32_t>(type) || e.rows != rows || e.cols != cols ||
-        (type == TensorType::kQ4Tiled && (rows % kQ4Tile != 0 || cols % kQ4Block != 0)) ||
-        e.bytes != payload_bytes(type, rows, cols) || e.offset % kAlignment != 0 ||
-        e.offset < header.payload_offset || e.offset > header.file_bytes ||
-        e.bytes > header.file_bytes - e.offset) {
-      refuse(model_file, "tensor '" + name + "' has a wrong type, shape or location");
-    }
-    return m->file->bytes().data() + e.offset;
-  };
+  const TensorTable tensors(model_file, header, m->file->bytes().data());
   const auto f32 = [&](const std::string& name, uint32_t rows, uint32_t cols) {
-    return reinterpret_cast<const float*>(payload(name, TensorType::kF32, rows, cols));
+    return reinterpret_cast<const float*>(tensors.payload(name, TensorType::kF32, rows, cols));
   };
   const auto q4 = [&](const std::string& name, uint32_t outputs, uint32_t inputs) {
-    return Linear{payload(name + ".weight", TensorType::kQ4Tiled, outputs, inputs),
+    return Linear{tensors.payload(name + ".weight", TensorType::kQ4Tiled, outputs, inputs),
                   f32(name + ".bias", 1, outputs), static_cast<int>(outputs),
                   static_cast<int>(inputs)};
   };

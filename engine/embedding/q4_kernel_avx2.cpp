@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -142,11 +143,11 @@ void multiply_avx2(const QuantisedRows& a, const Q4Matrix& m, float* y) {
     offsets[b] = 8 * sum;
   }
   const ByteRows rows{a.values.data(), a.scales.data(), offsets.data(), a.inputs, blocks};
-  std::vector<uint8_t> storage(static_cast<size_t>(blocks) * kExpandedBlockBytes +
-                               kExpandedAlignment);
-  auto* w = reinterpret_cast<uint8_t*>(
-      (reinterpret_cast<uintptr_t>(storage.data()) + kExpandedAlignment - 1) &
-      ~(kExpandedAlignment - 1));
+  const size_t expanded_bytes = static_cast<size_t>(blocks) * kExpandedBlockBytes;
+  std::vector<uint8_t> storage(expanded_bytes + kExpandedAlignment);
+  void* aligned = storage.data();
+  size_t space = storage.size();
+  auto* w = static_cast<uint8_t*>(std::align(kExpandedAlignment, expanded_bytes, aligned, space));
   constexpr int kRows = 3;
   const int tiles = m.outputs / kQ4Tile;
   for (int tile = 0; tile < tiles; ++tile) {

@@ -57,6 +57,18 @@ std::vector<float> word_vector(std::string_view text, const Lexicon& lexicon) {
 
 }  // namespace
 
+const char* to_string(AttributeState state) {
+  switch (state) {
+    case AttributeState::present:
+      return "present";
+    case AttributeState::missing:
+      return "missing";
+    case AttributeState::out_of_vocabulary:
+      return "out_of_vocabulary";
+  }
+  return "present";
+}
+
 LsfOptions LsfOptions::paper() {
   LsfOptions options;
   options.weights = LsfWeights::paper();

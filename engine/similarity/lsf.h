@@ -75,6 +75,9 @@ enum class AttributeState : std::uint8_t {
   out_of_vocabulary,  //!< no word vector (and no colour name)
 };
 
+//! The state's name in JSON and tables: "present", "missing" or "out_of_vocabulary".
+const char* to_string(AttributeState state);
+
 //! A label or material, prepared once for many comparisons.
 struct TermAttribute {
   std::string text;                                //!< canonical (text::canonical)

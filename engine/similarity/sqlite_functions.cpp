@@ -193,18 +193,6 @@ void lsf_function(sqlite3_context* context, int, sqlite3_value** argv) {
           [&](FunctionState& state) { result(context, evaluate(state, argv, "lsf").total); });
 }
 
-std::string_view state_name(AttributeState state) {
-  switch (state) {
-    case AttributeState::present:
-      return "present";
-    case AttributeState::missing:
-      return "missing";
-    case AttributeState::out_of_vocabulary:
-      return "out_of_vocabulary";
-  }
-  return "present";
-}
-
 void lsf_components_function(sqlite3_context* context, int, sqlite3_value** argv) {
   guarded(context, [&](FunctionState& state) {
     const LsfComponents components = evaluate(state, argv, "lsf_components");
@@ -218,7 +206,7 @@ void lsf_components_function(sqlite3_context* context, int, sqlite3_value** argv
       out[name] = {{"similarity",
                     part.similarity ? nlohmann::json(*part.similarity) : nlohmann::json(nullptr)},
                    {"weight", part.weight},
-                   {"state", state_name(part.state)}};
+                   {"state", to_string(part.state)}};
       if (!part.similarity) out["dropped"].push_back(name);
     }
     out["weights"] = {{"label", weights.label},

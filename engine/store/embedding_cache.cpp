@@ -44,6 +44,7 @@ std::vector<std::vector<float>> CachedEncoder::embed(std::span<const std::string
   }
   if (missing.empty()) return result;
   std::vector<std::string> batch;
+  batch.reserve(missing.size());
   for (const auto& [text, positions] : missing) batch.push_back(text);
   std::vector<std::vector<float>> vectors = model_.embed(batch);
   model_texts_ += static_cast<std::int64_t>(batch.size());

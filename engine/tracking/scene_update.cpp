@@ -199,7 +199,7 @@ ApplyResult SceneUpdater::State::apply_map(const MapUpdate& map) {
 SceneUpdater::SceneUpdater(Store& store, UpdateConfig config, SimilarityModels models)
     : state_(std::make_unique<State>(store, std::move(config), std::move(models))) {}
 
-SceneUpdater::SceneUpdater(Store& store, UpdateConfig config)
+SceneUpdater::SceneUpdater(Store& store, const UpdateConfig& config)
     : SceneUpdater(store, config, SimilarityModels::from_config(config.models)) {}
 
 SceneUpdater::~SceneUpdater() = default;

@@ -40,7 +40,7 @@ class SceneUpdater {
   //! Compares with `models` (borrowed; they must outlive the updater).
   SceneUpdater(Store& store, UpdateConfig config, SimilarityModels models);
   //! Compares with SimilarityModels::load_default(); throws if a model file is missing.
-  SceneUpdater(Store& store, UpdateConfig config);
+  SceneUpdater(Store& store, const UpdateConfig& config);
   ~SceneUpdater();
   SceneUpdater(const SceneUpdater&) = delete;
   SceneUpdater& operator=(const SceneUpdater&) = delete;

@@ -82,6 +82,7 @@ void Tracker::load() {
 
   std::vector<StoredObservation> stored = reader.pending_observations();
   std::vector<Detection> detections;
+  detections.reserve(stored.size());
   for (const StoredObservation& o : stored) detections.push_back(o.detection);
   std::vector<Encoded> encoded = encode(std::move(detections));
   for (std::size_t i = 0; i < stored.size(); ++i) {

@@ -364,7 +364,7 @@ UpdateConfig UpdateConfig::builtin(const std::string& profile) {
   throw std::invalid_argument("unknown profile \"" + profile + "\" (known: default, paper)");
 }
 
-UpdateConfig UpdateConfig::with_overrides(UpdateConfig base, const json& overrides) {
+UpdateConfig UpdateConfig::with_overrides(const UpdateConfig& base, const json& overrides) {
   json merged = base.to_json();
   const std::vector<Setting> settings = settings_of(overrides, merged);
   choose_kinds(merged, settings, base.profile);

@@ -218,7 +218,7 @@ struct UpdateConfig {
   //! "visibility") chooses that alternative, with the values base's profile gives it. An unknown
   //! key, an option of the alternative not chosen, or a value of the wrong type or out of its
   //! domain is an error naming the key (a typo must not silently keep a default).
-  static UpdateConfig with_overrides(UpdateConfig base, const nlohmann::json& overrides);
+  static UpdateConfig with_overrides(const UpdateConfig& base, const nlohmann::json& overrides);
   //! builtin(profile), then the overrides of a JSON file if `config_file` is not empty.
   static UpdateConfig load(const std::string& profile, const std::filesystem::path& config_file);
 
