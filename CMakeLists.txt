@@ -24,7 +24,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+find_package(PNG REQUIRED)
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -52,6 +53,7 @@ function(lost3dsg_module name)
   set_property(GLOBAL APPEND PROPERTY LOST3DSG_MODULES engine_${name})
 endfunction()
 lost3dsg_module(base Eigen3::Eigen)
+lost3dsg_module(image PNG::PNG)
 lost3dsg_module(embedding engine_base CURL::libcurl Threads::Threads)
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
 set(LOST3DSG_MODULE_EXTRA_SOURCES ${LOST3DSG_MIGRATIONS_CPP})
@@ -89,14 +91,12 @@ foreach(layer ingest query)
 endforeach()
 # eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine
 # links none of it. It scores runs through the real parser (ingest); its charts are drawn with
-# OpenCV.
+# OpenCV's core and imgproc, which load in a millisecond (imgcodecs, which pulls in GDAL and ~140
+# libraries, is linked by nothing: engine/image writes the PNGs).
 file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS eval/*.cpp)
 add_library(eval STATIC ${EVAL_SOURCES})
-target_link_libraries(eval PUBLIC engine ingest PRIVATE ${OpenCV_LIBS})
+target_link_libraries(eval PUBLIC engine ingest PRIVATE opencv_core opencv_imgproc)
 target_include_directories(eval SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-# RGB-D ingest reads depth images with OpenCV.
-target_link_libraries(ingest PRIVATE ${OpenCV_LIBS})
-target_include_directories(ingest SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS cli/*.cpp)
 add_executable(lost3dsg ${CLI_SOURCES})

@@ -10,7 +10,7 @@ cd "$(dirname "$0")"
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libsqlite3-dev sqlite3 libeigen3-dev nlohmann-json3-dev libcurl4-openssl-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libreadline-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpng-dev libreadline-dev
   wordnet-base nodejs npm
   # clang with its libFuzzer and sanitizer runtime (only a recommendation of clang): the fuzz test
   clang libclang-rt-dev

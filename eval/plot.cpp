@@ -4,10 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
+
+#include "engine/image/png.h"
 
 namespace lost3dsg::sim {
 
@@ -107,13 +108,9 @@ void write_line_chart(const Chart& chart, const std::filesystem::path& png, int 
     }
     cv::putText(image, s.name, legend + cv::Point(38, 5), font, 0.45, ink, 1, cv::LINE_AA);
   }
-  bool written = false;
-  try {
-    written = cv::imwrite(png.string(), image);
-  } catch (const cv::Exception& error) {
-    throw std::runtime_error(png.string() + ": cannot be written: " + error.what());
-  }
-  if (!written) throw std::runtime_error(png.string() + ": cannot be written");
+  cv::Mat rgb;
+  cv::cvtColor(image, rgb, cv::COLOR_BGR2RGB);
+  image::write_png_rgb8(png, rgb.rows, rgb.cols, rgb.ptr<std::uint8_t>());
 }
 
 }  // namespace lost3dsg::sim

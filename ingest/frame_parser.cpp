@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <string>
+
+#include "engine/image/png.h"
 
 namespace lost3dsg {
 
@@ -92,7 +93,7 @@ class Reader {
 
   //! A world position: within kMaxCoordinate of the origin on every axis.
   Eigen::Vector3d point(const std::string& name) const {
-    const Eigen::Vector3d p = vector<3>(name);
+    Eigen::Vector3d p = vector<3>(name);
     if (p.cwiseAbs().maxCoeff() > kMaxCoordinate) {
       reject(field(name), object_[name],
              "coordinates must be within 1e6 m of the origin on every axis");
@@ -192,17 +193,19 @@ DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseC
   std::filesystem::path path = context.base_dir / depth.string("path");
   double scale = depth.number("scale");
   if (scale <= 0) reject(depth.field("scale"), scale, "must be positive");
-  cv::Mat image = cv::imread(path.string(), cv::IMREAD_ANYDEPTH);
-  if (image.empty()) reject(depth.field("path"), value["path"], "cannot read " + path.string());
-  if (image.type() != CV_16UC1) {
+  image::PngImage image;
+  try {
+    image = image::read_png(path);
+  } catch (const std::runtime_error& error) {
+    reject(depth.field("path"), value["path"], std::string("cannot read ") + error.what());
+  }
+  if (image.bits != 16 || image.channels != 1) {
     reject(depth.field("path"), value["path"], "must be a 16-bit single-channel PNG");
   }
   DepthGrid grid{image.rows, image.cols, {}};
-  grid.data.reserve(static_cast<std::size_t>(image.rows) * image.cols);
-  for (int r = 0; r < image.rows; ++r) {
-    for (int c = 0; c < image.cols; ++c) {
-      grid.data.push_back(static_cast<float>(image.at<std::uint16_t>(r, c) * scale));
-    }
+  grid.data.reserve(image.samples16.size());
+  for (const std::uint16_t sample : image.samples16) {
+    grid.data.push_back(static_cast<float>(sample * scale));
   }
   return grid;
 }

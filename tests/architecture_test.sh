@@ -7,14 +7,15 @@ cd "$1"
 # room: the rooms its files may include, besides its own.
 declare -A allowed=(
   [engine/base]=""
+  [engine/image]=""
   [engine/embedding]="engine/base"
   [engine/similarity]="engine/base"
   [engine/store]="engine/base engine/embedding engine/similarity"
   [engine/tracking]="engine/base engine/embedding engine/similarity engine/store"
   [engine/export]="engine/base engine/store"
-  [ingest]="engine/base engine/store engine/tracking"
+  [ingest]="engine/base engine/image engine/store engine/tracking"
   [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking"
-  [eval]="engine/base engine/embedding engine/similarity engine/store engine/tracking engine/export ingest"
+  [eval]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export ingest"
 )
 crossings=0
 for room in "${!allowed[@]}"; do

@@ -69,6 +69,38 @@ TEST(FrameParser, ParsesAFullFrame) {
   EXPECT_EQ(d.truth, "hammer-1");
 }
 
+// A depth image: a 16-bit grey PNG relative to the stream's folder, its pixels the cells.
+TEST(FrameParser, ADepthImageIsReadRelativeToTheStreamsFolderAndScaled) {
+  const ParseContext context{1, std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "png"};
+  const auto line = [](const std::string& png) {
+    return frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]},)"
+                      R"( "depth": {"path": ")" +
+                      png + R"(", "scale": 0.001})");
+  };
+  auto result = parse_line(line("depth_4x3_16bit.png"), context);
+  ASSERT_TRUE(std::holds_alternative<InputLine>(result))
+      << std::get<InputError>(result).to_string();
+  const Frame frame = std::get<Frame>(std::get<InputLine>(result));
+  ASSERT_TRUE(frame.depth.has_value());
+  EXPECT_EQ(frame.depth->rows, 3);
+  EXPECT_EQ(frame.depth->cols, 4);
+  EXPECT_FLOAT_EQ(frame.depth->data[0], 1.0f);  // 1000 x 0.001 m
+  EXPECT_FLOAT_EQ(frame.depth->data[11], 3.003f);
+  EXPECT_EQ(frame.depth->data[6], 0.0f) << "a pixel of 0 is not measured";
+
+  for (const auto& [png, message] : std::vector<std::pair<std::string, std::string>>{
+           {"rgb_2x2.png", "must be a 16-bit single-channel PNG"},
+           {"truncated.png", "not a readable PNG"},
+           {"too_many_pixels.png", "more than"},
+           {"absent.png", "cannot open"}}) {
+    auto refused = parse_line(line(png), context);
+    ASSERT_TRUE(std::holds_alternative<InputError>(refused)) << png;
+    const InputError& error = std::get<InputError>(refused);
+    EXPECT_EQ(error.field, "depth.path") << png;
+    EXPECT_THAT(error.message, HasSubstr(message)) << png;
+  }
+}
+
 TEST(FrameParser, DefaultsWhenOptionalFieldsAreAbsent) {
   Frame frame =
       accepted_frame(frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]})"));
