@@ -1,6 +1,7 @@
 // lost3dsg models status | convert : the offline models in the data folder.
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
 #include "cli/commands.h"
 #include "engine/base/data_dir.h"
@@ -29,7 +30,11 @@ struct ModelFile {
 std::vector<ModelFile> model_files() {
   return {
       {"word vectors (GloVe 6B 100d)", WordVectors::default_path(),
-       [](const fs::path& file) { WordVectors::load(file); },
+       [](const fs::path& file) {
+         if (!WordVectors::load(file).read_from_index()) {
+           throw std::runtime_error(WordVectors::index_path(file).string() + ": missing or stale");
+         }
+       },
        [] { convert_wink_json(default_wink_json_path(), WordVectors::default_path()); }},
       {"sentence model (all-MiniLM-L6-v2, 4-bit)", default_minilm_model_file(),
        [](const fs::path& file) { MiniLm::load(file); },
@@ -72,6 +77,8 @@ int run_convert(const ModelsArgs& args) {
   return 0;
 }
 
+}  // namespace
+
 void add_models_command(CLI::App& app, int& exit_status) {
   auto args = std::make_shared<ModelsArgs>();
   CLI::App* command = app.add_subcommand(
@@ -87,9 +94,5 @@ void add_models_command(CLI::App& app, int& exit_status) {
   convert->callback(
       [args, &exit_status] { exit_status = guarded([&] { return run_convert(*args); }); });
 }
-
-[[maybe_unused]] const bool registered = register_command("models", add_models_command);
-
-}  // namespace
 
 }  // namespace lost3dsg::cli

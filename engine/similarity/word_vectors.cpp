@@ -129,6 +129,12 @@ struct WordVectors::Impl {
   std::vector<std::uint32_t> slots;  //!< open addressing, linear probing; row index or kEmptySlot
   int slot_bits = 0;
   std::size_t size = 0;
+  // What find_row reads: `rows` and `slots`, or the same tables in the mapped index file.
+  std::optional<MappedFile> index_mapping;
+  std::span<const Row> row_table;
+  std::span<const std::uint32_t> slot_table;
+  std::size_t word_bytes =
+      0;  //!< the bytes `words` and `vectors` may be read at (the index's file)
 
   std::size_t slot_of(std::uint64_t hash) const {
     return static_cast<std::size_t>((hash * 0x9E3779B97F4A7C15ull) >> (64 - slot_bits));
@@ -141,19 +147,25 @@ struct WordVectors::Impl {
   }
 
   const Row* find_row(std::string_view word) const {
-    if (slots.empty()) return nullptr;
+    if (slot_table.empty()) return nullptr;
     const std::uint64_t hash = hash_word(word);
     const auto tag = static_cast<std::uint32_t>(hash);
-    const std::size_t mask = slots.size() - 1;
+    const std::size_t mask = slot_table.size() - 1;
     for (std::size_t slot = slot_of(hash);; slot = (slot + 1) & mask) {
-      const std::uint32_t index = slots[slot];
-      if (index == kEmptySlot) return nullptr;
-      const Row& row = rows[index];
+      const std::uint32_t index = slot_table[slot];
+      if (index == kEmptySlot || index >= row_table.size()) return nullptr;
+      const Row& row = row_table[index];
+      if (index_mapping && !within_file(row)) return nullptr;  // a damaged index finds nothing
       if (row.hash == tag && row.word_size == word.size() &&
           std::memcmp(words + row.word, word.data(), word.size()) == 0) {
         return &row;
       }
     }
+  }
+
+  bool within_file(const Row& row) const {
+    return row.word <= word_bytes && row.word_size <= word_bytes - row.word &&
+           row.vector <= word_bytes && dimensions * sizeof(float) <= word_bytes - row.vector;
   }
 
   // Indexes every row; of repeated words the first stays.
@@ -179,6 +191,8 @@ struct WordVectors::Impl {
       slots[slot] = static_cast<std::uint32_t>(i);
       ++size;
     }
+    row_table = rows;
+    slot_table = slots;
   }
 };
 
@@ -336,6 +350,67 @@ void load_text(Impl& impl, const MappedFile& mapping, std::optional<Header> head
   impl.build_table();
 }
 
+// The index file (WordVectors::index_path): the look-up tables of a word2vec binary file whose
+// vectors are read in place, as they are in memory, so that a load maps them and builds nothing.
+// Little-endian, 8-byte aligned: this header, `rows` Impl::Row, 2^slot_bits uint32 slots.
+struct IndexHeader {
+  char magic[8];
+  std::uint32_t version;
+  std::uint32_t slot_bits;
+  std::uint64_t dimensions;
+  std::uint64_t vector_file_bytes;
+  std::uint64_t fingerprint;  //!< of the vector file's first and last 64 KiB
+  std::uint64_t rows;
+  std::uint64_t size;  //!< distinct words
+  std::uint64_t reserved;
+};
+static_assert(sizeof(IndexHeader) == 64 && sizeof(Impl::Row) == 24);
+constexpr char kIndexMagic[8] = "L3WVIDX";
+constexpr std::uint32_t kIndexVersion = 1;
+
+std::uint64_t fingerprint_of(std::string_view bytes) {
+  constexpr std::size_t kEdge = 64 * 1024;
+  const std::size_t edge = std::min(bytes.size(), kEdge);
+  return hash_word(bytes.substr(0, edge)) ^
+         std::rotl(hash_word(bytes.substr(bytes.size() - edge)), 1) ^ bytes.size();
+}
+
+// Maps impl.file and its index; false (and nothing changed) when the index is missing or does
+// not describe this file.
+bool load_indexed(Impl& impl) {
+  std::error_code error;
+  const std::filesystem::path index_file = WordVectors::index_path(impl.file);
+  if (!std::filesystem::is_regular_file(index_file, error)) return false;
+  MappedFile index = MappedFile::open(index_file, MappedFile::Use::random_access);
+  MappedFile vectors = MappedFile::open(impl.file, MappedFile::Use::random_access);
+  const std::string_view bytes = index.bytes();
+  IndexHeader header{};
+  if (bytes.size() < sizeof header) return false;
+  std::memcpy(&header, bytes.data(), sizeof header);
+  if (std::memcmp(header.magic, kIndexMagic, sizeof kIndexMagic) != 0 ||
+      header.version != kIndexVersion || header.slot_bits < 4 || header.slot_bits > 40 ||
+      header.dimensions == 0 || header.dimensions > kMaxDimensions || header.rows >= kEmptySlot ||
+      header.size > header.rows || header.vector_file_bytes != vectors.bytes().size() ||
+      bytes.size() != sizeof header + header.rows * sizeof(Impl::Row) +
+                          (std::uint64_t{1} << header.slot_bits) * sizeof(std::uint32_t) ||
+      header.fingerprint != fingerprint_of(vectors.bytes())) {
+    return false;
+  }
+  const char* tables = bytes.data() + sizeof header;
+  impl.dimensions = header.dimensions;
+  impl.size = header.size;
+  impl.slot_bits = static_cast<int>(header.slot_bits);
+  impl.words = impl.vectors = vectors.bytes().data();
+  impl.word_bytes = vectors.bytes().size();
+  impl.row_table = {reinterpret_cast<const Impl::Row*>(tables), header.rows};
+  impl.slot_table = {
+      reinterpret_cast<const std::uint32_t*>(tables + header.rows * sizeof(Impl::Row)),
+      std::size_t{1} << header.slot_bits};
+  impl.index_mapping.emplace(std::move(index));
+  impl.mapping.emplace(std::move(vectors));
+  return true;
+}
+
 }  // namespace
 
 WordVectors::WordVectors(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -346,6 +421,9 @@ WordVectors::~WordVectors() = default;
 WordVectors WordVectors::load(const std::filesystem::path& file, WordVectorFormat format) {
   auto impl = std::make_unique<Impl>();
   impl->file = file;
+  const bool may_be_binary =
+      format == WordVectorFormat::detect || format == WordVectorFormat::word2vec_binary;
+  if (may_be_binary && load_indexed(*impl)) return WordVectors(std::move(impl));
   MappedFile mapping = MappedFile::open(file, MappedFile::Use::read_all_now);
   const std::optional<Header> header = parse_header(mapping.bytes());
   if (format == WordVectorFormat::detect) {
@@ -371,6 +449,43 @@ WordVectors WordVectors::load(const std::filesystem::path& file, WordVectorForma
   }
   return WordVectors(std::move(impl));
 }
+
+std::filesystem::path WordVectors::index_path(const std::filesystem::path& file) {
+  return std::filesystem::path(file.string() + ".index");
+}
+
+void WordVectors::write_index(const std::filesystem::path& file) {
+  const WordVectors loaded = load(file, WordVectorFormat::word2vec_binary);
+  const Impl& impl = *loaded.impl_;
+  if (!loaded.memory_mapped()) {
+    fail(file,
+         "its vectors are not unit length and aligned in the file, so they cannot be read "
+         "in place: an index needs a file that convert_wink_json writes");
+  }
+  IndexHeader header{};
+  std::memcpy(header.magic, kIndexMagic, sizeof kIndexMagic);
+  header.version = kIndexVersion;
+  header.slot_bits = static_cast<std::uint32_t>(impl.slot_bits);
+  header.dimensions = impl.dimensions;
+  header.vector_file_bytes = impl.mapping->bytes().size();
+  header.fingerprint = fingerprint_of(impl.mapping->bytes());
+  header.rows = impl.row_table.size();
+  header.size = impl.size;
+  const std::filesystem::path out = index_path(file);
+  const std::filesystem::path temporary = out.string() + ".tmp";
+  {
+    std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
+    stream.write(reinterpret_cast<const char*>(&header), sizeof header);
+    stream.write(reinterpret_cast<const char*>(impl.row_table.data()),
+                 static_cast<std::streamsize>(impl.row_table.size_bytes()));
+    stream.write(reinterpret_cast<const char*>(impl.slot_table.data()),
+                 static_cast<std::streamsize>(impl.slot_table.size_bytes()));
+    if (!stream.flush()) fail(temporary, "cannot write");
+  }
+  std::filesystem::rename(temporary, out);
+}
+
+bool WordVectors::read_from_index() const { return impl_->index_mapping.has_value(); }
 
 std::filesystem::path WordVectors::default_path() {
   return data_dir() / "models" / "glove-6b-100d.w2v";
@@ -513,8 +628,11 @@ class WinkReader {
     return true;
   }
   bool key(json::string_t& k) {
-    if (depth_ == 1) top_key_ = std::move(k);
-    if (depth_ == 2 && top_key_ == "vectors") word_ = std::move(k);
+    if (depth_ == 1) {
+      top_key_ = std::move(k);
+    } else if (depth_ == 2 && top_key_ == "vectors") {
+      word_ = std::move(k);
+    }
     return true;
   }
   bool start_array(std::size_t) {
@@ -678,6 +796,7 @@ void convert_wink_json(const std::filesystem::path& wink_json,
   const std::string_view bytes = mapping.bytes();
   nlohmann::json::sax_parse(bytes.data(), bytes.data() + bytes.size(), &reader);
   reader.write(out_w2v);
+  WordVectors::write_index(out_w2v);
 }
 
 }  // namespace lost3dsg

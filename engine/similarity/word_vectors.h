@@ -53,6 +53,14 @@ class WordVectors {
   //! Loads `file`. Throws std::runtime_error naming the file on any defect.
   static WordVectors load(const std::filesystem::path& file,
                           WordVectorFormat format = WordVectorFormat::detect);
+  //! FILE.index: the look-up tables of a word2vec binary FILE, which write_index() makes and
+  //! load() maps instead of reading every vector and building them (about 1 ms instead of 0.1 s
+  //! and 140 MB touched). An index that does not describe FILE (another size, other first or
+  //! last 64 KiB) is ignored.
+  static std::filesystem::path index_path(const std::filesystem::path& file);
+  //! Writes index_path(file) for a word2vec binary file whose vectors are read in place (what
+  //! convert_wink_json writes). Throws std::runtime_error naming the file otherwise.
+  static void write_index(const std::filesystem::path& file);
   //! data_dir()/models/glove-6b-100d.w2v: where setup (convert_wink_json) puts the default.
   static std::filesystem::path default_path();
   //! Loads default_path(); when it is missing, the error says to run ./setup.sh.
@@ -71,6 +79,8 @@ class WordVectors {
   std::size_t dimensions() const;
   //! True when vectors are read in place from the file's memory mapping (no copy).
   bool memory_mapped() const;
+  //! True when the look-up tables are those of the file's index, mapped (index_path).
+  bool read_from_index() const;
   const std::filesystem::path& file() const;
 
   //! The unit vector of exactly `word` (case-sensitive), valid while this object lives.
@@ -98,7 +108,8 @@ std::filesystem::path default_wink_json_path();
 //! Streams the JSON (SAX) so memory stays near the size of the output (about 140 MB). Validates
 //! the JSON against its own `size`, `dimensions` and stored norms; a truncated or wrong file is
 //! refused with std::runtime_error naming it and saying to run ./setup.sh. Writes to a temporary
-//! file beside `out_w2v` and renames it, so `out_w2v` is never left half-written.
+//! file beside `out_w2v` and renames it, so `out_w2v` is never left half-written; then writes its
+//! index (WordVectors::write_index).
 void convert_wink_json(const std::filesystem::path& wink_json = default_wink_json_path(),
                        const std::filesystem::path& out_w2v = WordVectors::default_path());
 

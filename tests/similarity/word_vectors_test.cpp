@@ -290,6 +290,45 @@ TEST(WinkConverterTest, WritesAlignedUnitVectorsInFrequencyOrder) {
   EXPECT_FALSE(fs::exists(dir / "models" / ("out.w2v.tmp-" + std::to_string(::getpid()))));
 }
 
+// The index: the converter writes it, a load maps it and finds what a scan finds; an index that
+// does not describe its file (replaced, cut) is ignored, never trusted.
+TEST(WinkConverterTest, TheIndexIsWrittenMappedAndIgnoredWhenItDoesNotFit) {
+  TempDir dir;
+  write_text(dir / "wink.json", wink_json());
+  const fs::path w2v = dir / "out.w2v";
+  convert_wink_json(dir / "wink.json", w2v);
+  ASSERT_TRUE(fs::exists(WordVectors::index_path(w2v)));
+  EXPECT_EQ(WordVectors::index_path(w2v), dir / "out.w2v.index");
+  const WordVectors indexed = WordVectors::load(w2v);
+  EXPECT_TRUE(indexed.read_from_index());
+  EXPECT_EQ(indexed.size(), 3u);
+  EXPECT_EQ(indexed.dimensions(), 3u);
+  EXPECT_NEAR((*indexed.find("the"))[0], 0.6, 1e-6);
+  EXPECT_NEAR((*indexed.find_word("OF"))[2], 1.0, 1e-6);
+  EXPECT_FALSE(indexed.find("x"));
+  EXPECT_TRUE(WordVectors::load(w2v, WordVectorFormat::word2vec_binary).read_from_index());
+
+  // The vector file replaced by another: the index is stale and a scan serves the new words.
+  fs::copy_file(WordVectors::index_path(w2v), dir / "stale.index");
+  write_text(dir / "other.json", wink_json(R"(,"x":[1,0,0,1,3])", 4));
+  convert_wink_json(dir / "other.json", w2v);
+  fs::copy_file(dir / "stale.index", WordVectors::index_path(w2v),
+                fs::copy_options::overwrite_existing);
+  const WordVectors rescanned = WordVectors::load(w2v);
+  EXPECT_FALSE(rescanned.read_from_index());
+  EXPECT_TRUE(rescanned.find("x"));
+
+  // A cut index is ignored too.
+  WordVectors::write_index(w2v);
+  fs::resize_file(WordVectors::index_path(w2v), fs::file_size(WordVectors::index_path(w2v)) - 4);
+  EXPECT_FALSE(WordVectors::load(w2v).read_from_index());
+  EXPECT_TRUE(WordVectors::load(w2v).find("x"));
+
+  // Vectors that are not read in place cannot be indexed.
+  write_word2vec(dir / "v.bin", kWords, 4);
+  EXPECT_THROW(WordVectors::write_index(dir / "v.bin"), std::runtime_error);
+}
+
 TEST(WinkConverterTest, RefusesTruncatedAndInconsistentFiles) {
   TempDir dir;
   const std::string good = wink_json();
