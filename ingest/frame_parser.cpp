@@ -1,6 +1,10 @@
 #include "ingest/frame_parser.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -18,6 +22,13 @@ constexpr double kQuaternionTolerance = 1e-2;  // |q| outside 1 +- this is "far 
 // No map is 2,000 km across: a coordinate beyond this is an error, and near the double range it
 // would overflow box arithmetic (sizes, volumes, running means) into infinities.
 constexpr double kMaxCoordinate = 1e6;  // metres
+// Seqs every JSON reader holds exactly (a double's integers); beyond them a source could also
+// silence itself for good with one frame of seq 2^63 - 1.
+constexpr std::int64_t kMaxSeq = std::int64_t{1} << 53;
+// Times we print as ISO 8601 (four-digit years).
+constexpr double kEndOfYear9999 = 253402300800.0;
+// No camera has a side of more pixels; beyond int, sizes would wrap.
+constexpr std::int64_t kMaxImageSide = 65536;
 
 std::string shorten(const json& value) {
   std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
@@ -60,9 +71,15 @@ class Reader {
   }
   double number(const std::string& name) const { return number(name, require(name)); }
 
+  //! A 64-bit signed integer: a JSON integer beyond that range is refused, never wrapped.
   std::int64_t integer(const std::string& name) const {
     const json& value = require(name);
     if (!value.is_number_integer()) reject(field(name), value, "must be an integer");
+    if (value.is_number_unsigned() &&
+        value.get<std::uint64_t>() >
+            static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      reject(field(name), value, "must be an integer below 2^63");
+    }
     return value.get<std::int64_t>();
   }
 
@@ -166,8 +183,12 @@ Camera parse_camera(const json& value) {
   if (const json* intrinsics = camera.find("intrinsics")) {
     Reader pinhole(require_object(*intrinsics, "camera.intrinsics"), "camera.intrinsics");
     std::int64_t width = pinhole.integer("width"), height = pinhole.integer("height");
-    if (width <= 0) reject(pinhole.field("width"), width, "must be positive");
-    if (height <= 0) reject(pinhole.field("height"), height, "must be positive");
+    if (width <= 0 || width > kMaxImageSide) {
+      reject(pinhole.field("width"), width, "must be in 1..65536 pixels");
+    }
+    if (height <= 0 || height > kMaxImageSide) {
+      reject(pinhole.field("height"), height, "must be in 1..65536 pixels");
+    }
     result.intrinsics.width = static_cast<int>(width);
     result.intrinsics.height = static_cast<int>(height);
     for (auto [name, target] :
@@ -189,13 +210,33 @@ Camera parse_camera(const json& value) {
   return result;
 }
 
-DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseContext& context) {
-  std::filesystem::path path = context.base_dir / depth.string("path");
+// The file an image path names: relative, and inside the stream's folder once symbolic links are
+// resolved. Anything else is refused with one message whether or not it exists, so that a
+// stream cannot read or probe files elsewhere.
+std::filesystem::path image_inside(const Reader& owner, const json& value,
+                                   const std::filesystem::path& base_dir) {
+  namespace fs = std::filesystem;
+  const fs::path relative(owner.string("path"));
+  std::error_code error;
+  const fs::path folder = fs::weakly_canonical(base_dir.empty() ? "." : base_dir, error);
+  const fs::path resolved = error ? fs::path() : fs::weakly_canonical(folder / relative, error);
+  const auto [in_folder, in_resolved] =
+      std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end());
+  if (relative.empty() || relative.is_absolute() || error || in_folder != folder.end() ||
+      in_resolved == resolved.end()) {
+    reject(owner.field("path"), value["path"], "must be a file inside the stream's folder");
+  }
+  return resolved;
+}
+
+DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseContext& context,
+                            std::int64_t max_pixels) {
+  const std::filesystem::path path = image_inside(depth, value, context.base_dir);
   double scale = depth.number("scale");
   if (scale <= 0) reject(depth.field("scale"), scale, "must be positive");
   image::PngImage image;
   try {
-    image = image::read_png(path);
+    image = image::read_png(path, max_pixels);
   } catch (const std::runtime_error& error) {
     reject(depth.field("path"), value["path"], std::string("cannot read ") + error.what());
   }
@@ -210,9 +251,10 @@ DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseC
   return grid;
 }
 
-DepthGrid parse_depth(const json& value, const ParseContext& context) {
+// `max_pixels`: the camera's; a depth image is never finer than its camera.
+DepthGrid parse_depth(const json& value, const ParseContext& context, std::int64_t max_pixels) {
   Reader depth(require_object(value, "depth"), "depth");
-  if (depth.find("path")) return parse_depth_image(depth, value, context);
+  if (depth.find("path")) return parse_depth_image(depth, value, context, max_pixels);
   std::int64_t rows = depth.integer("rows"), cols = depth.integer("cols");
   if (rows <= 0 || rows > 4096) reject(depth.field("rows"), rows, "must be in 1..4096");
   if (cols <= 0 || cols > 4096) reject(depth.field("cols"), cols, "must be in 1..4096");
@@ -268,11 +310,20 @@ Detection parse_detection(const json& value, const std::string& path) {
 Frame parse_frame(const Reader& line, const json& object, const ParseContext& context) {
   Frame frame;
   frame.seq = line.integer("seq");
+  if (frame.seq < -kMaxSeq || frame.seq > kMaxSeq) {
+    reject("seq", object["seq"], "must be within +-2^53 (9007199254740992)");
+  }
   frame.stamp = line.number("stamp");
+  if (frame.stamp < 0 || frame.stamp >= kEndOfYear9999) {
+    reject("stamp", object["stamp"], "must be Unix seconds from 0 to the end of year 9999");
+  }
   if (std::optional<std::string> source = line.optional_string("source")) frame.source = *source;
   if (line.find("mode")) frame.mode = parse_mode(line, "mode");
   if (const json* camera = line.find("camera")) frame.camera = parse_camera(*camera);
-  if (const json* depth = line.find("depth")) frame.depth = parse_depth(*depth, context);
+  if (const json* depth = line.find("depth")) {
+    const Intrinsics& k = frame.camera ? frame.camera->intrinsics : Intrinsics{};
+    frame.depth = parse_depth(*depth, context, std::int64_t{k.width} * k.height);
+  }
   if (frame.depth && !frame.camera) {
     reject("depth", object["depth"], "a depth image needs the frame's camera");
   }

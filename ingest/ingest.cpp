@@ -81,7 +81,7 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
                                        std::to_string(text.size()) + " are kept)"})
                              : parse_line(text, {line_no, options_.base_dir});
   if (auto* error = std::get_if<InputError>(&parsed)) {
-    reject(text, *error);
+    reject(text, length, *error);
     return;
   }
   const InputLine& input = std::get<InputLine>(parsed);
@@ -90,10 +90,10 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
     result = updater_.apply(input);
   } catch (const SqliteError& error) {
     if (!error.data_fault()) throw;  // the store's failure, not the line's: the ingest ends
-    reject(text, {line_no, "", "", std::string("could not be applied: ") + error.what()});
+    reject(text, length, {line_no, "", "", std::string("could not be applied: ") + error.what()});
     return;
   } catch (const std::logic_error& error) {  // a rule of ours the line broke: never stop here
-    reject(text, {line_no, "", "", std::string("could not be applied: ") + error.what()});
+    reject(text, length, {line_no, "", "", std::string("could not be applied: ") + error.what()});
     return;
   }
   if (callbacks_.on_mode_switch) {
@@ -120,11 +120,11 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
   }
 }
 
-void StreamIngester::reject(std::string_view text, const InputError& error) {
+void StreamIngester::reject(std::string_view text, std::size_t length, const InputError& error) {
   ++summary_.rejected;
   store_.record_dead_letter({options_.input_name, error.line_no, text,
                              error.field.empty() ? std::nullopt : std::optional(error.field),
-                             error.to_string()});
+                             error.to_string(), length});
   if (callbacks_.on_reject) callbacks_.on_reject(error);
 }
 

@@ -64,7 +64,8 @@ class StreamIngester {
 
  private:
   //! Counts, records in dead_letters and reports a line that was not applied.
-  void reject(std::string_view text, const InputError& error);
+  // `length`: the whole line's; `text` may be only its start.
+  void reject(std::string_view text, std::size_t length, const InputError& error);
   Store& store_;
   SceneUpdater& updater_;
   IngestOptions options_;

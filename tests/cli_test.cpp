@@ -127,6 +127,12 @@ TEST(Cli, RejectedLinesAreReportedAndTheRestIsApplied) {
   ASSERT_TRUE(letters.step());
   EXPECT_EQ(letters.column_int(0), 3);
   EXPECT_FALSE(letters.step());
+
+  // Replayed, the file applies nothing, rejects the same lines, and records no letter twice.
+  auto again = run_lost3dsg("ingest " + quoted(db) + " " + quoted(input));
+  EXPECT_EQ(again.status, 1);
+  EXPECT_THAT(again.err, HasSubstr("2 rejected"));
+  EXPECT_EQ(testing::query_int(db, "SELECT count(*) FROM dead_letters"), 2);
 }
 
 TEST(Cli, ReadsStandardInput) {

@@ -1,6 +1,9 @@
 #include "engine/image/png.h"
 
+#include <fcntl.h>
 #include <png.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <csetjmp>
 #include <cstdio>
@@ -84,9 +87,20 @@ bool write_rows(png_structp png, png_infop info, std::FILE* file, int rows, int 
 
 }  // namespace
 
-PngImage read_png(const std::filesystem::path& file) {
-  const File in(std::fopen(file.c_str(), "rb"));
-  if (!in) fail(file, "cannot open");
+PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels) {
+  // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
+  const int fd = ::open(file.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) fail(file, "cannot open");
+  struct stat status {};
+  if (::fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
+    ::close(fd);
+    fail(file, "not a regular file");
+  }
+  const File in(::fdopen(fd, "rb"));
+  if (!in) {
+    ::close(fd);
+    fail(file, "cannot open");
+  }
   png_byte signature[8];
   if (std::fread(signature, 1, sizeof signature, in.get()) != sizeof signature ||
       png_sig_cmp(signature, 0, sizeof signature) != 0) {
@@ -106,10 +120,10 @@ PngImage read_png(const std::filesystem::path& file) {
   Header header;
   bool ok = read_header(png, info, in.get(), header);
   PngImage image;
-  if (ok && static_cast<std::int64_t>(header.rows) * header.cols > kMaxPngPixels) {
+  if (ok && static_cast<std::int64_t>(header.rows) * header.cols > max_pixels) {
     png_destroy_read_struct(&png, &info, nullptr);
     fail(file, std::to_string(header.cols) + " x " + std::to_string(header.rows) +
-                   " pixels, more than the " + std::to_string(kMaxPngPixels) + " read_png reads");
+                   " pixels, more than the " + std::to_string(max_pixels) + " allowed");
   }
   if (ok) {
     image.rows = static_cast<int>(header.rows);

@@ -25,9 +25,10 @@ struct PngImage {
 //! The largest image read_png decodes: a limit on memory, checked before decoding.
 inline constexpr std::int64_t kMaxPngPixels = 8192LL * 8192;
 
-//! Reads `file`. Throws std::runtime_error naming the file: missing or unreadable, not a PNG,
-//! damaged, or more than kMaxPngPixels pixels.
-PngImage read_png(const std::filesystem::path& file);
+//! Reads `file`, a regular file (a FIFO or device is refused, never waited on). Throws
+//! std::runtime_error naming the file: missing or unreadable, not a regular file, not a PNG,
+//! damaged, or more than `max_pixels` pixels by its header (checked before decoding).
+PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels = kMaxPngPixels);
 
 //! Writes rows x cols 8-bit RGB pixels (row-major, the top row first) as a PNG. Throws
 //! std::runtime_error naming the file when it cannot be written.

@@ -1,5 +1,7 @@
 #include "engine/store/store.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <stdexcept>
 
@@ -110,25 +112,36 @@ void Store::set_every_mode(Mode mode) {
   db_.prepare("UPDATE database_mode SET mode = ?1 WHERE id = 1").bind(1, to_string(mode)).run();
 }
 
-void Store::record_dead_letter(const DeadLetter& letter) {
+bool Store::record_dead_letter(const DeadLetter& letter) {
+  const std::string_view kept = letter.line.substr(0, kMaxDeadLetterBytes);
+  const std::size_t line_bytes = std::max(letter.line_bytes, letter.line.size());
+  std::uint64_t hash = 14695981039346656037ull;  // FNV-1a of what is kept, then of the length
+  for (const unsigned char c : kept) hash = (hash ^ c) * 1099511628211ull;
+  hash = (hash ^ line_bytes) * 1099511628211ull;
+  char hash_hex[17];
+  std::snprintf(hash_hex, sizeof hash_hex, "%016llx", static_cast<unsigned long long>(hash));
   auto stmt = db_.prepare_cached(
-      "INSERT INTO dead_letters (received_at, input, line_no, line, field, error) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6)");
+      "INSERT OR IGNORE INTO dead_letters "
+      "(received_at, input, line_no, line, field, error, line_bytes, line_hash) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   stmt.bind(1, rows::wall_clock()).bind(2, letter.input).bind(3, letter.line_no);
-  stmt.bind_blob(4, std::as_bytes(std::span(letter.line.data(), letter.line.size())));
+  stmt.bind_blob(4, std::as_bytes(std::span(kept.data(), kept.size())));
   stmt.bind(5, letter.field).bind(6, letter.error);
+  stmt.bind(7, static_cast<std::int64_t>(line_bytes)).bind(8, std::string(hash_hex));
   stmt.run();
+  return db_.changes() > 0;
 }
 
 std::vector<StoredDeadLetter> Store::dead_letters() {
   auto stmt = db_.prepare(
-      "SELECT received_at, input, line_no, line, field, error FROM dead_letters ORDER BY id");
+      "SELECT received_at, input, line_no, line, field, error, line_bytes FROM dead_letters "
+      "ORDER BY id");
   std::vector<StoredDeadLetter> letters;
   while (stmt.step()) {
     const std::vector<std::byte> line = stmt.column_blob(3);
     letters.push_back({stmt.column_double(0), stmt.column_text(1), stmt.column_int(2),
                        std::string(reinterpret_cast<const char*>(line.data()), line.size()),
-                       stmt.column_optional_text(4), stmt.column_text(5)});
+                       stmt.column_optional_text(4), stmt.column_text(5), stmt.column_int(6)});
   }
   return letters;
 }

@@ -45,19 +45,24 @@ struct SourceState {
 struct DeadLetter {
   std::string input;  //!< the file name, or "-"
   std::int64_t line_no = 0;
-  std::string_view line;             //!< the raw bytes, as received
+  std::string_view line;             //!< the raw bytes, as received (or their start)
   std::optional<std::string> field;  //!< the offending field's path, if one
   std::string error;                 //!< the message, naming line, field and value
+  std::size_t line_bytes = 0;        //!< the whole line's length, when `line` is only its start
 };
+
+//! Of a dead letter's line the store keeps at most this (and the whole line's length).
+inline constexpr std::size_t kMaxDeadLetterBytes = std::size_t{1} << 20;
 
 //! A dead letter as stored, owning its bytes.
 struct StoredDeadLetter {
   double received_at = 0;  //!< Unix seconds
   std::string input;
   std::int64_t line_no = 0;
-  std::string line;  //!< the raw bytes, exactly as received (not necessarily UTF-8)
+  std::string line;  //!< the raw bytes, exactly as received (not necessarily UTF-8), or their start
   std::optional<std::string> field;
   std::string error;
+  std::int64_t line_bytes = 0;  //!< the whole line's length; more than line.size(): line is cut
 };
 
 //! How far a followed file was consumed (table input_positions): whole lines only.
@@ -112,8 +117,10 @@ class Store {
   std::vector<std::pair<std::string, Mode>> source_modes();
   //! Sets the mode of every source seen and the database's (inside the caller's transaction).
   void set_every_mode(Mode mode);
-  //! Records a rejected line; it changes no scene data.
-  void record_dead_letter(const DeadLetter& letter);
+  //! Records a rejected line, at most its first kMaxDeadLetterBytes; it changes no scene data.
+  //! The same line rejected again at the same place of the same input (a replayed file) is not
+  //! recorded twice: returns false then.
+  bool record_dead_letter(const DeadLetter& letter);
   //! Every dead letter, in the order recorded.
   std::vector<StoredDeadLetter> dead_letters();
   //! Where a followed file was left; nullopt if never.

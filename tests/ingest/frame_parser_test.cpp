@@ -2,6 +2,11 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+
+#include "tests/support/test_support.h"
 
 namespace lost3dsg {
 namespace {
@@ -92,13 +97,44 @@ TEST(FrameParser, ADepthImageIsReadRelativeToTheStreamsFolderAndScaled) {
            {"rgb_2x2.png", "must be a 16-bit single-channel PNG"},
            {"truncated.png", "not a readable PNG"},
            {"too_many_pixels.png", "more than"},
-           {"absent.png", "cannot open"}}) {
+           {"absent.png", "cannot open"},
+           {"../README.md", "must be a file inside the stream's folder"},
+           {"../absent.png", "must be a file inside the stream's folder"},
+           {(context.base_dir / "depth_4x3_16bit.png").string(),
+            "must be a file inside the stream's folder"},
+           {".", "must be a file inside the stream's folder"}}) {
     auto refused = parse_line(line(png), context);
     ASSERT_TRUE(std::holds_alternative<InputError>(refused)) << png;
     const InputError& error = std::get<InputError>(refused);
     EXPECT_EQ(error.field, "depth.path") << png;
     EXPECT_THAT(error.message, HasSubstr(message)) << png;
   }
+}
+
+// A stream cannot make the parser wait on a FIFO, follow a link out of its folder, or decode an
+// image finer than its camera.
+TEST(FrameParser, ADepthPathIsARegularFileInsideTheFolderNoFinerThanTheCamera) {
+  testing::TempDir dir;
+  const std::filesystem::path pngs = std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "png";
+  ASSERT_EQ(::mkfifo((dir / "fifo.png").c_str(), 0600), 0);
+  std::filesystem::create_symlink(pngs / "depth_4x3_16bit.png", dir / "link.png");
+  std::filesystem::copy_file(pngs / "depth_4x3_16bit.png", dir / "depth.png");
+  const ParseContext context{1, dir.path()};
+  const auto error_of = [&](const std::string& png, const std::string& intrinsics) {
+    auto result = parse_line(
+        frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1])" + intrinsics +
+                   R"(}, "depth": {"path": ")" + png + R"(", "scale": 0.001})"),
+        context);
+    return std::holds_alternative<InputError>(result) ? std::get<InputError>(result).message
+                                                      : std::string("(accepted)");
+  };
+  EXPECT_THAT(error_of("fifo.png", ""), HasSubstr("not a regular file"));
+  EXPECT_THAT(error_of("link.png", ""), HasSubstr("must be a file inside the stream's folder"));
+  EXPECT_EQ(error_of("depth.png", ""), "(accepted)");
+  const std::string tiny_camera =
+      R"(, "intrinsics": {"width": 2, "height": 2, "fx": 2, "fy": 2, "cx": 1, "cy": 1})";
+  EXPECT_THAT(error_of("depth.png", tiny_camera),
+              HasSubstr("4 x 3 pixels, more than the 4 allowed"));
 }
 
 TEST(FrameParser, DefaultsWhenOptionalFieldsAreAbsent) {
@@ -161,6 +197,11 @@ INSTANTIATE_TEST_SUITE_P(
         RejectionCase{"NoSeq", R"({"type": "frame", "stamp": 1})", "seq", "required"},
         RejectionCase{"SeqNotInteger", R"({"type": "frame", "seq": 1.5, "stamp": 1})", "seq", "integer"},
         RejectionCase{"SeqString", R"({"type": "frame", "seq": "1", "stamp": 1})", "seq", "integer"},
+        RejectionCase{"SeqBeyondInt64IsNotWrapped", R"({"type": "frame", "seq": 18446744073709551615, "stamp": 1})", "seq", "below 2^63"},
+        RejectionCase{"SeqThatWouldSilenceItsSource", R"({"type": "frame", "seq": 9223372036854775807, "stamp": 1})", "seq", "+-2^53"},
+        RejectionCase{"StampBeyondYear9999", R"({"type": "frame", "seq": 1, "stamp": 1e308})", "stamp", "end of year 9999"},
+        RejectionCase{"StampNegative", R"({"type": "frame", "seq": 1, "stamp": -5})", "stamp", "from 0"},
+        RejectionCase{"IntrinsicsWidthBeyondInt", frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1], "intrinsics": {"width": 4294967296, "height": 480, "fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5}})"), "camera.intrinsics.width", "1..65536"},
         RejectionCase{"NoStamp", R"({"type": "frame", "seq": 1})", "stamp", "required"},
         // JSON has no NaN or infinity; a number too large for a double is refused while parsing.
         RejectionCase{"StampOverflows", R"({"type": "frame", "seq": 1, "stamp": 1e999})", "", "1e999"},

@@ -436,6 +436,27 @@ TEST_P(BackendContract, DeadLettersKeepTheirBytesExactly) {
   EXPECT_EQ(store().head_revision(), 0) << "a dead letter changes no scene data";
 }
 
+// A replayed file's rejected lines are not stored twice; a long line keeps its first 1 MiB and
+// says how long it was.
+TEST_P(BackendContract, DeadLettersAreBoundedAndRecordedOnce) {
+  EXPECT_TRUE(store().record_dead_letter({"a.jsonl", 3, "{bad", std::nullopt, "line 3: bad"}));
+  EXPECT_FALSE(store().record_dead_letter({"a.jsonl", 3, "{bad", std::nullopt, "line 3: bad"}));
+  EXPECT_TRUE(store().record_dead_letter({"a.jsonl", 3, "{other", std::nullopt, "line 3: bad"}))
+      << "another line at the same place: the file changed";
+  EXPECT_TRUE(store().record_dead_letter({"b.jsonl", 3, "{bad", std::nullopt, "line 3: bad"}));
+  const std::string huge(kMaxDeadLetterBytes + 10, 'x');
+  EXPECT_TRUE(store().record_dead_letter({"a.jsonl", 4, huge, std::nullopt, "line 4: long"}));
+  EXPECT_TRUE(store().record_dead_letter(
+      {"a.jsonl", 5, std::string_view(huge).substr(0, 4096), std::nullopt, "line 5", 70 << 20}));
+  const std::vector<StoredDeadLetter> letters = store().dead_letters();
+  ASSERT_EQ(letters.size(), 5u);
+  EXPECT_EQ(letters[0].line_bytes, 4);
+  EXPECT_EQ(letters[3].line.size(), kMaxDeadLetterBytes);
+  EXPECT_EQ(letters[3].line_bytes, static_cast<std::int64_t>(kMaxDeadLetterBytes + 10));
+  EXPECT_EQ(letters[4].line.size(), 4096u);
+  EXPECT_EQ(letters[4].line_bytes, 70 << 20);
+}
+
 TEST_P(BackendContract, InputPositionsAreKeptPerInput) {
   EXPECT_EQ(store().input_position("frames.jsonl"), std::nullopt);
   store().save_input_position({"frames.jsonl", 2049, 131, 4096, 40});
