@@ -46,7 +46,29 @@ NodeAtRevision read_node_at(const Statement& row) {
   return node;
 }
 
+std::optional<std::string> owned(std::optional<std::string_view> text) {
+  return text ? std::optional<std::string>(*text) : std::nullopt;
+}
+
 }  // namespace
+
+Node owned_node(const NodeAtRevision& at) {
+  Node node;
+  node.id = at.id;
+  node.layer = at.layer;
+  node.name = owned(at.name);
+  node.state = at.state;
+  node.parent_id = at.parent_id;
+  node.label = std::string(at.label);
+  node.color = owned(at.color);
+  node.material = owned(at.material);
+  node.description = owned(at.description);
+  node.box = at.box;
+  node.first_seen_seq = at.first_seen_seq;
+  node.last_seen_seq = at.last_seen_seq;
+  node.observations = at.observations;
+  return node;
+}
 
 std::optional<Node> SceneReader::find_node(std::int64_t id) const {
   auto stmt =
@@ -193,6 +215,18 @@ std::optional<FrameMark> SceneReader::last_frame_at(std::int64_t revision) const
   stmt.bind(1, revision);
   if (!stmt.step()) return std::nullopt;
   return FrameMark{stmt.column_int(0), stmt.column_double(1)};
+}
+
+std::map<std::int64_t, FrameMark> SceneReader::last_sightings_at(std::int64_t revision) const {
+  auto stmt = store_.db().prepare(
+      "SELECT s.node_id, r.seq, r.stamp FROM (SELECT node_id, max(rev) AS rev FROM observations "
+      "WHERE rev <= ?1 AND node_id IS NOT NULL GROUP BY node_id) s JOIN revisions r ON r.rev = "
+      "s.rev");
+  stmt.bind(1, revision);
+  std::map<std::int64_t, FrameMark> sightings;
+  while (stmt.step())
+    sightings[stmt.column_int(0)] = FrameMark{stmt.column_int(1), stmt.column_double(2)};
+  return sightings;
 }
 
 }  // namespace lost3dsg

@@ -67,6 +67,9 @@ struct NodeAtRevision {
   std::int64_t observations = 0;
 };
 
+//! The node of a NodeAtRevision with its texts copied, for keeping past the visit.
+Node owned_node(const NodeAtRevision& at);
+
 //! A detection associated with a node: the frame that brought it and its place in that frame.
 struct Sighting {
   std::int64_t node_id = 0;
@@ -115,6 +118,9 @@ class SceneReader {
   std::vector<Sighting> sightings_until(std::int64_t revision) const;
   //! The frame of the last frame revision at or before `revision`; nullopt if there is none.
   std::optional<FrameMark> last_frame_at(std::int64_t revision) const;
+  //! For each node detected in revisions 1 .. `revision`, the frame of its last detection then
+  //! (nodes never detected by then, map nodes, are absent), by node id.
+  std::map<std::int64_t, FrameMark> last_sightings_at(std::int64_t revision) const;
 
  private:
   //! The nodes satisfying `condition` (fixed SQL text, never input), ordered by id.

@@ -65,28 +65,6 @@ Node mug() {
   return node;
 }
 
-//! The node as SceneReader::for_each_node_at passes it, owning its texts.
-Node to_node(const NodeAtRevision& at) {
-  Node node;
-  node.id = at.id;
-  node.layer = at.layer;
-  node.name = at.name ? std::optional<std::string>(*at.name) : std::nullopt;
-  node.state = at.state;
-  node.parent_id = at.parent_id;
-  node.label = std::string(at.label);
-  auto owned = [](std::optional<std::string_view> text) {
-    return text ? std::optional<std::string>(*text) : std::nullopt;
-  };
-  node.color = owned(at.color);
-  node.material = owned(at.material);
-  node.description = owned(at.description);
-  node.box = at.box;
-  node.first_seen_seq = at.first_seen_seq;
-  node.last_seen_seq = at.last_seen_seq;
-  node.observations = at.observations;
-  return node;
-}
-
 class BackendContract : public ::testing::TestWithParam<Backend> {
  protected:
   void SetUp() override { store_.emplace(GetParam().open(dir_.path())); }
@@ -97,8 +75,8 @@ class BackendContract : public ::testing::TestWithParam<Backend> {
   //! The nodes alive right after `revision`, by id.
   std::map<std::int64_t, Node> nodes_at(std::int64_t revision) {
     std::map<std::int64_t, Node> nodes;
-    reader().for_each_node_at(revision,
-                              [&](const NodeAtRevision& node) { nodes[node.id] = to_node(node); });
+    reader().for_each_node_at(
+        revision, [&](const NodeAtRevision& node) { nodes[node.id] = owned_node(node); });
     return nodes;
   }
 
@@ -305,6 +283,29 @@ TEST_P(BackendContract, SightingsCountAtTheRevisionTheyWereMadeIn) {
   EXPECT_THAT(as_pairs(reader().sightings_until(2)), ElementsAre(Pair(1, 0), Pair(2, 1)));
   EXPECT_THAT(as_pairs(reader().sightings_until(3)),
               ElementsAre(Pair(1, 0), Pair(2, 1), Pair(3, 1)));
+}
+
+TEST_P(BackendContract, TheLastSightingOfEachNodeIsTheFrameOfItsLastDetectionThen) {
+  Node seen = mug(), table;
+  table.layer = Layer::kSupport;
+  table.label = "table";
+  commit(map_revision(),
+         [&](RevisionWriter& writer) { writer.spawn(table, event(EventKind::kMap)); });
+  commit(frame(1), [&](RevisionWriter& writer) {
+    writer.spawn(seen, event(EventKind::kSpawn));
+    writer.add_observation(0, Detection{}, seen.id, "spawn", {});
+  });
+  commit(frame(2));  // not detected
+  commit(frame(3), [&](RevisionWriter& writer) {
+    writer.add_observation(2, Detection{}, seen.id, "update", {});
+  });
+  EXPECT_TRUE(reader().last_sightings_at(1).empty()) << "a map node is never detected";
+  ASSERT_EQ(reader().last_sightings_at(3).count(seen.id), 1u);
+  EXPECT_EQ(reader().last_sightings_at(3).at(seen.id).seq, 1) << "revision 3 is frame seq 2";
+  EXPECT_EQ(reader().last_sightings_at(3).at(seen.id).stamp, 1010.0);
+  ASSERT_EQ(reader().last_sightings_at(4).size(), 1u);
+  EXPECT_EQ(reader().last_sightings_at(4).at(seen.id).seq, 3);
+  EXPECT_EQ(reader().last_sightings_at(4).at(seen.id).stamp, 1030.0);
 }
 
 TEST_P(BackendContract, PendingDetectionsWaitUntilResolved) {
