@@ -58,7 +58,7 @@ set(LOST3DSG_MODULE_EXTRA_SOURCES ${LOST3DSG_MIGRATIONS_CPP})
 lost3dsg_module(store engine_similarity nlohmann_json::nlohmann_json)
 set(LOST3DSG_MODULE_EXTRA_SOURCES)
 lost3dsg_module(tracking engine_store)
-lost3dsg_module(export engine_store)
+lost3dsg_module(export engine_store engine_similarity)
 # Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
 target_compile_definitions(engine_base PUBLIC LOST3DSG_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3

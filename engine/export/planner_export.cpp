@@ -1,0 +1,381 @@
+#include "engine/export/planner_export.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "engine/export/scene_snapshot.h"
+#include "engine/export/tokens.h"
+
+namespace lost3dsg {
+
+namespace {
+
+using nlohmann::json;
+
+//! Words of a description the planner sees: enough to tell look-alikes apart (the simulator's
+//! and the paper's descriptions have 6 to 12), bounded so that one long text cannot eat the
+//! budget of a room.
+constexpr std::size_t kDescriptionWords = 12;
+
+//! What each object row holds, in order (docs/planning.md).
+const json& object_columns() {
+  static const json columns = {"id",        "label",   "color", "material",   "description",
+                               "centre_cm", "size_cm", "state", "seen_s_ago", "seen_seq"};
+  return columns;
+}
+
+json optional_text(const std::optional<std::string>& text) {
+  return text ? json(*text) : json(nullptr);
+}
+
+std::string short_description(const std::string& text) {
+  std::istringstream words(text);
+  std::string out, word;
+  for (std::size_t n = 0; n < kDescriptionWords && words >> word; ++n) {
+    if (n > 0) out += ' ';
+    out += word;
+  }
+  return out;
+}
+
+std::array<std::int64_t, 3> centimetres(const Eigen::Vector3d& metres) {
+  return {std::llround(metres.x() * 100), std::llround(metres.y() * 100),
+          std::llround(metres.z() * 100)};
+}
+std::array<std::int64_t, 3> centre_cm(const Box& box) {
+  return centimetres((box.min + box.max) / 2);
+}
+std::array<std::int64_t, 3> size_cm(const Box& box) { return centimetres(box.max - box.min); }
+
+//! A node as a row of object_columns().
+json object_row(const SnapshotNode& entry, std::optional<double> now) {
+  const Node& node = entry.node;
+  json seen_ago = nullptr, seen_seq = nullptr;
+  if (entry.last_seen) {
+    seen_seq = entry.last_seen->seq;
+    if (now) seen_ago = std::llround(*now - entry.last_seen->stamp);
+  }
+  return json::array({node.id, node.label, optional_text(node.color), optional_text(node.material),
+                      node.description ? json(short_description(*node.description)) : json(),
+                      centre_cm(node.box), size_cm(node.box), to_string(node.state), seen_ago,
+                      seen_seq});
+}
+
+//! How much of a room the export shows, least to most.
+enum class View { kSummary, kCounts, kFocus, kFull };
+constexpr std::size_t kViews = 4;
+
+const char* view_name(View view) {
+  static constexpr const char* kNames[] = {"summary", "counts", "focus", "full"};
+  return kNames[static_cast<std::size_t>(view)];
+}
+
+//! What the export shows and keeps expanded, beyond the scene itself.
+struct Context {
+  std::optional<double> now;
+  std::set<std::int64_t> focus;                   //!< focused nodes alive at the revision
+  std::set<std::int64_t> focus_surfaces;          //!< focused surfaces and those of focused objects
+  const std::set<std::int64_t>* shown = nullptr;  //!< --since: the changed nodes; null: all
+
+  bool shows(const SnapshotNode* node) const {
+    return shown == nullptr || shown->count(node->node.id) > 0;
+  }
+  bool shows(const SurfaceView& surface) const {
+    return shows(surface.surface) ||
+           std::any_of(surface.objects.begin(), surface.objects.end(),
+                       [&](const SnapshotNode* object) { return shows(object); });
+  }
+  bool shows(const RoomView& room) const {
+    return shows(room.room) ||
+           std::any_of(room.surfaces.begin(), room.surfaces.end(),
+                       [&](const SurfaceView& surface) { return shows(surface); }) ||
+           std::any_of(room.objects.begin(), room.objects.end(),
+                       [&](const SnapshotNode* object) { return shows(object); });
+  }
+};
+
+json surface_entry(const SurfaceView& surface, const Context& context) {
+  const Node& node = surface.surface->node;
+  json entry = {{"id", node.id},
+                {"label", node.label},
+                {"centre_cm", centre_cm(node.box)},
+                {"size_cm", size_cm(node.box)},
+                {"state", to_string(node.state)}};
+  if (node.name && *node.name != node.label) entry["name"] = *node.name;  // else it says nothing
+  json objects = json::array();
+  for (const SnapshotNode* object : surface.objects)
+    if (context.shows(object)) objects.push_back(object_row(*object, context.now));
+  entry["objects"] = std::move(objects);
+  return entry;
+}
+
+void count_label(json& counts, const std::string& label) {
+  counts[label] = counts.value(label, 0) + 1;
+}
+
+//! The room as shown at `view`: full lists, the focused surfaces and objects with counts per
+//! label of the rest, counts only, or totals only.
+json room_entry(const RoomView& room, View view, const Context& context) {
+  json entry = {
+      {"id", room.room->node.id}, {"name", room.room->display()}, {"view", view_name(view)}};
+  json surfaces = json::array(), objects = json::array();
+  json surface_counts = json::object(), object_counts = json::object();
+  std::int64_t surface_total = 0, object_total = 0;
+  for (const SurfaceView& surface : room.surfaces) {
+    if (!context.shows(surface)) continue;
+    if (view == View::kFull ||
+        (view == View::kFocus && context.focus_surfaces.count(surface.surface->node.id) > 0)) {
+      surfaces.push_back(surface_entry(surface, context));
+      continue;
+    }
+    ++surface_total;
+    count_label(surface_counts, surface.surface->node.label);
+    for (const SnapshotNode* object : surface.objects) {
+      if (!context.shows(object)) continue;
+      ++object_total;
+      count_label(object_counts, object->node.label);
+    }
+  }
+  for (const SnapshotNode* object : room.objects) {
+    if (!context.shows(object)) continue;
+    if (view == View::kFull || (view == View::kFocus && context.focus.count(object->node.id))) {
+      objects.push_back(object_row(*object, context.now));
+    } else {
+      ++object_total;
+      count_label(object_counts, object->node.label);
+    }
+  }
+  if (view == View::kSummary) {
+    entry["hidden"] = {{"objects", object_total}, {"surfaces", surface_total}};
+    return entry;
+  }
+  if (view != View::kCounts) {
+    entry["objects"] = std::move(objects);
+    entry["surfaces"] = std::move(surfaces);
+  }
+  if (view != View::kFull) {
+    entry["counts"] = {{"objects", std::move(object_counts)},
+                       {"surfaces", std::move(surface_counts)}};
+  }
+  return entry;
+}
+
+//! A room of the export: how much of it must be shown, how much is, and what each view costs.
+struct RoomPlan {
+  const RoomView* room = nullptr;
+  View floor = View::kSummary;  //!< the least it may show (focus, --expand)
+  View view = View::kFull;
+  double relevance = 0;  //!< the stamp of its latest sighting; the lowest collapses first
+  std::array<std::optional<json>, kViews> entries;
+  std::array<std::size_t, kViews> tokens{};
+
+  std::size_t cost(View at, const Context& context) {
+    std::optional<json>& entry = entries[static_cast<std::size_t>(at)];
+    if (!entry) {
+      entry = room_entry(*room, at, context);
+      tokens[static_cast<std::size_t>(at)] = estimate_tokens(entry->dump());
+    }
+    return tokens[static_cast<std::size_t>(at)];
+  }
+};
+
+double latest_sighting(const RoomView& room) {
+  double latest = -std::numeric_limits<double>::infinity();
+  auto see = [&](const SnapshotNode* node) {
+    if (node->last_seen) latest = std::max(latest, node->last_seen->stamp);
+  };
+  see(room.room);
+  for (const SurfaceView& surface : room.surfaces) {
+    see(surface.surface);
+    for (const SnapshotNode* object : surface.objects) see(object);
+  }
+  for (const SnapshotNode* object : room.objects) see(object);
+  return latest;
+}
+
+//! The focused nodes alive in the snapshot, and the surfaces that hold them.
+void resolve_focus(const Snapshot& snapshot, const std::vector<std::int64_t>& focus,
+                   Context& context) {
+  for (std::int64_t id : focus) {
+    auto it = snapshot.nodes.find(id);
+    if (it == snapshot.nodes.end()) continue;
+    context.focus.insert(id);
+    const Node& node = it->second.node;
+    if (node.layer == Layer::kSupport) context.focus_surfaces.insert(id);
+    if (node.layer == Layer::kObject && node.parent_id)
+      context.focus_surfaces.insert(*node.parent_id);
+  }
+}
+
+View floor_of(const RoomView& room, const Context& context, const std::set<std::int64_t>& expand) {
+  const std::int64_t id = room.room->node.id;
+  if (expand.count(id) || context.focus.count(id)) return View::kFull;
+  auto focused = [&](const SnapshotNode* node) { return context.focus.count(node->node.id) > 0; };
+  for (const SurfaceView& surface : room.surfaces)
+    if (focused(surface.surface) ||
+        std::any_of(surface.objects.begin(), surface.objects.end(), focused))
+      return View::kFocus;
+  return std::any_of(room.objects.begin(), room.objects.end(), focused) ? View::kFocus
+                                                                        : View::kSummary;
+}
+
+std::size_t digits(std::size_t value) { return std::to_string(value).size(); }
+
+//! Lowers the views of the least relevant rooms, first to counts, then to totals, until the
+//! export's estimate (`base`: everything but the rooms) fits `budget`; ExportError if it
+//! cannot.
+void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budget,
+                const Context& context) {
+  std::size_t total = base + (plans.empty() ? 0 : plans.size() - 1);  // the commas between
+  for (RoomPlan& plan : plans) total += plan.cost(plan.view, context);
+  std::vector<RoomPlan*> order;
+  for (RoomPlan& plan : plans) order.push_back(&plan);
+  std::stable_sort(order.begin(), order.end(), [](const RoomPlan* a, const RoomPlan* b) {
+    return a->relevance < b->relevance;
+  });
+  for (View target : {View::kCounts, View::kSummary}) {
+    for (RoomPlan* plan : order) {
+      if (total <= budget) return;
+      const View lowered = std::max(target, plan->floor);
+      if (lowered >= plan->view) continue;
+      total -= plan->cost(plan->view, context);
+      plan->view = lowered;
+      total += plan->cost(lowered, context);
+    }
+  }
+  if (total > budget) {
+    throw ExportError("--max-tokens " + std::to_string(budget) +
+                      " is too small: with every room collapsed as far as the focus and "
+                      "--expand allow, the export still takes about " +
+                      std::to_string(total) + " tokens");
+  }
+}
+
+//! What differs between two scenes, as the "since" member; `shown` gets every node alive now
+//! that was added, moved or changed.
+json changes_between(const Snapshot& then, const Snapshot& now, const Context& context,
+                     std::set<std::int64_t>& shown) {
+  json added = json::array(), moved = json::array(), changed = json::array();
+  json removed = json::array();
+  for (const auto& [id, entry] : now.nodes) {
+    auto before = then.nodes.find(id);
+    if (before == then.nodes.end()) {
+      added.push_back(id);
+      shown.insert(id);
+      continue;
+    }
+    const Node &a = before->second.node, &b = entry.node;
+    // Compared to a nanometre, not in the rounded centimetres: a box corrected by a millimetre is
+    // a change the database recorded, and --since lists what the history has.
+    auto differ = [](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+      return (x - y).cwiseAbs().maxCoeff() > 1e-9;
+    };
+    const bool was_moved =
+        differ(a.box.min + a.box.max, b.box.min + b.box.max) || a.parent_id != b.parent_id;
+    const bool was_changed = a.label != b.label || a.name != b.name || a.color != b.color ||
+                             a.material != b.material || a.description != b.description ||
+                             a.state != b.state ||
+                             differ(a.box.max - a.box.min, b.box.max - b.box.min);
+    if (was_moved) moved.push_back(id);
+    if (was_changed) changed.push_back(id);
+    if (was_moved || was_changed) shown.insert(id);
+  }
+  for (const auto& [id, entry] : then.nodes)
+    if (now.nodes.count(id) == 0) removed.push_back(object_row(entry, context.now));
+  return {{"revision", then.revision},
+          {"added", std::move(added)},
+          {"moved", std::move(moved)},
+          {"changed", std::move(changed)},
+          {"removed", std::move(removed)}};
+}
+
+json unplaced_entry(const Snapshot& snapshot, const Context& context) {
+  json surfaces = json::array(), objects = json::array();
+  for (const SurfaceView& surface : snapshot.loose_surfaces)
+    if (context.shows(surface)) surfaces.push_back(surface_entry(surface, context));
+  for (const SnapshotNode* object : snapshot.unplaced)
+    if (context.shows(object)) objects.push_back(object_row(*object, context.now));
+  return {{"objects", std::move(objects)}, {"surfaces", std::move(surfaces)}};
+}
+
+//! Everything but the rooms' entries: the rooms list is left empty.
+json frame_of_export(const Snapshot& snapshot, const PlannerOptions& options,
+                     const Context& context) {
+  json doc = {{"format", "lost3dsg.planner/1"},
+              {"revision", snapshot.revision},
+              {"columns", object_columns()},
+              {"now", context.now ? json(*context.now) : json()},
+              {"seq", snapshot.frame ? json(snapshot.frame->seq) : json()},
+              {"stamp", snapshot.frame ? json(snapshot.frame->stamp) : json()},
+              {"rooms", json::array()},
+              {"unplaced", unplaced_entry(snapshot, context)},
+              {"tokens", 0}};
+  if (options.focus_phrase) {
+    doc["focus"] = {{"phrase", *options.focus_phrase}, {"ids", context.focus}};
+  }
+  // The budget's own figures at their widest: the final count has no more digits than it.
+  if (options.max_tokens) doc["max_tokens"] = doc["tokens"] = *options.max_tokens;
+  return doc;
+}
+
+//! Sets "tokens" to the estimate of the compact text of `doc`, its own digits included.
+void count_tokens(json& doc) {
+  doc["tokens"] = 0;
+  const std::size_t without = estimate_tokens(doc.dump()) - 1;  // the "0"
+  std::size_t tokens = without + 1;
+  while (without + digits(tokens) != tokens) tokens = without + digits(tokens);
+  doc["tokens"] = tokens;
+}
+
+}  // namespace
+
+json export_planner(Store& store, const PlannerOptions& options) {
+  const ReadTransaction transaction = store.read_snapshot();  // both scenes from one commit
+  const Snapshot snapshot = snapshot_at(store, options.revision);
+  Context context;
+  context.now = options.now      ? options.now
+                : snapshot.frame ? std::optional<double>(snapshot.frame->stamp)
+                                 : std::nullopt;
+  resolve_focus(snapshot, options.focus, context);
+  const std::set<std::int64_t> expand = rooms_named(snapshot, options.expand);
+  std::set<std::int64_t> shown;
+  json since;
+  if (options.since) {
+    if (!store.has_revision(*options.since) || *options.since > options.revision) {
+      throw ExportError("--since: no revision " + std::to_string(*options.since) +
+                        " at or before revision " + std::to_string(options.revision));
+    }
+    since = changes_between(snapshot_at(store, *options.since), snapshot, context, shown);
+    context.shown = &shown;
+  }
+  json doc = frame_of_export(snapshot, options, context);
+  if (options.since) doc["since"] = std::move(since);
+
+  std::vector<RoomPlan> plans;
+  for (const RoomView& room : snapshot.rooms) {
+    if (!context.shows(room)) continue;
+    RoomPlan plan;
+    plan.room = &room;
+    plan.floor = floor_of(room, context, expand);
+    plan.view = options.collapse ? std::max(View::kCounts, plan.floor) : View::kFull;
+    plan.relevance = latest_sighting(room);
+    plans.push_back(std::move(plan));
+  }
+  if (options.max_tokens) {
+    fit_budget(plans, estimate_tokens(doc.dump()), static_cast<std::size_t>(*options.max_tokens),
+               context);
+  }
+  json& rooms = doc["rooms"];
+  for (RoomPlan& plan : plans) {
+    plan.cost(plan.view, context);
+    rooms.push_back(std::move(*plan.entries[static_cast<std::size_t>(plan.view)]));
+  }
+  count_tokens(doc);
+  return doc;
+}
+
+}  // namespace lost3dsg
