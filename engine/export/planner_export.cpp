@@ -32,13 +32,35 @@ json optional_text(const std::optional<std::string>& text) {
   return text ? json(*text) : json(nullptr);
 }
 
-std::string short_description(const std::string& text) {
-  std::istringstream words(text);
-  std::string out, word;
-  for (std::size_t n = 0; n < kDescriptionWords && words >> word; ++n) {
-    if (n > 0) out += ' ';
-    out += word;
+//! The words of a text, lower-cased, for comparing.
+std::set<std::string> words_of(const std::optional<std::string>& text) {
+  std::set<std::string> words;
+  std::istringstream in(text.value_or(""));
+  for (std::string word; in >> word;) {
+    std::transform(word.begin(), word.end(), word.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    words.insert(word);
   }
+  return words;
+}
+
+//! The description without what the row says already: its leading articles and words of the
+//! label, colour and material ("a red ceramic mug with a chipped rim" -> "with a chipped rim"),
+//! then at most kDescriptionWords words. The whole description when nothing would be left.
+std::string short_description(const Node& node) {
+  std::set<std::string> known = words_of(node.label);
+  known.merge(words_of(node.color));
+  known.merge(words_of(node.material));
+  known.insert({"a", "an", "the"});
+  std::istringstream in(*node.description);
+  std::vector<std::string> words;
+  for (std::string word; in >> word;) words.push_back(word);
+  std::size_t start = 0;
+  while (start < words.size() && known.count(*words_of(words[start]).begin())) ++start;
+  if (start == words.size()) start = 0;
+  std::string out;
+  for (std::size_t n = start; n < words.size() && n < start + kDescriptionWords; ++n)
+    out += (out.empty() ? "" : " ") + words[n];
   return out;
 }
 
@@ -60,7 +82,7 @@ json object_row(const SnapshotNode& entry, std::optional<double> now) {
     if (now) seen_ago = std::llround(*now - entry.last_seen->stamp);
   }
   return json::array({node.id, node.label, optional_text(node.color), optional_text(node.material),
-                      node.description ? json(short_description(*node.description)) : json(),
+                      node.description ? json(short_description(node)) : json(),
                       centre_cm(node.box), size_cm(node.box), to_string(node.state), seen_ago,
                       seen_seq});
 }
@@ -223,7 +245,8 @@ View floor_of(const RoomView& room, const Context& context, const std::set<std::
                                                                         : View::kSummary;
 }
 
-std::size_t digits(std::size_t value) { return std::to_string(value).size(); }
+//! What the number `value` adds to estimate_tokens(): one per started three digits.
+std::size_t number_tokens(std::size_t value) { return (std::to_string(value).size() + 2) / 3; }
 
 //! Lowers the views of the least relevant rooms, first to counts, then to totals, until the
 //! export's estimate (`base`: everything but the rooms) fits `budget`; ExportError if it
@@ -327,7 +350,7 @@ void count_tokens(json& doc) {
   doc["tokens"] = 0;
   const std::size_t without = estimate_tokens(doc.dump()) - 1;  // the "0"
   std::size_t tokens = without + 1;
-  while (without + digits(tokens) != tokens) tokens = without + digits(tokens);
+  while (without + number_tokens(tokens) != tokens) tokens = without + number_tokens(tokens);
   doc["tokens"] = tokens;
 }
 

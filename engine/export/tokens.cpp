@@ -42,12 +42,19 @@ std::size_t estimate_tokens(std::string_view text) {
       i = end;
       continue;
     }
+    if (is_digit(c)) {  // cl100k has every string of one to three digits as one token
+      std::size_t end = i;
+      while (is_digit(at(text, end))) ++end;
+      tokens += (end - i + 2) / 3;
+      i = end;
+      continue;
+    }
     const unsigned char next = at(text, i + 1);
     if (c == ' ' && (is_letter(next) || is_punctuation(next))) {
       ++i;
       continue;
     }
-    ++tokens;  // a digit, punctuation, a byte outside ASCII, other white space
+    ++tokens;  // punctuation, a byte outside ASCII, other white space
     ++i;
   }
   return tokens;

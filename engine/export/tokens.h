@@ -12,8 +12,10 @@
 
 namespace lost3dsg {
 
-//! The estimate: every digit, every punctuation or symbol character and every byte outside ASCII
-//! is one token, a run of ASCII letters one token per started kLettersPerToken letters, a space
+//! The estimate: a run of digits is one token per started three digits (cl100k has every string
+//! of one to three digits as a token, and splits digits in threes), every punctuation or symbol
+//! character and every byte outside ASCII one token, a run of ASCII letters one token per started
+//! kLettersPerToken letters, a space
 //! before a letter or punctuation nothing (the tokenizer joins it to what follows), any other
 //! white space or control character one token.
 std::size_t estimate_tokens(std::string_view text);

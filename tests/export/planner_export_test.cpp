@@ -84,7 +84,7 @@ TEST_F(PlannerScene, ObjectsAreRowsUnderTheirSurfaceAndRoomInCentimetres) {
                                       "mug",
                                       "red",
                                       "ceramic",
-                                      "a mug with a chipped rim",
+                                      "with a chipped rim",
                                       {685, 135, 75},
                                       {10, 10, 10},
                                       "persistent",
@@ -204,7 +204,8 @@ TEST_F(PlannerScene, SinceShowsOnlyWhatChangedAfterTheRevision) {
 
 TEST(Tokens, TheEstimateCountsDigitsPunctuationAndLetterRuns) {
   EXPECT_EQ(estimate_tokens(""), 0u);
-  EXPECT_EQ(estimate_tokens("[685,135,75]"), 12u);
+  EXPECT_EQ(estimate_tokens("[685,135,75]"), 7u) << "digits in threes";
+  EXPECT_EQ(estimate_tokens("1234"), 2u);
   EXPECT_EQ(estimate_tokens("\"a mug\""), 4u) << "quote, a, mug, quote: spaces join words";
   EXPECT_EQ(estimate_tokens("persistent"), 2u) << "one per started 6 letters";
   EXPECT_EQ(estimate_tokens("Gr\xc3\xbc\xc3\x9f"
