@@ -17,6 +17,7 @@ void add_embed_command(CLI::App& app, int& exit_status);
 void add_eval_command(CLI::App& app, int& exit_status);
 void add_export_command(CLI::App& app, int& exit_status);
 void add_history_command(CLI::App& app, int& exit_status);
+void add_import_command(CLI::App& app, int& exit_status);
 void add_ingest_command(CLI::App& app, int& exit_status);
 void add_models_command(CLI::App& app, int& exit_status);
 void add_query_command(CLI::App& app, int& exit_status);
