@@ -630,8 +630,15 @@ class Parser {
     Phrase phrase;
     const std::size_t start = peek().span.offset;
     bool in_details = false;
-    while (peek().kind == TokenKind::kWord) {
+    // A number inside a phrase is a word of it ("the stapler with the LAB 3 label"); only a
+    // time clause ("at seq 3", "5 minutes ago") or a distance ("within 1 m of") is not.
+    while (peek().kind == TokenKind::kWord || peek().kind == TokenKind::kNumber) {
       if (time_clause_ahead()) break;
+      if (peek().kind == TokenKind::kNumber) {
+        phrase.words.push_back({peek().text, peek().span});
+        advance();
+        continue;
+      }
       if (relation_ahead()) {
         phrase.place = std::make_unique<Place>(parse_place(stops, depth));
         break;

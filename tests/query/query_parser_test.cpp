@@ -295,7 +295,6 @@ TEST(QueryParser, ErrorsPointAtTheWordAndSuggestTheNearestForm) {
             "where is the hammer near the desk");
   EXPECT_EQ(pointed("why was the tape stolen"), "stolen");
   EXPECT_EQ(error_of("why was the tape stolen").suggestion(), "why was the tape removed");
-  EXPECT_EQ(error_of("where is the hammer 2").suggestion(), "where is the hammer at revision 2");
   EXPECT_EQ(pointed("where is the mug at revision 3 foo"), "foo");
   EXPECT_EQ(pointed("where is the mug at revision 3 at seq 4"), "at seq 4");
   EXPECT_THAT(error_of("where is the hammer at revision 12.5").what(), HasSubstr("whole number"));
@@ -306,6 +305,27 @@ TEST(QueryParser, ErrorsPointAtTheWordAndSuggestTheNearestForm) {
   EXPECT_EQ(error_of("changes").suggestion(), "changes since revision <n>");
   EXPECT_EQ(error_of("how many are there").suggestion(), "how many mugs are there");
   EXPECT_EQ(pointed("where is it? list rooms"), "list");
+}
+
+TEST(QueryParser, NumbersInsideAPhraseAreWordsOfIt) {
+  Query query = parse("where is the stapler with the LAB 3 label");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"stapler", "lab", "3", "label"}));
+  EXPECT_EQ(query.subject.detail_begin, 1u);
+  EXPECT_FALSE(query.at);
+  EXPECT_EQ(words(parse("where is the hammer 2").subject),
+            (std::vector<std::string>{"hammer", "2"}));
+  // Times and distances are still read as such.
+  query = parse("where was the mug with the LAB 3 label at seq 27");
+  ASSERT_TRUE(query.at);
+  EXPECT_EQ(query.at->kind, TimeRef::Kind::kSeq);
+  EXPECT_EQ(query.at->number, 27);
+  EXPECT_EQ(parse("where is the mug 5 minutes ago").at->kind, TimeRef::Kind::kAgo);
+  query = parse("what is within 1 m of the laptop 3");
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(query.subject.place->relation, Relation::kWithin);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"laptop", "3"}));
+  const std::string canonical = to_string(parse("where is the stapler with the LAB 3 label"));
+  EXPECT_EQ(to_string(parse(canonical)), canonical);
 }
 
 TEST(QueryParser, FormattedErrorsShowACaretUnderTheWord) {
