@@ -45,6 +45,23 @@ constexpr std::array<Rewrite, 20> kRewrites = {
      {"grey", "gray"},         {"greyish", "gray"},       {"grayish", "gray"},
      {"golden", "gold"},       {"silvery", "silver"}}};
 
+// Nouns used in the plural only (a pair of scissors), and plurals the suffix rules would get
+// wrong ("knives" -> "knive").
+constexpr std::string_view kPluralOnly[] = {
+    "scissors", "pliers", "tongs",    "tweezers",   "glasses",  "sunglasses",
+    "goggles",  "shears", "clippers", "binoculars", "trousers", "jeans",
+    "pants",    "shorts", "pyjamas",  "pajamas",    "tights"};
+constexpr std::array<Rewrite, 10> kIrregularPlurals = {{{"knives", "knife"},
+                                                        {"shelves", "shelf"},
+                                                        {"leaves", "leaf"},
+                                                        {"loaves", "loaf"},
+                                                        {"halves", "half"},
+                                                        {"scarves", "scarf"},
+                                                        {"wolves", "wolf"},
+                                                        {"mice", "mouse"},
+                                                        {"feet", "foot"},
+                                                        {"teeth", "tooth"}}};
+
 template <std::size_t N>
 bool contains(const std::string_view (&words)[N], std::string_view word) {
   return std::find(std::begin(words), std::end(words), word) != std::end(words);
@@ -54,8 +71,9 @@ bool ends_with(std::string_view word, std::string_view suffix) {
   return word.size() >= suffix.size() && word.substr(word.size() - suffix.size()) == suffix;
 }
 
-//! Words of stored attribute text: runs of letters, digits, '-' and '\'' (and UTF-8 bytes).
-std::vector<std::string> text_words(std::string_view text) {
+}  // namespace
+
+std::vector<std::string> normalised_words(std::string_view text) {
   std::vector<std::string> words;
   std::string word;
   const auto flush = [&] {
@@ -74,6 +92,8 @@ std::vector<std::string> text_words(std::string_view text) {
   flush();
   return words;
 }
+
+namespace {
 
 bool has(const std::vector<std::string>& words, std::string_view word) {
   return std::find(words.begin(), words.end(), word) != words.end();
@@ -105,9 +125,8 @@ struct PhraseWord {
 
 class LexicalPhrase : public PreparedPhrase {
  public:
-  explicit LexicalPhrase(const Phrase& phrase) {
-    for (RoledWord& word : assign_roles(phrase))
-      words_.push_back({std::move(word.text), std::move(word.normal), word.role});
+  explicit LexicalPhrase(const Phrase& phrase) : roled_(assign_roles(phrase)) {
+    for (const RoledWord& word : roled_) words_.push_back({word.text, word.normal, word.role});
     for (const PhraseWord& word : words_) {
       if (word.role == Role::kHead) weight_total_ += kHeadWeight;
       if (word.role == Role::kColour) has_colour_ = true;
@@ -197,7 +216,22 @@ class LexicalPhrase : public PreparedPhrase {
     if (colour_count > 0) total += kColourWeight * colour_sum / colour_count;
     if (material_count > 0) total += kMaterialWeight * material_sum / material_count;
     if (detail_count_ > 0) total += kDetailWeight * detail_sum / detail_count_;
-    return total / weight_total_;
+    const bool contradicted = check_details(roled_, description).contradicted > 0;
+    return total / weight_total_ * (contradicted ? kContradictedDetail : 1.0);
+  }
+
+  bool contradicts(const NodeText& node) override {
+    static const std::vector<std::string> kNone;
+    const std::vector<std::string>& description =
+        node.description ? words_of(*node.description) : kNone;
+    const auto against = [&](Role role, const std::optional<std::string_view>& attribute) {
+      if (!attribute) return false;
+      const std::vector<std::string>& known = words_of(*attribute);
+      return std::any_of(words_.begin(), words_.end(), [&](const PhraseWord& word) {
+        return word.role == role && !has(known, word.normal) && !has(description, word.normal);
+      });
+    };
+    return against(Role::kColour, node.color) || against(Role::kMaterial, node.material);
   }
 
   std::vector<UnmatchedWord> unmatched() const override {
@@ -233,10 +267,12 @@ class LexicalPhrase : public PreparedPhrase {
   //! once per query (many nodes share their texts).
   const std::vector<std::string>& words_of(std::string_view text) {
     auto it = tokenised_.find(text);
-    if (it == tokenised_.end()) it = tokenised_.emplace(std::string(text), text_words(text)).first;
+    if (it == tokenised_.end())
+      it = tokenised_.emplace(std::string(text), normalised_words(text)).first;
     return it->second;
   }
 
+  std::vector<RoledWord> roled_;
   std::vector<PhraseWord> words_;
   std::unordered_map<std::string, std::vector<std::string>, TextHash, std::equal_to<>> tokenised_;
   double weight_total_ = 0;
@@ -259,7 +295,7 @@ std::vector<RoledWord> assign_roles(const Phrase& phrase) {
         role = Role::kMaterial;
       }
     }
-    words.push_back({phrase.words[i].text, std::move(normal), role});
+    words.push_back({phrase.words[i].text, std::move(normal), role, i >= phrase.detail_begin});
   }
   // The head noun: the last word before "with" that is no colour or material word.
   for (std::size_t i = std::min(phrase.detail_begin, words.size()); i-- > 0;) {
@@ -271,11 +307,75 @@ std::vector<RoledWord> assign_roles(const Phrase& phrase) {
   return words;
 }
 
+bool is_colour_word(std::string_view normal) { return contains(kColourWords, normal); }
+bool is_material_word(std::string_view normal) { return contains(kMaterialWords, normal); }
+
+bool names_whole_label(const std::vector<RoledWord>& words,
+                       const std::vector<std::string>& label_words) {
+  if (label_words.size() < 2) return false;
+  const auto head = std::find_if(words.begin(), words.end(),
+                                 [](const RoledWord& w) { return w.role == WordRole::kHead; });
+  if (head == words.end() || head->normal != label_words.back()) return false;
+  return std::all_of(label_words.begin(), label_words.end() - 1, [&](const std::string& label) {
+    return std::any_of(words.begin(), words.end(),
+                       [&](const RoledWord& w) { return !w.after_with && w.normal == label; });
+  });
+}
+
+DetailCheck check_details(const std::vector<RoledWord>& words,
+                          const std::vector<std::string>& description_words) {
+  // How far before a noun a description's qualifier may stand ("green screw cap": two words).
+  constexpr std::size_t kQualifierReach = 3;
+  DetailCheck check;
+  for (std::size_t i = 0; i < words.size(); ++i) {
+    const std::string& attribute = words[i].normal;
+    const bool colour = is_colour_word(attribute);
+    if (!words[i].after_with || (!colour && !is_material_word(attribute))) continue;
+    const auto same_kind = [&](std::string_view word) {
+      return colour ? is_colour_word(word) : is_material_word(word);
+    };
+    // The noun qualified is the next word ("green cap"); a description may put more words
+    // between them ("green screw cap").
+    const std::size_t noun = i + 1;
+    if (noun >= words.size() || same_kind(words[noun].normal)) continue;
+    bool confirmed = false, contradicted = false;
+    for (std::size_t at = 0; at < description_words.size(); ++at) {
+      if (description_words[at] != words[noun].normal) continue;
+      for (std::size_t back = 1; back <= std::min(at, kQualifierReach); ++back) {
+        const std::string& before = description_words[at - back];
+        if (before == attribute) confirmed = true;
+        if (before != attribute && same_kind(before)) contradicted = true;
+      }
+    }
+    if (confirmed) {
+      ++check.confirmed;
+    } else if (contradicted) {
+      ++check.contradicted;
+    }
+  }
+  // A number or code the phrase states ("LAB 3") against a description with others and not it.
+  const auto coded = [](std::string_view word) {
+    return word.find_first_of("0123456789") != std::string_view::npos;
+  };
+  const bool description_coded = std::any_of(description_words.begin(), description_words.end(),
+                                             [&](const std::string& word) { return coded(word); });
+  for (const RoledWord& word : words)
+    if (description_coded && coded(word.normal) && !has(description_words, word.normal))
+      ++check.contradicted;
+  return check;
+}
+
 std::string normalise_word(std::string_view word) {
   std::string out(word);
   if (ends_with(out, "'s")) out.resize(out.size() - 2);
   while (!out.empty() && (out.back() == '\'' || out.back() == '-')) out.pop_back();
   for (const Rewrite& rewrite : kRewrites)
+    if (out == rewrite.from) return std::string(rewrite.to);
+  // Nouns that are plural in form only stay as they are: "scissors" is no "scissor", and
+  // "glasses" (spectacles) no "glass". Labels are normalised by the same rule as query words,
+  // so a label "scissors" and a query "scissors" meet whatever the rule does.
+  if (contains(kPluralOnly, out)) return out;
+  for (const Rewrite& rewrite : kIrregularPlurals)
     if (out == rewrite.from) return std::string(rewrite.to);
   // English plurals, conservatively: "mugs", "boxes", "batteries"; not "glass", "cactus".
   const std::string_view view = out;

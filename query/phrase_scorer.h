@@ -58,6 +58,9 @@ class PreparedPhrase {
   virtual std::vector<UnmatchedWord> unmatched() const = 0;
   //! How the words were read, e.g. "label: hammer; colour: red" (for .explain).
   virtual std::string interpretation() const = 0;
+  //! Whether `node` has a known colour or material other than one the phrase states ("the red
+  //! mugs" and a blue mug): a list keeps only the nodes that do not.
+  virtual bool contradicts(const NodeText& node) = 0;
 };
 
 class PhraseScorer {
@@ -93,6 +96,7 @@ struct RoledWord {
   std::string text;    //!< as typed
   std::string normal;  //!< normalise_word(text)
   WordRole role;
+  bool after_with = false;  //!< a word of the details clause ("with the green cap")
 };
 //! The words of `phrase` (not its place) with their roles, in order.
 std::vector<RoledWord> assign_roles(const Phrase& phrase);
@@ -129,7 +133,37 @@ const std::vector<std::string>& scorer_names();
 //! installed model.
 std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback = nullptr);
 
-//! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood").
+//! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood"); plural-
+//! only nouns stay as they are ("scissors", "glasses").
 std::string normalise_word(std::string_view word);
+//! The words of a stored text (label, name, description): runs of letters, digits, '-' and '\'',
+//! each normalised. Labels go through it as query words go through normalise_word, so that
+//! both sides of a comparison are in the same form.
+std::vector<std::string> normalised_words(std::string_view text);
+//! Whether a normalised word is one of the curated colour (material) words.
+bool is_colour_word(std::string_view normal);
+bool is_material_word(std::string_view normal);
+
+//! Whether a node's label names the phrase's thing in full: its last word is the phrase's head
+//! and every other word of it is a word of the phrase before "with" ("beige tape roll" and the
+//! label "tape roll"). Such a label scores as the head's exact match, and its words are no
+//! details of the phrase.
+bool names_whole_label(const std::vector<RoledWord>& words,
+                       const std::vector<std::string>& label_words);
+
+//! What a description says of the phrase's qualified details: a colour or material word after
+//! "with" and the noun it qualifies ("with the green cap"). Confirmed: the description puts the
+//! same word before that noun ("green screw cap"); contradicted: it puts another word of the
+//! same kind there and not that one ("blue cap"). A number or code of the phrase ("LAB 3") is
+//! contradicted by a description that has others ("LAB 7") and not it.
+struct DetailCheck {
+  int confirmed = 0;
+  int contradicted = 0;
+};
+DetailCheck check_details(const std::vector<RoledWord>& words,
+                          const std::vector<std::string>& description_words);
+//! A contradicted detail scales the whole score by this: it costs more than the label can gain
+//! (0.45 of the weights), so a look-alike with the stated detail ranks first.
+inline constexpr double kContradictedDetail = 0.6;
 
 }  // namespace lost3dsg::query

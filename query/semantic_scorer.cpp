@@ -22,6 +22,21 @@ constexpr double kUnrelated = 0.3;
 constexpr double kRelated = 0.85;
 //! A component at least this similar counts as the word having fitted (unmatched words).
 constexpr double kFitted = 0.5;
+//! The label component when the node's description names the head ("a blue ceramic mug" on a
+//! node labelled "cup"): what people call it, if not what the votes settled on.
+constexpr double kHeadNamedInDescription = 0.8;
+//! When the head fits no label, the phrase's sentence similarity to the description stands in
+//! for the label at this share ("the gamepad with the worn left thumbstick" and a controller
+//! described so): the details say what the thing is.
+constexpr double kSentenceForLabel = 0.8;
+
+//! A stored text with its words normalised as query words are ("Scissors" stays "scissors",
+//! "mugs" becomes "mug"), for the word-vector and WordNet comparisons.
+std::string normalised_text(std::string_view text) {
+  std::string out;
+  for (const std::string& word : normalised_words(text)) out += (out.empty() ? "" : " ") + word;
+  return out;
+}
 
 std::string joined(const std::vector<RoledWord>& words, WordRole role, bool normal) {
   std::string out;
@@ -66,7 +81,8 @@ class SemanticPhrase : public PreparedPhrase {
         colour_(encode_colour(joined(words_, WordRole::kColour, false), lexicon_)),
         material_(encode_term(joined(words_, WordRole::kMaterial, true), lexicon_)),
         labels_([this](std::string_view text) {
-          return term_similarity(compare_terms(head_, encode_term(text, lexicon_), options_));
+          return term_similarity(
+              compare_terms(head_, encode_term(normalised_text(text), lexicon_), options_));
         }),
         colours_([this](std::string_view text) {
           return similarity(compare_colours(colour_, encode_colour(text, lexicon_), options_));
@@ -76,14 +92,13 @@ class SemanticPhrase : public PreparedPhrase {
         }) {
     for (const RoledWord& word : words_) {
       has_head_ = has_head_ || word.role == WordRole::kHead;
+      if (word.role == WordRole::kHead) head_word_ = word.normal;
       has_colour_ = has_colour_ || word.role == WordRole::kColour;
       has_material_ = has_material_ || word.role == WordRole::kMaterial;
       details_.push_back(word.role == WordRole::kDetail ? word.normal : std::string());
     }
     has_details_ = std::any_of(words_.begin(), words_.end(),
                                [](const RoledWord& w) { return w.role == WordRole::kDetail; });
-    weight_total_ = (has_head_ ? kHeadWeight : 0) + (has_colour_ ? kColourWeight : 0) +
-                    (has_material_ ? kMaterialWeight : 0) + (has_details_ ? kDetailWeight : 0);
     // Details are read by the sentence model, as one text with what they qualify.
     if (has_details_ && models.sentences() != nullptr) {
       std::string text;
@@ -98,12 +113,10 @@ class SemanticPhrase : public PreparedPhrase {
 
   double score(const NodeText& node, double floor) override {
     if (words_.empty()) return 1.0;
-    double label = 0;
-    if (has_head_) {
-      label = labels_(node.label);
-      if (node.name) label = std::max(label, labels_(*node.name));
-      fitted_head_ = fitted_head_ || label >= kFitted;
-    }
+    const std::vector<std::string>& label_words = words_of(node.label);
+    const bool whole = names_whole_label(words_, label_words) ||
+                       (node.name && names_whole_label(words_, words_of(*node.name)));
+    double label = has_head_ ? head_score(node, whole) : 0;
     double colour = 0, material = 0;
     if (has_colour_) {
       colour = node.color ? colours_(*node.color) : kUnknownAttribute;
@@ -113,11 +126,29 @@ class SemanticPhrase : public PreparedPhrase {
       material = node.material ? materials_(*node.material) : kUnknownAttribute;
       fitted_material_ = fitted_material_ || (node.material && material >= kFitted);
     }
-    double total = kHeadWeight * label + kColourWeight * colour + kMaterialWeight * material;
-    if (!has_details_) return total / weight_total_;
-    const double bound = (total + kDetailWeight) / weight_total_;
-    if (bound < floor) return bound;
-    return (total + kDetailWeight * details(node)) / weight_total_;
+    // A whole label takes its words out of the details: "toy cars" has none left for a toy car.
+    const bool details = has_details_ && !(whole && details_in(label_words));
+    const double weights = (has_head_ ? kHeadWeight : 0) + (has_colour_ ? kColourWeight : 0) +
+                           (has_material_ ? kMaterialWeight : 0) + (details ? kDetailWeight : 0);
+    double total = kColourWeight * colour + kMaterialWeight * material;
+    if (details) {
+      const double best_label = vector_.empty() ? label : std::max(label, kSentenceForLabel);
+      const double bound = (total + kHeadWeight * best_label + kDetailWeight) / weights;
+      if (bound < floor) return bound;
+      const double fit = this->details(node);
+      if (has_head_ && !vector_.empty()) label = std::max(label, kSentenceForLabel * fit);
+      total += kDetailWeight * fit;
+    }
+    fitted_head_ = fitted_head_ || (has_head_ && label >= kFitted);
+    total = (total + kHeadWeight * label) / weights;
+    const bool contradicted =
+        node.description && check_details(words_, words_of(*node.description)).contradicted > 0;
+    return contradicted ? total * kContradictedDetail : total;
+  }
+
+  bool contradicts(const NodeText& node) override {
+    return (has_colour_ && node.color && colours_(*node.color) < kFitted) ||
+           (has_material_ && node.material && materials_(*node.material) < kFitted);
   }
 
   std::vector<UnmatchedWord> unmatched() const override {
@@ -150,6 +181,38 @@ class SemanticPhrase : public PreparedPhrase {
   }
 
  private:
+  //! The label component: the head against the label and name by word vectors and WordNet,
+  //! 1 for a label the phrase names in full, kHeadNamedInDescription when only the description
+  //! names the head.
+  double head_score(const NodeText& node, bool whole) {
+    if (whole) return 1.0;
+    double label = labels_(node.label);
+    if (node.name) label = std::max(label, labels_(*node.name));
+    if (node.description) {
+      const std::vector<std::string>& description = words_of(*node.description);
+      if (std::find(description.begin(), description.end(), head_word_) != description.end())
+        label = std::max(label, kHeadNamedInDescription);
+    }
+    return label;
+  }
+
+  //! Whether every detail word of the phrase stands before "with" and in `label_words`.
+  bool details_in(const std::vector<std::string>& label_words) const {
+    return std::all_of(words_.begin(), words_.end(), [&](const RoledWord& word) {
+      return word.role != WordRole::kDetail ||
+             (!word.after_with &&
+              std::find(label_words.begin(), label_words.end(), word.normal) != label_words.end());
+    });
+  }
+
+  //! The normalised words of a stored text, tokenised once per query.
+  const std::vector<std::string>& words_of(std::string_view text) {
+    auto it = tokenised_.find(text);
+    if (it == tokenised_.end())
+      it = tokenised_.emplace(std::string(text), normalised_words(text)).first;
+    return it->second;
+  }
+
   //! The details component: the sentence model's cosine to the node's description embedding,
   //! else (no model, no embedding) the share of detail words in the description.
   double details(const NodeText& node) {
@@ -185,8 +248,9 @@ class SemanticPhrase : public PreparedPhrase {
   TermAttribute material_;
   Memo<std::function<double(std::string_view)>> labels_, colours_, materials_;
   std::vector<std::string> details_;  //!< normalised detail words by position, "" for others
+  std::string head_word_;             //!< the head, normalised ("" when none)
+  std::unordered_map<std::string, std::vector<std::string>, TextHash, std::equal_to<>> tokenised_;
   bool has_head_ = false, has_colour_ = false, has_material_ = false, has_details_ = false;
-  double weight_total_ = 0;
   std::string sentence_;
   std::vector<float> vector_;
   bool fitted_head_ = false, fitted_colour_ = false, fitted_material_ = false;
