@@ -31,6 +31,13 @@ struct PlaceRef {
   const std::string& display() const { return name ? *name : label; }
 };
 
+//! How a node left the scene: its removal event.
+struct Removal {
+  std::int64_t revision = 0;
+  std::optional<std::int64_t> seq;
+  std::string reason;
+};
+
 //! A node as it was at the answer's revision, with how well it fits the question.
 struct NodeHit {
   std::int64_t id = 0;
@@ -43,6 +50,9 @@ struct NodeHit {
   std::optional<PlaceRef> room, surface;
   std::optional<double> distance;         //!< near / within: box-to-box distance to the anchor, m
   std::optional<std::int64_t> anchor_id;  //!< the place node this hit relates to
+  //! A locate's removed match (state "removed"): the removal; box, room and surface are where
+  //! it was last seen, right before it.
+  std::optional<Removal> removal;
 };
 
 //! The detection an event was decided on, with the similarity that decided it.

@@ -252,6 +252,7 @@ class Run {
     state_.floor = scorer.match_threshold();
     if (plan.form != Form::kChanges) assign_slots(plan.subject);
     if (plan.unfiltered) assign_slots(*plan.unfiltered);
+    if (plan.removed) assign_slots(*plan.removed);
   }
   ~Run() { state_.phrases.clear(); }
 
@@ -279,6 +280,15 @@ class Run {
  private:
   void assign_slots(const NodeSelect& select) {
     if (!select.phrase->words.empty()) {
+      // Selects of one phrase (the live and the removed matches) share its prepared phrase, so
+      // that a word any of them fitted is no unmatched word.
+      auto prepared = std::find_if(slots_.begin(), slots_.end(), [&](const auto& slot) {
+        return slot.first->phrase == select.phrase;
+      });
+      if (prepared != slots_.end()) {
+        slots_[&select] = prepared->second;
+        return;
+      }
       slots_[&select] = static_cast<std::int64_t>(state_.phrases.size());
       state_.phrases.push_back(scorer_.prepare(*select.phrase));
     }
@@ -472,16 +482,59 @@ class Run {
         std::erase_if(candidates, [&](const Candidate& c) { return c.phrase_score < threshold; });
       }
       answer.count = static_cast<std::int64_t>(candidates.size());
+    } else if (plan_.form == Form::kList && ranked) {
+      // "show me the red mugs": a list names what it wants; a mug of another colour is no
+      // lower-ranked answer there, as it is for "where is the red mug".
+      PreparedPhrase& phrase = *state_.phrases[static_cast<std::size_t>(slots_.at(&plan_.subject))];
+      std::erase_if(candidates, [&](const Candidate& c) { return phrase.contradicts(text_of(c)); });
     } else if (plan_.form == Form::kLocate && ranked && candidates.size() > options_.limit) {
       candidates.resize(options_.limit);
     }
     place_hits(candidates, answer.results);
+    if (plan_.removed && answer.results.size() < options_.limit) add_removed(answer.results);
+  }
+
+  //! The removed matches of a locate, after the live ones: each with its removal and where it
+  //! was last seen.
+  void add_removed(std::vector<NodeHit>& out) {
+    for (Candidate& candidate : select_nodes(*plan_.removed)) {
+      if (out.size() >= options_.limit) break;
+      const std::vector<EventEntry> removals = events_of(candidate.hit.id, WhyKind::kRemove);
+      if (removals.empty()) continue;
+      const EventEntry& last = removals.back();
+      NodeHit hit = std::move(candidate.hit);
+      hit.state = "removed";
+      hit.removal = Removal{last.rev, last.seq, last.reason};
+      if (std::optional<Candidate> seen = version_at(store_, hit.id, last.rev - 1)) {
+        hit.box = seen->hit.box;
+        Places::resolve_at(store_, last.rev - 1, hit, seen->parent_id);
+      }
+      out.push_back(std::move(hit));
+    }
+  }
+
+  //! A candidate's texts as the phrase scorers read them (views into the candidate).
+  NodeText text_of(const Candidate& candidate) const {
+    const NodeHit& hit = candidate.hit;
+    NodeText node;
+    node.id = hit.id;
+    node.vectors = state_.vectors.get();
+    node.label = hit.label;
+    node.name = hit.name;
+    node.color = hit.color;
+    node.material = hit.material;
+    node.description = hit.description;
+    return node;
   }
 
   //! The best candidates of a history or why, with their state at the answer's revision.
   std::vector<NodeHit> audit_subjects() {
     std::vector<Candidate> candidates = select_nodes(plan_.subject, nullptr);
-    if (candidates.size() > options_.audit_limit) candidates.resize(options_.audit_limit);
+    // A phrase's best candidates (a history of "the mug"); a class alone ("why were objects
+    // removed") asks about every node of it, as many as a ranked answer shows.
+    const std::size_t most =
+        plan_.subject.phrase->words.empty() ? options_.limit : options_.audit_limit;
+    if (candidates.size() > most) candidates.resize(most);
     std::vector<NodeHit> hits;
     Places places(store_, plan_.revision);
     for (Candidate& candidate : candidates) {

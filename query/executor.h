@@ -27,7 +27,8 @@ struct QueryOptions {
   std::optional<TimeRef> at;    //!< the time when the text has no time clause (--at-seq)
   std::optional<double> now;    //!< Unix seconds "ago" counts from; none: the wall clock
   std::size_t limit = 10;       //!< most hits of a ranked question ("where is ...")
-  std::size_t audit_limit = 3;  //!< most nodes a history or why answers about
+  std::size_t audit_limit = 3;  //!< most nodes a history or why of a phrase answers about (a
+                                //!< class alone, "why were objects removed": `limit`)
   bool force_versions = false;  //!< read node_versions even at head (tests compare paths)
 };
 

@@ -46,6 +46,10 @@ json node_json(const NodeHit& hit) {
                {"description", optional(hit.description)}};
   if (hit.distance) node["distance"] = round3(*hit.distance);
   if (hit.anchor_id) node["anchor_id"] = *hit.anchor_id;
+  if (hit.removal)
+    node["removed"] = {{"revision", hit.removal->revision},
+                       {"seq", optional(hit.removal->seq)},
+                       {"reason", hit.removal->reason}};
   return node;
 }
 
@@ -392,6 +396,17 @@ std::string to_table(const Answer& answer) {
                  (anchor.name ? *anchor.name : anchor.label) + " (" + fixed(anchor.score, 3) + ")";
     }
     out += "place read as: " + anchors + "\n";
+  }
+  for (const NodeHit& hit : answer.results) {
+    if (!hit.removal) continue;
+    out += "note: #" + std::to_string(hit.id) + " " + hit.label + " was removed at revision " +
+           std::to_string(hit.removal->revision) +
+           (hit.removal->seq ? " (seq " + std::to_string(*hit.removal->seq) + ")" : "") + ": " +
+           hit.removal->reason;
+    if (hit.surface || hit.room)
+      out += "; last seen " + std::string(hit.surface ? "on " : "in ") +
+             (hit.surface ? hit.surface : hit.room)->display();
+    out += "\n";
   }
   for (const std::string& note : answer.notes) out += "note: " + note + "\n";
   for (const UnmatchedWord& word : answer.unmatched) {

@@ -35,6 +35,8 @@ constexpr std::string_view kFromHeadPlace =
     "CROSS JOIN nodes n ON n.id = c.id WHERE n.state IN ('persistent', 'uncertain')";
 constexpr std::string_view kFromAllNodes = "FROM nodes n WHERE n.created_rev <= ?6";
 
+// A node removed by the revision and not back since (a node recovered after a removal is live).
+constexpr std::string_view kRemovedFilter = " AND n.state = 'removed' AND n.updated_rev <= ?6";
 constexpr std::string_view kLayerFilter = " AND (n.layer = ?2 OR n.layer = ?3 OR n.layer = ?4)";
 constexpr std::string_view kStateFilter = " AND (?5 IS NULL OR P.state = ?5)";
 constexpr std::string_view kEventFilter =
@@ -100,6 +102,7 @@ Sql build_select(const NodeSelect& select) {
   use({kLayerRoom, kLayerSupport, kLayerObject});
   sql.text += with_alias(kStateFilter, select.access);
   use({kState});
+  if (select.removed_only) sql.text += kRemovedFilter;
   if (select.having_event) {
     sql.text += kEventFilter;
     use({kEventKind});
@@ -309,6 +312,13 @@ Plan make_plan(const Query& query, Store& store, const PlanOptions& options) {
                     : versions_access(store, plan.revision);
   const bool audit = query.form == Form::kHistory || query.form == Form::kWhy;
   plan.subject = make_select(query.subject, audit ? Access::kAllNodes : plan.access, plan.access);
+  if (query.form == Form::kLocate && !query.subject.words.empty() && !query.subject.place &&
+      query.subject.state == StateFilter::kAny) {
+    plan.removed =
+        std::make_unique<NodeSelect>(make_select(query.subject, Access::kAllNodes, plan.access));
+    plan.removed->removed_only = true;
+    plan.removed->sql = build_select(*plan.removed);
+  }
   if (query.form == Form::kWhy) {
     plan.why = query.why;
     plan.unfiltered =
@@ -330,6 +340,10 @@ std::string Plan::describe() const {
   if (since) out += ", since revision " + std::to_string(*since);
   out += "\n";
   if (form != Form::kChanges) describe_select(subject, 0, out);
+  if (removed) {
+    out += "removed matches:\n";
+    describe_select(*removed, 1, out);
+  }
   return out;
 }
 

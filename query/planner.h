@@ -97,6 +97,7 @@ struct NodeSelect {
   LayerSet layers;
   std::optional<std::string> state;     //!< bound to kState
   std::optional<WhyKind> having_event;  //!< why: only nodes that had such an event
+  bool removed_only = false;            //!< kAllNodes: only nodes removed by the revision
   Access access = Access::kHead;
   std::unique_ptr<PlaceStep> place;
   Sql sql;  //!< columns: see kNodeColumns in planner.cpp
@@ -121,6 +122,9 @@ struct Plan {
   NodeSelect subject;                      //!< all forms but kChanges
   std::optional<WhyKind> why;              //!< kWhy
   std::unique_ptr<NodeSelect> unfiltered;  //!< kWhy: the subject without the event filter
+  //! kLocate of a phrase with words and no place: the nodes removed by `revision` that fit it,
+  //! answered after the live ones ("removed at revision 74: ...; last seen on the shelf").
+  std::unique_ptr<NodeSelect> removed;
   //! Multi-line description: revision, access path, each step's SQL.
   std::string describe() const;
 };

@@ -199,7 +199,9 @@ TEST_F(ScriptedScene, TimeTravelSeesStatesThatNoLongerHold) {
   EXPECT_THAT(ids("list uncertain objects"), ElementsAre());
   EXPECT_THAT(ids("list uncertain objects at revision 4"), ElementsAre(hammer_.id));
   EXPECT_THAT(ids("list uncertain objects at seq 3"), ElementsAre(hammer_.id));
-  EXPECT_THAT(ids("where is the tape"), ElementsAre());
+  const Answer gone = ask("where is the tape");
+  ASSERT_EQ(gone.results.size(), 1u);
+  EXPECT_EQ(gone.results[0].state, "removed") << "answered with its removal";
   EXPECT_THAT(ids("where is the tape at seq 3"), ElementsAre(tape_.id));
   EXPECT_THAT(ids("where is the tape at time 1035"), ElementsAre(tape_.id));  // seq 3's stamp + 5
   EXPECT_EQ(ids("what is on the kitchen table at revision 2").size(), 3u);
@@ -302,6 +304,44 @@ TEST_F(ScriptedScene, WhyGivesTheReasonsAndFigures) {
   EXPECT_THAT(table, HasSubstr("moved 2.40 m"));
   EXPECT_THAT(table, HasSubstr("LSF 0.860 (label 1.000, colour 0.930, material 1.000, "
                                "description 0.710)"));
+}
+
+TEST_F(ScriptedScene, ARemovedObjectIsAnsweredWithItsRemovalAfterLiveMatches) {
+  Answer answer = ask("where is the tape roll");
+  ASSERT_EQ(answer.results.size(), 1u);
+  const NodeHit& tape = answer.results[0];
+  EXPECT_EQ(tape.id, tape_.id);
+  EXPECT_EQ(tape.state, "removed");
+  ASSERT_TRUE(tape.removal);
+  EXPECT_EQ(tape.removal->revision, 5);
+  EXPECT_EQ(tape.removal->seq, 4);
+  ASSERT_TRUE(tape.surface);
+  EXPECT_EQ(tape.surface->display(), "kitchen table") << "where it was last seen";
+  EXPECT_TRUE(answer.unmatched.empty()) << "the word fits a node: a removed one";
+  EXPECT_THAT(to_table(answer),
+              HasSubstr("was removed at revision 5 (seq 4): in view at rev 5, not detected for 3 "
+                        "frames; last seen on kitchen table"));
+  const nlohmann::json json = to_json(answer);
+  EXPECT_EQ(json["results"][0]["state"], "removed");
+  EXPECT_EQ(json["results"][0]["removed"]["revision"], 5);
+  // Before its removal it is a live answer; live matches rank before removed ones.
+  EXPECT_EQ(ask("where is the tape roll at revision 4").results.at(0).state, "persistent");
+  EXPECT_EQ(ask("list objects").results.size(), 2u) << "lists show live nodes only";
+}
+
+TEST_F(ScriptedScene, ListsShowOnlyTheColourAsked) {
+  EXPECT_THAT(ids("show me the blue mugs"), ElementsAre(ids("where is the mug").at(0)));
+  EXPECT_TRUE(ids("show me the red mugs").empty());
+  EXPECT_EQ(ask("where is the red mug").results.size(), 1u) << "a locate still ranks it";
+}
+
+TEST_F(ScriptedScene, AClassAloneAsksWhyOfEveryNodeAndLimitsApply) {
+  QueryOptions options;
+  options.audit_limit = 1;
+  EXPECT_EQ(ask("why were objects spawned", options).audits.size(), 3u) << "not cut there";
+  EXPECT_EQ(ask("why was the hammer spawned", options).audits.size(), 1u);
+  options.limit = 2;
+  EXPECT_EQ(ask("why were objects spawned", options).audits.size(), 2u);
 }
 
 TEST_F(ScriptedScene, ChangesListEveryEventOfTheRange) {
