@@ -32,9 +32,18 @@ void add_query_command(CLI::App& app, int& exit_status) {
   seq->excludes(rev);
   command->add_option("--now", args->options.now,
                       "Unix seconds that \"5 minutes ago\" counts from (default: the clock)");
-  command->add_option("--limit", args->options.limit, "most results of a ranked query")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
+  command
+      ->add_option("--limit", args->options.limit,
+                   "most results of a ranked query, most nodes of a history or why "
+                   "(default 10 and 3)")
+      ->check(CLI::Validator(
+          [](const std::string& value) {
+            return value.find_first_not_of("0123456789") == std::string::npos && !value.empty() &&
+                           value.find_first_not_of('0') != std::string::npos
+                       ? std::string()
+                       : "a whole number of at least 1, not '" + value + "'";
+          },
+          "N >= 1"));
   command->add_option("--scorer", args->options.scorer, "how phrases are matched")
       ->check(CLI::IsMember(query::scorer_names()))
       ->capture_default_str();
