@@ -26,6 +26,12 @@ const Words kBe = {"is", "are", "was", "were"};
 const Words kRevisionWords = {"revision", "rev"};
 const Words kSeqWords = {"seq", "sequence", "frame"};
 const Words kHeadWords = {"head", "now", "present", "latest"};
+// Parts of a thing: after "with", "on the bottom", "near the top", "in it" and "inside" say
+// where a detail is on the thing ("with a barcode sticker on the bottom"), not where the thing
+// is; so does a relation before a colour ("a name written in black marker").
+const Words kParts = {"top",   "bottom", "side",  "sides",  "front", "back",   "lid", "edge",
+                      "rim",   "neck",   "base",  "handle", "cover", "inside", "end", "corner",
+                      "spine", "left",   "right", "middle", "it",    "them"};
 const Words kForms = {"where", "what",  "find",    "locate",  "list", "show",
                       "how",   "count", "history", "changes", "why"};
 
@@ -83,6 +89,12 @@ std::optional<double> number_word(std::string_view word) {
   return std::nullopt;
 }
 
+//! A few common colour words, enough to tell "written in black marker" from "in the kitchen".
+bool colour_word(std::string_view word) {
+  return one_of(word, {"black", "white", "red", "blue", "green", "yellow", "grey", "gray", "brown",
+                       "pink", "orange", "purple", "silver", "gold"});
+}
+
 std::optional<NodeClass> class_word(std::string_view word) {
   if (one_of(word, {"thing", "things", "item", "items", "stuff", "something", "anything",
                     "everything", "one", "ones"}))
@@ -138,6 +150,7 @@ bool be_stops(std::string_view word) { return one_of(word, kBe); }
 bool count_stops(std::string_view word) {
   return one_of(word, {"is", "are", "was", "were", "there", "exist", "exists", "do", "does"});
 }
+bool went_stops(std::string_view word) { return one_of(word, {"go", "went", "end"}); }
 bool why_stops(std::string_view word) {
   return why_kind(word).has_value() || one_of(word, kWhyAuxiliaries);
 }
@@ -191,7 +204,18 @@ class Parser {
     if (word == "where" || word == "where's" || word == "wheres") {
       advance();
       query.form = Form::kLocate;
-      if (word == "where" && !peek_word_in(kBe)) {
+      if (word == "where" && peek_word_in({"did", "does", "do"})) {
+        // "where did the mug go", "where did I leave the keys": where it is now.
+        advance();
+        if (peek_word_in({"i", "you", "we", "they", "someone"}) &&
+            peek_word_in({"leave", "put", "last", "see", "place", "drop"}, 1)) {
+          advance(), advance();
+          accept("see");
+        }
+        query.subject = parse_subject(went_stops, "where did", "where did the mug go");
+        if (!accept("go") && !accept("end")) accept("went");
+        accept("up");
+      } else if (word == "where" && !peek_word_in(kBe)) {
         // "(tell me) where the hammer is": the verb comes last.
         const Span verb{peek().span.offset, 0};
         query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
@@ -563,6 +587,19 @@ class Parser {
     return peek_word_in({"next", "close"}) && peek_word("to", 1);
   }
 
+  //! Whether the relation word here names a part of the thing ("on the bottom", "near the
+  //! top", "inside" ending the phrase): in a details clause it is a detail.
+  bool part_ahead() const {
+    std::size_t ahead = 1;
+    if (peek_word("next") || peek_word("close") || (peek_word("on") && peek_word("top", 1)))
+      ++ahead;
+    if (peek_word("of", ahead) || peek_word("to", ahead)) ++ahead;
+    while (peek_word_in(kFillers, ahead) || peek_word_in({"one", "two"}, ahead)) ++ahead;
+    const Token& next = peek(ahead);
+    if (next.kind == TokenKind::kEnd) return peek_word_in({"inside", "in"}, 0) || ahead > 1;
+    return peek_word_in(kParts, ahead) || (next.kind == TokenKind::kWord && colour_word(next.text));
+  }
+
   double parse_distance() {
     const Token& token = peek();
     const std::optional<double> amount = amount_ahead(0);
@@ -639,7 +676,7 @@ class Parser {
         advance();
         continue;
       }
-      if (relation_ahead()) {
+      if (relation_ahead() && !(in_details && part_ahead())) {
         phrase.place = std::make_unique<Place>(parse_place(stops, depth));
         break;
       }

@@ -328,6 +328,32 @@ TEST(QueryParser, NumbersInsideAPhraseAreWordsOfIt) {
   EXPECT_EQ(to_string(parse(canonical)), canonical);
 }
 
+TEST(QueryParser, PartsOfAThingAfterWithAreDetailsNotPlaces) {
+  Query query = parse("where is the cereal box with a barcode sticker on the bottom");
+  EXPECT_FALSE(query.subject.place);
+  EXPECT_EQ(words(query.subject),
+            (std::vector<std::string>{"cereal", "box", "barcode", "sticker", "on", "bottom"}));
+  EXPECT_FALSE(parse("where is the vase with a crack near the neck").subject.place);
+  EXPECT_FALSE(parse("where is the glass with water left inside").subject.place);
+  EXPECT_FALSE(parse("where is the sponge with soap foam on it").subject.place);
+  EXPECT_FALSE(parse("where is the laptop with a name written in black marker").subject.place);
+  // A place after the details is still a place.
+  query = parse("where is the mug with the blue logo on the desk");
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"desk"}));
+  const std::string canonical = to_string(parse("where is the box with a sticker on the bottom"));
+  EXPECT_EQ(to_string(parse(canonical)), canonical);
+}
+
+TEST(QueryParser, WhereDidItGoAsksWhereItIs) {
+  Query query = parse("where did the mug go");
+  EXPECT_EQ(query.form, Form::kLocate);
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"mug"}));
+  query = parse("where did I leave the box of cereal?");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"box", "cereal"}));
+  EXPECT_EQ(to_string(query), "where is box cereal");
+}
+
 TEST(QueryParser, FormattedErrorsShowACaretUnderTheWord) {
   const std::string text = "what is onn the table";
   EXPECT_EQ(format_error(text, error_of(text)),
