@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <utility>
 
+#include "query/parser.h"
 #include "query/semantic_scorer.h"
 
 namespace lost3dsg::query {
@@ -160,8 +161,13 @@ class LexicalPhrase : public PreparedPhrase {
     bool head_needs_description = false;
     for (const PhraseWord& word : words_) {
       if (word.role != Role::kHead) continue;
-      if (is_head(word.normal)) {
+      const double spelt = std::max(
+          {spelling_score(word.normal, label_words), spelling_score(word.normal, name_words),
+           spelling_score(word.original, label_words), spelling_score(word.original, name_words)});
+      if (is_head(word.normal) || spelt == 1) {
         label = 1;
+      } else if (spelt > 0) {
+        label = spelt;
       } else if (in_names(word.normal)) {
         label = kHeadAsModifier;
       } else {
@@ -185,7 +191,7 @@ class LexicalPhrase : public PreparedPhrase {
       const bool in_description = has(description, word.normal);
       switch (word.role) {
         case Role::kHead:
-          if (in_names(word.normal)) {
+          if (in_names(word.normal) || label > kHeadAsModifier) {
             matched[i] = true;
           } else if (in_description) {
             label = kHeadInDescription;
@@ -297,14 +303,35 @@ std::vector<RoledWord> assign_roles(const Phrase& phrase) {
     }
     words.push_back({phrase.words[i].text, std::move(normal), role, i >= phrase.detail_begin});
   }
-  // The head noun: the last word before "with" that is no colour or material word.
-  for (std::size_t i = std::min(phrase.detail_begin, words.size()); i-- > 0;) {
+  // A material word last names the thing ("the glass", "the drinking glass") unless a class
+  // word does ("metal objects"); else the head is the last word before "with" that is no
+  // colour or material word.
+  const std::size_t name_end = std::min(phrase.detail_begin, words.size());
+  if (name_end > 0 && words[name_end - 1].role == Role::kMaterial &&
+      phrase.node_class == NodeClass::kUnspecified) {
+    words[name_end - 1].role = Role::kHead;
+    return words;
+  }
+  for (std::size_t i = name_end; i-- > 0;) {
     if (words[i].role == Role::kDetail) {
       words[i].role = Role::kHead;
       break;
     }
   }
   return words;
+}
+
+double spelling_score(std::string_view head, const std::vector<std::string>& label_words) {
+  if (label_words.empty() || head.size() < 4) return 0;
+  std::string joined;
+  for (const std::string& word : label_words) joined += word;
+  if (label_words.size() > 1 && head == joined) return 1;
+  const std::string& last = label_words.back();
+  if (last.size() < 4 || head == last) return 0;
+  // A plural-only form of a singular label ("glasses" and a drinking "glass").
+  if (head == last + "es" || head == last + "s") return kMisspeltHead;
+  const std::size_t allowed = std::min(head.size(), last.size()) >= 8 ? 2 : 1;
+  return edit_distance(head, last) <= allowed ? kMisspeltHead : 0;
 }
 
 bool is_colour_word(std::string_view normal) { return contains(kColourWords, normal); }

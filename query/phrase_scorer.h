@@ -151,6 +151,13 @@ bool is_material_word(std::string_view normal);
 bool names_whole_label(const std::vector<RoledWord>& words,
                        const std::vector<std::string>& label_words);
 
+//! The label component of a head spelt like a label: 1 for the label's words run together
+//! ("lunchbox" for "lunch box"), kMisspeltHead for a misspelling of the label's last word
+//! ("scisors", "flashligth": at most one edit, two from 8 letters, both of 4 letters or more),
+//! else 0.
+double spelling_score(std::string_view head, const std::vector<std::string>& label_words);
+inline constexpr double kMisspeltHead = 0.85;
+
 //! What a description says of the phrase's qualified details: a colour or material word after
 //! "with" and the noun it qualifies ("with the green cap"). Confirmed: the description puts the
 //! same word before that noun ("green screw cap"); contradicted: it puts another word of the

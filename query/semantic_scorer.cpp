@@ -25,6 +25,10 @@ constexpr double kFitted = 0.5;
 //! The label component when the node's description names the head ("a blue ceramic mug" on a
 //! node labelled "cup"): what people call it, if not what the votes settled on.
 constexpr double kHeadNamedInDescription = 0.8;
+//! The label component when the head is the last word of a longer label ("plate" and "dinner
+//! plate"): enough to be counted, and more than the anchor margin below the label itself, so
+//! that "on the table" reads as the table, not the coffee table.
+constexpr double kHeadOfLabel = 0.88;
 //! When the head fits no label, the phrase's sentence similarity to the description stands in
 //! for the label at this share ("the gamepad with the worn left thumbstick" and a controller
 //! described so): the details say what the thing is.
@@ -92,7 +96,7 @@ class SemanticPhrase : public PreparedPhrase {
         }) {
     for (const RoledWord& word : words_) {
       has_head_ = has_head_ || word.role == WordRole::kHead;
-      if (word.role == WordRole::kHead) head_word_ = word.normal;
+      if (word.role == WordRole::kHead) head_word_ = word.normal, head_text_ = word.text;
       has_colour_ = has_colour_ || word.role == WordRole::kColour;
       has_material_ = has_material_ || word.role == WordRole::kMaterial;
       details_.push_back(word.role == WordRole::kDetail ? word.normal : std::string());
@@ -188,6 +192,14 @@ class SemanticPhrase : public PreparedPhrase {
     if (whole) return 1.0;
     double label = labels_(node.label);
     if (node.name) label = std::max(label, labels_(*node.name));
+    // A "dinner plate" is a plate; a misspelt head still names its label.
+    for (const std::vector<std::string>* words :
+         {&words_of(node.label), node.name ? &words_of(*node.name) : nullptr}) {
+      if (words == nullptr || words->empty()) continue;
+      if (words->back() == head_word_) label = std::max(label, kHeadOfLabel);
+      label =
+          std::max({label, spelling_score(head_word_, *words), spelling_score(head_text_, *words)});
+    }
     if (node.description) {
       const std::vector<std::string>& description = words_of(*node.description);
       if (std::find(description.begin(), description.end(), head_word_) != description.end())
@@ -249,6 +261,7 @@ class SemanticPhrase : public PreparedPhrase {
   Memo<std::function<double(std::string_view)>> labels_, colours_, materials_;
   std::vector<std::string> details_;  //!< normalised detail words by position, "" for others
   std::string head_word_;             //!< the head, normalised ("" when none)
+  std::string head_text_;             //!< the head as typed: a misspelling may lose its plural
   std::unordered_map<std::string, std::vector<std::string>, TextHash, std::equal_to<>> tokenised_;
   bool has_head_ = false, has_colour_ = false, has_material_ = false, has_details_ = false;
   std::string sentence_;

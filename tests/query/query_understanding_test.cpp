@@ -126,6 +126,20 @@ TEST_P(Understanding, APhraseContainingTheWholeLabelMatchesIt) {
             score("where is the remote control", node("controller")));
 }
 
+TEST_P(Understanding, MisspeltAndRunTogetherHeadsStillNameTheirLabels) {
+  EXPECT_GE(score("where is the scisors", node("scissors")), candidate());
+  EXPECT_GE(score("where is the flashligth", node("flashlight")), candidate());
+  EXPECT_GE(score("where is the lunchbox", node("lunch box")), counted());
+  EXPECT_LT(score("where is the hat", node("cat")), candidate()) << "short words: no guessing";
+  EXPECT_GE(score("how many glasses are there", node("glass")), candidate());
+  // The head of a longer label names it (the lexical scorer: as well as the label itself).
+  EXPECT_GE(score("where is the plate", node("dinner plate")), candidate());
+  if (semantic()) {
+    EXPECT_GT(score("where is the plate", node("plate")),
+              score("where is the plate", node("dinner plate")));
+  }
+}
+
 TEST_P(Understanding, NumbersAndCodesInsideAPhraseAreDetails) {
   const TestNode lab3 = node("stapler", "black", "metal", "black stapler with a LAB 3 label");
   const TestNode lab7 = node("stapler", "black", "metal", "black stapler with a LAB 7 label");
