@@ -205,16 +205,7 @@ class Parser {
       advance();
       query.form = Form::kLocate;
       if (word == "where" && peek_word_in({"did", "does", "do"})) {
-        // "where did the mug go", "where did I leave the keys": where it is now.
-        advance();
-        if (peek_word_in({"i", "you", "we", "they", "someone"}) &&
-            peek_word_in({"leave", "put", "last", "see", "place", "drop"}, 1)) {
-          advance(), advance();
-          accept("see");
-        }
-        query.subject = parse_subject(went_stops, "where did", "where did the mug go");
-        if (!accept("go") && !accept("end")) accept("went");
-        accept("up");
+        parse_where_did(query);
       } else if (word == "where" && !peek_word_in(kBe)) {
         // "(tell me) where the hammer is": the verb comes last.
         const Span verb{peek().span.offset, 0};
@@ -793,6 +784,19 @@ class Parser {
           token.span, suggestion);
     }
     parse_trailing_place(query.subject, no_stops);
+  }
+
+  //! "where did the mug go", "where did I leave the keys": where it is now.
+  void parse_where_did(Query& query) {
+    advance();  // "did"
+    if (peek_word_in({"i", "you", "we", "they", "someone"}) &&
+        peek_word_in({"leave", "put", "last", "see", "place", "drop"}, 1)) {
+      advance(), advance();
+      accept("see");
+    }
+    query.subject = parse_subject(went_stops, "where did", "where did the mug go");
+    if (!accept("go") && !accept("end")) accept("went");
+    accept("up");
   }
 
   void parse_count(Query& query) {

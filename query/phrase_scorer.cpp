@@ -146,10 +146,6 @@ class LexicalPhrase : public PreparedPhrase {
     static const std::vector<std::string> kNone;
     const std::vector<std::string>& label_words = words_of(node.label);
     const std::vector<std::string>& name_words = node.name ? words_of(*node.name) : kNone;
-    const auto is_head = [&](const std::string& word) {
-      return (!label_words.empty() && label_words.back() == word) ||
-             (!name_words.empty() && name_words.back() == word);
-    };
     const auto in_names = [&](const std::string& word) {
       return has(label_words, word) || has(name_words, word);
     };
@@ -161,18 +157,8 @@ class LexicalPhrase : public PreparedPhrase {
     bool head_needs_description = false;
     for (const PhraseWord& word : words_) {
       if (word.role != Role::kHead) continue;
-      const double spelt = std::max(
-          {spelling_score(word.normal, label_words), spelling_score(word.normal, name_words),
-           spelling_score(word.original, label_words), spelling_score(word.original, name_words)});
-      if (is_head(word.normal) || spelt == 1) {
-        label = 1;
-      } else if (spelt > 0) {
-        label = spelt;
-      } else if (in_names(word.normal)) {
-        label = kHeadAsModifier;
-      } else {
-        head_needs_description = true;
-      }
+      label = std::max(head_label(word, label_words), head_label(word, name_words));
+      head_needs_description = label == 0;
     }
     const double bound =
         (kHeadWeight * (head_needs_description ? kHeadInDescription : label) +
@@ -238,6 +224,16 @@ class LexicalPhrase : public PreparedPhrase {
       });
     };
     return against(Role::kColour, node.color) || against(Role::kMaterial, node.material);
+  }
+
+  //! The label component of the head against one label or name: its last word 1 ("table" for
+  //! "kitchen table"), as spelt (spelling_score), another word of it kHeadAsModifier, else 0.
+  static double head_label(const PhraseWord& head, const std::vector<std::string>& words) {
+    const double spelt =
+        std::max(spelling_score(head.normal, words), spelling_score(head.original, words));
+    if ((!words.empty() && words.back() == head.normal) || spelt == 1) return 1;
+    if (spelt > 0) return spelt;
+    return has(words, head.normal) ? kHeadAsModifier : 0;
   }
 
   std::vector<UnmatchedWord> unmatched() const override {
