@@ -457,6 +457,10 @@ TEST(LexicalScorer, NormalisesPluralsMaterialsAndSpellings) {
   EXPECT_EQ(normalise_word("wooden"), "wood");
   EXPECT_EQ(normalise_word("grey"), "gray");
   EXPECT_EQ(normalise_word("robot's"), "robot");
+  // Plural-only nouns stay as they are, irregular plurals are known (issue #17).
+  for (const char* noun : {"scissors", "pliers", "sunglasses", "glasses", "tongs"})
+    EXPECT_EQ(normalise_word(noun), noun);
+  EXPECT_EQ(normalise_word("knives"), "knife");
 }
 
 TEST(LexicalScorer, RanksExactOverUnknownOverContradictingAttributes) {

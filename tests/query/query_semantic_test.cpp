@@ -7,21 +7,17 @@
 
 #include "query/parser.h"
 #include "query/semantic_scorer.h"
+#include "tests/support/installed_models.h"
 
 namespace lost3dsg::query {
 namespace {
 
+using testing::OneVector;
+
 class SemanticScorerTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      models_ = new SimilarityModels(SimilarityModels::load_default());
-    } catch (const std::exception& error) {
-      skipped_ = error.what();
-    }
-  }
-  static void TearDownTestSuite() { delete models_; }
   void SetUp() override {
+    models_ = testing::installed_models(skipped_);
     if (models_ == nullptr) GTEST_SKIP() << "models not installed: " << skipped_;
     scorer_ = std::make_unique<SemanticScorer>(*models_);
   }
@@ -40,8 +36,8 @@ class SemanticScorerTest : public ::testing::Test {
     return text;
   }
 
-  static inline SimilarityModels* models_ = nullptr;
-  static inline std::string skipped_;
+  const SimilarityModels* models_ = nullptr;
+  std::string skipped_;
   std::unique_ptr<SemanticScorer> scorer_;
 };
 
@@ -67,16 +63,6 @@ TEST_F(SemanticScorerTest, LabelsMatchSynonymsNotStrangers) {
   EXPECT_LT(score("where is the hammer", node("banana", std::nullopt, std::nullopt)),
             scorer_->match_threshold());
 }
-
-//! Serves one node's description embedding, made by the same sentence model.
-class OneVector : public DescriptionVectors {
- public:
-  explicit OneVector(std::vector<float> vector) : vector_(std::move(vector)) {}
-  std::span<const float> find(std::int64_t) override { return vector_; }
-
- private:
-  std::vector<float> vector_;
-};
 
 TEST_F(SemanticScorerTest, DetailsAreReadByTheSentenceModel) {
   ASSERT_TRUE(scorer_->description_model());

@@ -11,6 +11,7 @@
 
 #include "query/parser.h"
 #include "query/semantic_scorer.h"
+#include "tests/support/installed_models.h"
 
 namespace lost3dsg::query {
 namespace {
@@ -32,28 +33,12 @@ struct TestNode {
   }
 };
 
-//! Serves one node's description embedding, made by the scorer's own sentence model.
-class OneVector : public DescriptionVectors {
- public:
-  explicit OneVector(std::vector<float> vector) : vector_(std::move(vector)) {}
-  std::span<const float> find(std::int64_t) override { return vector_; }
-
- private:
-  std::vector<float> vector_;
-};
+using testing::OneVector;
 
 class Understanding : public ::testing::TestWithParam<std::string> {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      models_ = new SimilarityModels(SimilarityModels::load_default());
-    } catch (const std::exception& error) {
-      skipped_ = error.what();
-    }
-  }
-  static void TearDownTestSuite() { delete models_; }
-
   void SetUp() override {
+    models_ = testing::installed_models(skipped_);
     if (GetParam() == "lexical") {
       scorer_ = std::make_unique<LexicalScorer>();
       return;
@@ -83,24 +68,13 @@ class Understanding : public ::testing::TestWithParam<std::string> {
   double counted() const { return scorer_->count_threshold(); }
   double candidate() const { return scorer_->match_threshold(); }
 
-  static inline SimilarityModels* models_ = nullptr;
-  static inline std::string skipped_;
+  const SimilarityModels* models_ = nullptr;
+  std::string skipped_;
   std::unique_ptr<PhraseScorer> scorer_;
 };
 
 INSTANTIATE_TEST_SUITE_P(Scorers, Understanding, ::testing::Values("lexical", "semantic"),
                          [](const auto& info) { return info.param; });
-
-TEST(Normalisation, KnowsPluralOnlyNounsAndTreatsLabelsAsQueries) {
-  EXPECT_EQ(normalise_word("scissors"), "scissors");
-  EXPECT_EQ(normalise_word("pliers"), "pliers");
-  EXPECT_EQ(normalise_word("sunglasses"), "sunglasses");
-  EXPECT_EQ(normalise_word("glasses"), "glasses");
-  EXPECT_EQ(normalise_word("tongs"), "tongs");
-  EXPECT_EQ(normalise_word("mugs"), "mug");
-  EXPECT_EQ(normalise_word("knives"), "knife");
-  EXPECT_EQ(normalise_word("glass"), "glass");
-}
 
 TEST_P(Understanding, PluralsAndPluralOnlyNounsFindTheirNodes) {
   for (const char* label : {"scissors", "pliers", "sunglasses", "tongs", "glasses"}) {
