@@ -105,15 +105,23 @@ TEST_F(QueryCli, RefusedQueriesExitOneWithACaret) {
   EXPECT_THAT(result.err, HasSubstr("invalid UTF-8"));
 }
 
-TEST_F(QueryCli, RevisionOptionsApplyUnlessTheTextSaysWhen) {
+TEST_F(QueryCli, RevisionOptionsApplyUnlessTheTextSaysOtherwise) {
   auto result = query("list objects", "--json --at-seq 3");
   ASSERT_EQ(result.status, 0) << result.err;
   EXPECT_EQ(nlohmann::json::parse(result.out)["revision"], 4);
   result = query("list objects", "--json --at-revision 2");
   EXPECT_EQ(nlohmann::json::parse(result.out)["revision"], 2);
-  result = query("list objects at seq 3", "--at-seq 3");
+  // The text and the option may both say when if they mean one revision (issue #17).
+  result = query("list objects at seq 3", "--json --at-seq 3");
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_EQ(nlohmann::json::parse(result.out)["revision"], 4);
+  result = query("list objects at seq 3", "--at-revision 2");
   EXPECT_EQ(result.status, 2);
-  EXPECT_THAT(result.err, HasSubstr("at seq 3"));
+  EXPECT_THAT(result.err, HasSubstr("the text says 'at seq 3' (revision 4) but --at-revision 2 "
+                                    "means revision 2"));
+  result = query("list objects", "--limit 0");
+  EXPECT_EQ(result.status, 2);
+  EXPECT_THAT(result.err, HasSubstr("a whole number of at least 1, not '0'"));
   result = query("list objects", "--at-seq 3 --at-revision 2");
   EXPECT_EQ(result.status, 2);
   result = query("list objects", "--at-revision 99");
