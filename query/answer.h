@@ -121,6 +121,7 @@ struct Answer {
   std::optional<RevisionRef> since;      //!< kChanges: the exclusive lower end
   std::vector<NodeHit> results;          //!< kLocate, kList, kCount: ranked, best first
   std::optional<std::int64_t> count;     //!< kCount
+  std::optional<bool> yes;               //!< kAsk: whether a node fits confidently
   std::vector<NodeHit> anchors;          //!< the nodes the subject's place was read as
   std::vector<NodeHistory> histories;    //!< kHistory
   std::vector<NodeAudit> audits;         //!< kWhy

@@ -123,6 +123,8 @@ const char* to_string(Form form) {
       return "changes";
     case Form::kWhy:
       return "why";
+    case Form::kAsk:
+      return "ask";
   }
   return "locate";
 }
@@ -190,6 +192,9 @@ std::string to_string(const Query& query) {
       break;
     case Form::kCount:
       out = "how many " + to_string(subject) + " are there";
+      break;
+    case Form::kAsk:
+      out = "is there " + to_string(subject);
       break;
     case Form::kHistory:
       out = "history of " + to_string(subject);

@@ -86,6 +86,7 @@ enum class Form {
   kHistory,  //!< history of ...: every version of the best candidates, with the events
   kChanges,  //!< changes since / between / at: events in a revision range
   kWhy,      //!< why was ... removed: the audit events of one kind
+  kAsk,      //!< is there ..., is the ... on ...: yes or no, with the nodes that say so
 };
 
 //! Kinds of audit events a "why" asks about (the `events.kind` values of the schema; the

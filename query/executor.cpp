@@ -262,6 +262,7 @@ class Run {
       case Form::kLocate:
       case Form::kList:
       case Form::kCount:
+      case Form::kAsk:
         answer_nodes(answer);
         break;
       case Form::kHistory:
@@ -476,12 +477,13 @@ class Run {
   void answer_nodes(Answer& answer) {
     std::vector<Candidate> candidates = select_nodes(plan_.subject, &answer.anchors);
     const bool ranked = !plan_.subject.phrase->words.empty();
-    if (plan_.form == Form::kCount) {
+    if (plan_.form == Form::kCount || plan_.form == Form::kAsk) {
       if (ranked) {
         const double threshold = scorer_.count_threshold();
         std::erase_if(candidates, [&](const Candidate& c) { return c.phrase_score < threshold; });
       }
-      answer.count = static_cast<std::int64_t>(candidates.size());
+      if (plan_.form == Form::kCount) answer.count = static_cast<std::int64_t>(candidates.size());
+      if (plan_.form == Form::kAsk) answer.yes = !candidates.empty();
     } else if (plan_.form == Form::kList && ranked) {
       // "show me the red mugs": a list names what it wants; a mug of another colour is no
       // lower-ranked answer there, as it is for "where is the red mug".
@@ -750,7 +752,33 @@ Answer QueryEngine::ask(const Query& query, std::string_view text, const QueryOp
   answer.scorer = scorer_.name();
   Run run(store_, scorer_, *state_, plan, options);
   run.answer(answer);
+  if (query.form == Form::kAsk && !*answer.yes && query.subject.place &&
+      !query.subject.words.empty())
+    add_where_instead(query, options, answer);
   return answer;
+}
+
+void QueryEngine::add_where_instead(const Query& query, const QueryOptions& options,
+                                    Answer& answer) {
+  // "is the banana on the shelf": no; the evidence is where the banana is instead.
+  Query where;
+  where.form = Form::kLocate;
+  where.subject.words = query.subject.words;
+  where.subject.detail_begin = query.subject.detail_begin;
+  where.subject.node_class = query.subject.node_class;
+  where.subject.state = query.subject.state;
+  where.at = query.at;
+  const Plan plan = make_plan(where, store_, plan_options(options));
+  Answer elsewhere;
+  Run run(store_, scorer_, *state_, plan, options);
+  run.answer(elsewhere);
+  if (elsewhere.results.empty()) return;
+  answer.results = std::move(elsewhere.results);
+  answer.unmatched = std::move(elsewhere.unmatched);
+  const Place& place = *query.subject.place;
+  answer.notes.push_back("nothing fits '" + to_string(where.subject) + "' " +
+                         to_string(place.relation) + " " + to_string(place.anchor) +
+                         "; the results are where it is instead");
 }
 
 std::optional<NodeHit> QueryEngine::node_at(std::int64_t id, std::int64_t revision) {

@@ -56,6 +56,9 @@ class QueryEngine {
   struct State;  //!< scoring context shared with the SQL function (executor.cpp)
 
  private:
+  //! A "no" to a yes/no question with a place: the phrase's matches wherever they are.
+  void add_where_instead(const Query& query, const QueryOptions& options, Answer& answer);
+
   Store& store_;
   const PhraseScorer& scorer_;
   std::unique_ptr<State> state_;

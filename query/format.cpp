@@ -304,8 +304,10 @@ json to_json(const Answer& answer) {
     case Form::kLocate:
     case Form::kList:
     case Form::kCount:
+    case Form::kAsk:
       for (const NodeHit& hit : answer.results) results.push_back(node_json(hit));
       if (answer.count) out["count"] = *answer.count;
+      if (answer.yes) out["yes"] = *answer.yes;
       break;
     case Form::kHistory:
       for (const NodeHistory& history : answer.histories) {
@@ -367,8 +369,12 @@ std::string to_table(const Answer& answer) {
     case Form::kLocate:
     case Form::kList:
     case Form::kCount:
+    case Form::kAsk:
       if (answer.count) {
         out += ": count " + std::to_string(*answer.count) + "\n";
+      } else if (answer.yes) {
+        out += std::string(": ") + (*answer.yes ? "yes" : "no") + ", " +
+               plural(answer.results.size(), "result") + "\n";
       } else {
         out += ": " + plural(answer.results.size(), "result") + "\n";
       }

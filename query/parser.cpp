@@ -32,8 +32,8 @@ const Words kHeadWords = {"head", "now", "present", "latest"};
 const Words kParts = {"top",   "bottom", "side",  "sides",  "front", "back",   "lid", "edge",
                       "rim",   "neck",   "base",  "handle", "cover", "inside", "end", "corner",
                       "spine", "left",   "right", "middle", "it",    "them"};
-const Words kForms = {"where", "what",  "find",    "locate",  "list", "show",
-                      "how",   "count", "history", "changes", "why"};
+const Words kForms = {"where", "what",    "find",    "locate", "list", "show", "how",
+                      "count", "history", "changes", "why",    "is",   "are"};
 
 struct Unit {
   std::string_view word;
@@ -150,6 +150,7 @@ bool be_stops(std::string_view word) { return one_of(word, kBe); }
 bool count_stops(std::string_view word) {
   return one_of(word, {"is", "are", "was", "were", "there", "exist", "exists", "do", "does"});
 }
+bool still_stops(std::string_view word) { return word == "still"; }
 bool went_stops(std::string_view word) { return one_of(word, {"go", "went", "end"}); }
 bool why_stops(std::string_view word) {
   return why_kind(word).has_value() || one_of(word, kWhyAuxiliaries);
@@ -269,6 +270,8 @@ class Parser {
     } else if (word == "why") {
       advance();
       parse_why(query);
+    } else if (word == "is" || word == "are") {
+      parse_ask(query);
     } else {
       unknown_start(first);
     }
@@ -784,6 +787,16 @@ class Parser {
           token.span, suggestion);
     }
     parse_trailing_place(query.subject, no_stops);
+  }
+
+  //! "is there a hammer", "are there any mugs in the kitchen", "is the banana still on the
+  //! shelf": does a node fit the phrase, its place included.
+  void parse_ask(Query& query) {
+    advance();  // "is" / "are"
+    accept("there");
+    query.form = Form::kAsk;
+    query.subject = parse_subject(still_stops, "is there", "is there a hammer");
+    if (accept("still") && relation_ahead()) parse_trailing_place(query.subject, no_stops);
   }
 
   //! "where did the mug go", "where did I leave the keys": where it is now.

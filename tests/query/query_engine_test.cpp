@@ -329,6 +329,24 @@ TEST_F(ScriptedScene, ARemovedObjectIsAnsweredWithItsRemovalAfterLiveMatches) {
   EXPECT_EQ(ask("list objects").results.size(), 2u) << "lists show live nodes only";
 }
 
+TEST_F(ScriptedScene, YesNoQuestionsAnswerWithTheEvidence) {
+  Answer answer = ask("is there a hammer");
+  ASSERT_TRUE(answer.yes);
+  EXPECT_TRUE(*answer.yes);
+  EXPECT_THAT(ids("is there a hammer"), ElementsAre(hammer_.id));
+  EXPECT_FALSE(*ask("is there a banana").yes);
+  EXPECT_TRUE(*ask("are there any mugs in the kitchen").yes);
+  EXPECT_TRUE(*ask("is the mug still on the kitchen table").yes);
+  // No, and where it is instead: the tape roll was removed from the table.
+  answer = ask("is the tape roll on the kitchen table");
+  EXPECT_FALSE(*answer.yes);
+  ASSERT_EQ(answer.results.size(), 1u);
+  EXPECT_EQ(answer.results[0].state, "removed");
+  EXPECT_TRUE(*ask("is the tape roll on the kitchen table at revision 4").yes);
+  EXPECT_THAT(to_table(ask("is there a hammer")), HasSubstr(": yes, 1 result"));
+  EXPECT_EQ(to_json(ask("is there a banana"))["yes"], false);
+}
+
 TEST_F(ScriptedScene, ListsShowOnlyTheColourAsked) {
   EXPECT_THAT(ids("show me the blue mugs"), ElementsAre(ids("where is the mug").at(0)));
   EXPECT_TRUE(ids("show me the red mugs").empty());

@@ -345,6 +345,22 @@ TEST(QueryParser, PartsOfAThingAfterWithAreDetailsNotPlaces) {
   EXPECT_EQ(to_string(parse(canonical)), canonical);
 }
 
+TEST(QueryParser, YesNoQuestionsAskWhetherANodeFits) {
+  Query query = parse("is there a hammer");
+  EXPECT_EQ(query.form, Form::kAsk);
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"hammer"}));
+  query = parse("are there any mugs in the kitchen?");
+  EXPECT_EQ(query.form, Form::kAsk);
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(query.subject.place->relation, Relation::kIn);
+  query = parse("is the banana still on the shelf");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"banana"}));
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"shelf"}));
+  EXPECT_EQ(to_string(query), "is there banana on shelf");
+  EXPECT_EQ(to_string(parse(to_string(query))), to_string(query));
+}
+
 TEST(QueryParser, WhereDidItGoAsksWhereItIs) {
   Query query = parse("where did the mug go");
   EXPECT_EQ(query.form, Form::kLocate);
