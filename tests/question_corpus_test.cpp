@@ -6,7 +6,7 @@
 // A node's truth is the most frequent truth tag of the detections it was given (as eval's
 // metrics read it). The report prints right answers per form, with the semantic scorer
 // (skipped without the offline models). Issue #17's targets are 95 % over all and 90 % on every
-// form; not met yet (93.7 % over all; how many 89 %, where is with a detail 88 %, hand-written
+// form; not met yet (94.5 % over all; how many 89 %, where is with a detail 88 %, hand-written
 // synonyms 85 %), the test holds what is reached (kOverall, kPerForm) so that no change loses
 // ground, and is to be raised to the targets as they are met.
 #include <gtest/gtest.h>
@@ -37,7 +37,7 @@ namespace fs = std::filesystem;
 
 const fs::path kCorpus = fs::path(LOST3DSG_SOURCE_DIR) / "tests" / "questions";
 //! Right answers reached so far, over all and on every form (issue #17's targets: 0.95, 0.90).
-constexpr double kOverall = 0.93;
+constexpr double kOverall = 0.94;
 constexpr double kPerForm = 0.80;
 
 std::string read_text(const fs::path& path) {
@@ -130,6 +130,10 @@ class QuestionCorpus : public ::testing::Test {
     for (const query::NodeHistory& history : answer.histories) ids.push_back(history.node.id);
     if (!answer.results.empty()) state = answer.results.front().state;
     if (!answer.histories.empty()) state = answer.histories.front().node.state;
+    if (expect.contains("yes")) {
+      got = answer.yes ? (*answer.yes ? "yes" : "no") : "no yes/no";
+      return answer.yes == expect["yes"].get<bool>();
+    }
     if (expect.contains("count")) {
       got = answer.count ? std::to_string(*answer.count) : "no count";
       return answer.count == expect["count"].get<std::int64_t>();

@@ -6,7 +6,7 @@
 For every scene (levels 1-3, seeds 1-3) it runs `lost3dsg sim`, keeps the truth (the corpus test
 checks that the simulator still generates it) and writes questions whose answers the truth
 gives: where is / where was (by label, colour or a detail of the description when look-alikes
-share a label), how many, what is on, removed objects and history. Expected
+share a label), how many, what is on, removed objects, yes/no and history. Expected
 answers name truth ids; the test maps nodes to truths through their detections.
 Deterministic: the same simulator gives the same file.
 """
@@ -132,11 +132,28 @@ class Scene:
                                                 self.supports) == sid]
             self.ask("what is on", "what is on the " + self.objects[sid]["label"],
                      {"set": sorted(on)})
+        # Is there one (yes); is it on its own surface (yes) and on the next one (no)?
+        order = sorted(self.supports)
+        for oid in sorted(live):
+            p = self.phrase(oid, live)
+            if not p:
+                continue
+            self.ask("yes/no", "is there " + p.replace("the ", "a ", 1), {"yes": True})
+            own = surface_of(box_at(self.lines[oid], self.last), self.supports)
+            if own is None or len(order) < 2:
+                continue
+            other = order[(order.index(own) + 1) % len(order)]
+            if self.objects[other]["label"] == self.objects[own]["label"]:
+                continue
+            for sid in (own, other):
+                self.ask("yes/no", "is %s on the %s" % (p, self.objects[sid]["label"]),
+                         {"yes": sid == own})
         for oid in sorted(self.removed):
             label = self.objects[oid]["label"]
             if any(self.objects[i]["label"] == label for i in live):
                 continue
             self.ask("removed", "where is the " + label, {"top": oid, "state": "removed"})
+            self.ask("yes/no", "is there a " + label, {"yes": False})
 
 
 def main():
