@@ -46,6 +46,10 @@ json node_json(const NodeHit& hit) {
                {"description", optional(hit.description)}};
   if (hit.distance) node["distance"] = round3(*hit.distance);
   if (hit.anchor_id) node["anchor_id"] = *hit.anchor_id;
+  if (hit.removal)
+    node["removed"] = {{"revision", hit.removal->revision},
+                       {"seq", optional(hit.removal->seq)},
+                       {"reason", hit.removal->reason}};
   return node;
 }
 
@@ -300,8 +304,10 @@ json to_json(const Answer& answer) {
     case Form::kLocate:
     case Form::kList:
     case Form::kCount:
+    case Form::kAsk:
       for (const NodeHit& hit : answer.results) results.push_back(node_json(hit));
       if (answer.count) out["count"] = *answer.count;
+      if (answer.yes) out["yes"] = *answer.yes;
       break;
     case Form::kHistory:
       for (const NodeHistory& history : answer.histories) {
@@ -363,8 +369,12 @@ std::string to_table(const Answer& answer) {
     case Form::kLocate:
     case Form::kList:
     case Form::kCount:
+    case Form::kAsk:
       if (answer.count) {
         out += ": count " + std::to_string(*answer.count) + "\n";
+      } else if (answer.yes) {
+        out += std::string(": ") + (*answer.yes ? "yes" : "no") + ", " +
+               plural(answer.results.size(), "result") + "\n";
       } else {
         out += ": " + plural(answer.results.size(), "result") + "\n";
       }
@@ -392,6 +402,17 @@ std::string to_table(const Answer& answer) {
                  (anchor.name ? *anchor.name : anchor.label) + " (" + fixed(anchor.score, 3) + ")";
     }
     out += "place read as: " + anchors + "\n";
+  }
+  for (const NodeHit& hit : answer.results) {
+    if (!hit.removal) continue;
+    out += "note: #" + std::to_string(hit.id) + " " + hit.label + " was removed at revision " +
+           std::to_string(hit.removal->revision) +
+           (hit.removal->seq ? " (seq " + std::to_string(*hit.removal->seq) + ")" : "") + ": " +
+           hit.removal->reason;
+    if (hit.surface || hit.room)
+      out += "; last seen " + std::string(hit.surface ? "on " : "in ") +
+             (hit.surface ? hit.surface : hit.room)->display();
+    out += "\n";
   }
   for (const std::string& note : answer.notes) out += "note: " + note + "\n";
   for (const UnmatchedWord& word : answer.unmatched) {

@@ -26,8 +26,14 @@ const Words kBe = {"is", "are", "was", "were"};
 const Words kRevisionWords = {"revision", "rev"};
 const Words kSeqWords = {"seq", "sequence", "frame"};
 const Words kHeadWords = {"head", "now", "present", "latest"};
-const Words kForms = {"where", "what",  "find",    "locate",  "list", "show",
-                      "how",   "count", "history", "changes", "why"};
+// Parts of a thing: after "with", "on the bottom", "near the top", "in it" and "inside" say
+// where a detail is on the thing ("with a barcode sticker on the bottom"), not where the thing
+// is; so does a relation before a colour ("a name written in black marker").
+const Words kParts = {"top",   "bottom", "side",  "sides",  "front", "back",   "lid", "edge",
+                      "rim",   "neck",   "base",  "handle", "cover", "inside", "end", "corner",
+                      "spine", "left",   "right", "middle", "it",    "them"};
+const Words kForms = {"where", "what",    "find",    "locate", "list", "show", "how",
+                      "count", "history", "changes", "why",    "is",   "are"};
 
 struct Unit {
   std::string_view word;
@@ -81,6 +87,12 @@ std::optional<double> number_word(std::string_view word) {
   for (std::size_t i = 0; i < kNumberWords.size(); ++i)
     if (kNumberWords[i] == word) return static_cast<double>(i);
   return std::nullopt;
+}
+
+//! A few common colour words, enough to tell "written in black marker" from "in the kitchen".
+bool colour_word(std::string_view word) {
+  return one_of(word, {"black", "white", "red", "blue", "green", "yellow", "grey", "gray", "brown",
+                       "pink", "orange", "purple", "silver", "gold"});
 }
 
 std::optional<NodeClass> class_word(std::string_view word) {
@@ -138,6 +150,8 @@ bool be_stops(std::string_view word) { return one_of(word, kBe); }
 bool count_stops(std::string_view word) {
   return one_of(word, {"is", "are", "was", "were", "there", "exist", "exists", "do", "does"});
 }
+bool still_stops(std::string_view word) { return word == "still"; }
+bool went_stops(std::string_view word) { return one_of(word, {"go", "went", "end"}); }
 bool why_stops(std::string_view word) {
   return why_kind(word).has_value() || one_of(word, kWhyAuxiliaries);
 }
@@ -191,7 +205,9 @@ class Parser {
     if (word == "where" || word == "where's" || word == "wheres") {
       advance();
       query.form = Form::kLocate;
-      if (word == "where" && !peek_word_in(kBe)) {
+      if (word == "where" && peek_word_in({"did", "does", "do"})) {
+        parse_where_did(query);
+      } else if (word == "where" && !peek_word_in(kBe)) {
         // "(tell me) where the hammer is": the verb comes last.
         const Span verb{peek().span.offset, 0};
         query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
@@ -254,6 +270,8 @@ class Parser {
     } else if (word == "why") {
       advance();
       parse_why(query);
+    } else if (word == "is" || word == "are") {
+      parse_ask(query);
     } else {
       unknown_start(first);
     }
@@ -563,6 +581,19 @@ class Parser {
     return peek_word_in({"next", "close"}) && peek_word("to", 1);
   }
 
+  //! Whether the relation word here names a part of the thing ("on the bottom", "near the
+  //! top", "inside" ending the phrase): in a details clause it is a detail.
+  bool part_ahead() const {
+    std::size_t ahead = 1;
+    if (peek_word("next") || peek_word("close") || (peek_word("on") && peek_word("top", 1)))
+      ++ahead;
+    if (peek_word("of", ahead) || peek_word("to", ahead)) ++ahead;
+    while (peek_word_in(kFillers, ahead) || peek_word_in({"one", "two"}, ahead)) ++ahead;
+    const Token& next = peek(ahead);
+    if (next.kind == TokenKind::kEnd) return peek_word_in({"inside", "in"}, 0) || ahead > 1;
+    return peek_word_in(kParts, ahead) || (next.kind == TokenKind::kWord && colour_word(next.text));
+  }
+
   double parse_distance() {
     const Token& token = peek();
     const std::optional<double> amount = amount_ahead(0);
@@ -630,9 +661,16 @@ class Parser {
     Phrase phrase;
     const std::size_t start = peek().span.offset;
     bool in_details = false;
-    while (peek().kind == TokenKind::kWord) {
+    // A number inside a phrase is a word of it ("the stapler with the LAB 3 label"); only a
+    // time clause ("at seq 3", "5 minutes ago") or a distance ("within 1 m of") is not.
+    while (peek().kind == TokenKind::kWord || peek().kind == TokenKind::kNumber) {
       if (time_clause_ahead()) break;
-      if (relation_ahead()) {
+      if (peek().kind == TokenKind::kNumber) {
+        phrase.words.push_back({peek().text, peek().span});
+        advance();
+        continue;
+      }
+      if (relation_ahead() && !(in_details && part_ahead())) {
         phrase.place = std::make_unique<Place>(parse_place(stops, depth));
         break;
       }
@@ -749,6 +787,29 @@ class Parser {
           token.span, suggestion);
     }
     parse_trailing_place(query.subject, no_stops);
+  }
+
+  //! "is there a hammer", "are there any mugs in the kitchen", "is the banana still on the
+  //! shelf": does a node fit the phrase, its place included.
+  void parse_ask(Query& query) {
+    advance();  // "is" / "are"
+    accept("there");
+    query.form = Form::kAsk;
+    query.subject = parse_subject(still_stops, "is there", "is there a hammer");
+    if (accept("still") && relation_ahead()) parse_trailing_place(query.subject, no_stops);
+  }
+
+  //! "where did the mug go", "where did I leave the keys": where it is now.
+  void parse_where_did(Query& query) {
+    advance();  // "did"
+    if (peek_word_in({"i", "you", "we", "they", "someone"}) &&
+        peek_word_in({"leave", "put", "last", "see", "place", "drop"}, 1)) {
+      advance(), advance();
+      accept("see");
+    }
+    query.subject = parse_subject(went_stops, "where did", "where did the mug go");
+    if (!accept("go") && !accept("end")) accept("went");
+    accept("up");
   }
 
   void parse_count(Query& query) {

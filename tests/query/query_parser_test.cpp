@@ -295,7 +295,6 @@ TEST(QueryParser, ErrorsPointAtTheWordAndSuggestTheNearestForm) {
             "where is the hammer near the desk");
   EXPECT_EQ(pointed("why was the tape stolen"), "stolen");
   EXPECT_EQ(error_of("why was the tape stolen").suggestion(), "why was the tape removed");
-  EXPECT_EQ(error_of("where is the hammer 2").suggestion(), "where is the hammer at revision 2");
   EXPECT_EQ(pointed("where is the mug at revision 3 foo"), "foo");
   EXPECT_EQ(pointed("where is the mug at revision 3 at seq 4"), "at seq 4");
   EXPECT_THAT(error_of("where is the hammer at revision 12.5").what(), HasSubstr("whole number"));
@@ -306,6 +305,69 @@ TEST(QueryParser, ErrorsPointAtTheWordAndSuggestTheNearestForm) {
   EXPECT_EQ(error_of("changes").suggestion(), "changes since revision <n>");
   EXPECT_EQ(error_of("how many are there").suggestion(), "how many mugs are there");
   EXPECT_EQ(pointed("where is it? list rooms"), "list");
+}
+
+TEST(QueryParser, NumbersInsideAPhraseAreWordsOfIt) {
+  Query query = parse("where is the stapler with the LAB 3 label");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"stapler", "lab", "3", "label"}));
+  EXPECT_EQ(query.subject.detail_begin, 1u);
+  EXPECT_FALSE(query.at);
+  EXPECT_EQ(words(parse("where is the hammer 2").subject),
+            (std::vector<std::string>{"hammer", "2"}));
+  // Times and distances are still read as such.
+  query = parse("where was the mug with the LAB 3 label at seq 27");
+  ASSERT_TRUE(query.at);
+  EXPECT_EQ(query.at->kind, TimeRef::Kind::kSeq);
+  EXPECT_EQ(query.at->number, 27);
+  EXPECT_EQ(parse("where is the mug 5 minutes ago").at->kind, TimeRef::Kind::kAgo);
+  query = parse("what is within 1 m of the laptop 3");
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(query.subject.place->relation, Relation::kWithin);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"laptop", "3"}));
+  const std::string canonical = to_string(parse("where is the stapler with the LAB 3 label"));
+  EXPECT_EQ(to_string(parse(canonical)), canonical);
+}
+
+TEST(QueryParser, PartsOfAThingAfterWithAreDetailsNotPlaces) {
+  Query query = parse("where is the cereal box with a barcode sticker on the bottom");
+  EXPECT_FALSE(query.subject.place);
+  EXPECT_EQ(words(query.subject),
+            (std::vector<std::string>{"cereal", "box", "barcode", "sticker", "on", "bottom"}));
+  EXPECT_FALSE(parse("where is the vase with a crack near the neck").subject.place);
+  EXPECT_FALSE(parse("where is the glass with water left inside").subject.place);
+  EXPECT_FALSE(parse("where is the sponge with soap foam on it").subject.place);
+  EXPECT_FALSE(parse("where is the laptop with a name written in black marker").subject.place);
+  // A place after the details is still a place.
+  query = parse("where is the mug with the blue logo on the desk");
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"desk"}));
+  const std::string canonical = to_string(parse("where is the box with a sticker on the bottom"));
+  EXPECT_EQ(to_string(parse(canonical)), canonical);
+}
+
+TEST(QueryParser, YesNoQuestionsAskWhetherANodeFits) {
+  Query query = parse("is there a hammer");
+  EXPECT_EQ(query.form, Form::kAsk);
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"hammer"}));
+  query = parse("are there any mugs in the kitchen?");
+  EXPECT_EQ(query.form, Form::kAsk);
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(query.subject.place->relation, Relation::kIn);
+  query = parse("is the banana still on the shelf");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"banana"}));
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"shelf"}));
+  EXPECT_EQ(to_string(query), "is there banana on shelf");
+  EXPECT_EQ(to_string(parse(to_string(query))), to_string(query));
+}
+
+TEST(QueryParser, WhereDidItGoAsksWhereItIs) {
+  Query query = parse("where did the mug go");
+  EXPECT_EQ(query.form, Form::kLocate);
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"mug"}));
+  query = parse("where did I leave the box of cereal?");
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"box", "cereal"}));
+  EXPECT_EQ(to_string(query), "where is box cereal");
 }
 
 TEST(QueryParser, FormattedErrorsShowACaretUnderTheWord) {
