@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/options.h"
 #include "query/command.h"
 #include "query/phrase_scorer.h"
 
@@ -13,6 +14,7 @@ struct HistoryArgs {
   std::string db;
   std::string phrase;
   query::CommandOptions options;
+  ProfileOptions profile;
 };
 
 }  // namespace
@@ -33,8 +35,10 @@ void add_history_command(CLI::App& app, int& exit_status) {
   command->add_option("--scorer", args->options.scorer, "how phrases are matched")
       ->check(CLI::IsMember(query::scorer_names()))
       ->capture_default_str();
+  args->profile.add_to(*command);
   command->callback([args, &exit_status] {
     exit_status = guarded([&] {
+      args->options.config = args->profile.load();
       return query::run_command(args->db, "history of " + args->phrase, args->options, std::cout,
                                 std::cerr);
     });

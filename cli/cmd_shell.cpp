@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/options.h"
 #include "engine/store/store.h"
 #include "query/phrase_scorer.h"
 #include "query/shell.h"
@@ -24,6 +25,7 @@ struct ShellArgs {
   std::string scorer = "auto";
   bool json = false;
   std::optional<double> now;
+  ProfileOptions profile;
 };
 
 //! Longest input line read from a pipe; the rest of a longer line is skipped (and refused).
@@ -125,11 +127,12 @@ void add_shell_command(CLI::App& app, int& exit_status) {
   command->add_option("--scorer", args->scorer, "how phrases are matched")
       ->check(CLI::IsMember(query::scorer_names()))
       ->capture_default_str();
+  args->profile.add_to(*command);
   command->callback([args, &exit_status] {
     exit_status = guarded([&] {
       std::string fallback;
       const std::unique_ptr<query::PhraseScorer> scorer =
-          query::make_scorer(args->scorer, &fallback);
+          query::make_scorer(args->scorer, &fallback, args->profile.load());
       if (!fallback.empty())
         std::cerr << "lost3dsg: note: matching words lexically, the similarity models are not "
                      "installed ("

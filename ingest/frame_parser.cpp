@@ -219,7 +219,7 @@ std::filesystem::path image_inside(const Reader& owner, const json& value,
   const fs::path relative(owner.string("path"));
   std::error_code error;
   const fs::path folder = fs::weakly_canonical(base_dir.empty() ? "." : base_dir, error);
-  const fs::path resolved = error ? fs::path() : fs::weakly_canonical(folder / relative, error);
+  fs::path resolved = error ? fs::path() : fs::weakly_canonical(folder / relative, error);
   const auto [in_folder, in_resolved] =
       std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end());
   if (relative.empty() || relative.is_absolute() || error || in_folder != folder.end() ||

@@ -2,6 +2,7 @@
 // query/format.h are two renderings of it). Every answer names the revision it answers for.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -14,6 +15,9 @@
 #include "query/phrase_scorer.h"
 
 namespace lost3dsg::query {
+
+//! Scores and distances as answers give them: rounded to 3 decimals.
+inline double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
 
 //! A revision and the frame it follows (the last frame at or before it; none before the first).
 struct RevisionRef {
@@ -66,6 +70,9 @@ struct ObservationRef {
 };
 
 //! One audit event.
+// Its implicit move, of nlohmann::json too, is noexcept; clang-tidy 14 reads the json member's
+// move as throwing.
+// NOLINTNEXTLINE(bugprone-exception-escape)
 struct EventEntry {
   std::int64_t id = 0;
   std::int64_t rev = 0;
@@ -103,6 +110,7 @@ struct NodeAudit {
 };
 
 //! One change of the scene in a revision range, with the node's state right after it.
+// NOLINTNEXTLINE(bugprone-exception-escape): as EventEntry, which it holds.
 struct ChangeEntry {
   EventEntry event;
   std::int64_t node_id = 0;

@@ -60,7 +60,8 @@ int run_command(const std::filesystem::path& db, std::string_view text,
     query_options.at.reset();
   }
   std::string fallback;
-  const std::unique_ptr<PhraseScorer> scorer = make_scorer(options.scorer, &fallback);
+  const std::unique_ptr<PhraseScorer> scorer =
+      make_scorer(options.scorer, &fallback, options.config);
   if (!fallback.empty())
     err << "lost3dsg: note: matching words lexically, the similarity models are not installed ("
         << fallback << ")\n";

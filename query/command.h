@@ -10,6 +10,8 @@
 #include <string>
 #include <string_view>
 
+#include "engine/tracking/update_config.h"
+
 namespace lost3dsg::query {
 
 struct CommandOptions {
@@ -23,6 +25,7 @@ struct CommandOptions {
   //! QueryOptions' defaults (10 and 3).
   std::optional<std::size_t> limit;
   std::string scorer = "auto";  //!< --scorer NAME (query/phrase_scorer.h)
+  UpdateConfig config;          //!< --profile, --config: what the phrase scorer compares with
 };
 
 //! Answers `text` on `db`. Returns 0 (answered; no results is still 0), 1 (the query cannot be

@@ -88,8 +88,6 @@ class StoredVectors : public DescriptionVectors {
 
 // ---- reading ----
 
-double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
-
 using rows::read_box;
 
 //! Reads label, colour, material, description (columns first .. first+3) and the box (the six

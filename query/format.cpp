@@ -10,8 +10,6 @@ namespace {
 
 using nlohmann::json;
 
-double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
-
 template <typename T>
 json optional(const std::optional<T>& value) {
   return value ? json(*value) : json();

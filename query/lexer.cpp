@@ -203,6 +203,113 @@ bool parse_iso8601(std::string_view text, double& unix_seconds) {
   return true;
 }
 
+namespace {
+
+// The number, timestamp or number-led word ("3rd", "10cm") at `at`, appended to `tokens`;
+// returns where it ends.
+std::size_t lex_number(std::string_view text, std::size_t at, std::vector<Token>& tokens) {
+  // A run of number characters; a '.' counts only between digits ("12." ends a sentence).
+  std::size_t end = at;
+  while (end < text.size()) {
+    const char d = text[end];
+    if (d == '.') {
+      if (end + 1 >= text.size() || !is_ascii_digit(text[end + 1])) break;
+    } else if (!is_ascii_digit(d) && !is_ascii_alpha(d) && d != ':' && d != '+' && d != '-') {
+      break;
+    }
+    ++end;
+  }
+  // "2026-12-13 10:00": a date, one space and a time are one timestamp.
+  if (end - at == 10 && looks_like_date(text.substr(at, 10)) && end + 1 < text.size() &&
+      text[end] == ' ' && is_ascii_digit(text[end + 1])) {
+    std::size_t time_end = end + 1;
+    while (time_end < text.size() &&
+           (is_ascii_digit(text[time_end]) || is_ascii_alpha(text[time_end]) ||
+            text[time_end] == ':' || text[time_end] == '+' || text[time_end] == '-' ||
+            (text[time_end] == '.' && time_end + 1 < text.size() &&
+             is_ascii_digit(text[time_end + 1]))))
+      ++time_end;
+    double ignored = 0;
+    if (parse_iso8601(text.substr(at, time_end - at), ignored)) end = time_end;
+  }
+  const std::string_view run = text.substr(at, end - at);
+  const Span span{at, run.size()};
+  std::size_t number_end = 0;
+  while (number_end < run.size() && (is_ascii_digit(run[number_end]) || run[number_end] == '.'))
+    ++number_end;
+  double stamp = 0;
+  if (is_decimal(run)) {
+    tokens.push_back(make_number(run, span));
+  } else if (looks_like_date(run)) {
+    if (!parse_iso8601(run, stamp))
+      throw QueryError(
+          "malformed time '" + std::string(run) + "' (expected e.g. 2026-12-13T10:00:00Z)", span);
+    tokens.push_back({TokenKind::kTimestamp, std::string(run), stamp, false, 0, span});
+  } else {
+    std::string tail;
+    bool alnum_tail = true;
+    for (char d : run.substr(number_end)) {
+      alnum_tail = alnum_tail && (is_ascii_alpha(d) || is_ascii_digit(d));
+      tail += ascii_lower(d);
+    }
+    const std::string_view number = run.substr(0, number_end);
+    if (is_decimal(number) && is_glued_unit(tail)) {
+      tokens.push_back(make_number(number, Span{at, number.size()}));
+      tokens.push_back({TokenKind::kWord, tail, 0, false, 0,
+                        Span{at + number.size(), run.size() - number.size()}});
+    } else if (alnum_tail && number.find('.') == std::string_view::npos) {
+      std::string word;
+      for (char d : run) word += ascii_lower(d);
+      tokens.push_back({TokenKind::kWord, word, 0, false, 0, span});
+    } else {
+      throw QueryError("malformed number '" + std::string(run) + "'", span);
+    }
+  }
+  return end;
+}
+
+// The word at `at` (a letter first), appended to `tokens`; returns where the next token may
+// start.
+std::size_t lex_word(std::string_view text, std::size_t at, std::vector<Token>& tokens) {
+  // Letters and digits; '-', '_' and apostrophes only between them ("t-shirt", "what's").
+  std::string word;
+  std::size_t end = at;
+  std::size_t last_letter_end = at;
+  std::string pending;  // joiners not yet followed by a letter or digit
+  while (end < text.size()) {
+    const CodePoint next = decode_utf8(text, end);
+    if (next.length == 0) break;
+    const CharClass next_kind = classify(next.value);
+    const char d = text[end];
+    if (next_kind == CharClass::kLetter || (next.length == 1 && is_ascii_digit(d))) {
+      word += pending;
+      pending.clear();
+      if (next.length == 1) {
+        word += ascii_lower(d);
+      } else {
+        word += text.substr(end, next.length);
+      }
+      end += next.length;
+      last_letter_end = end;
+    } else if (next_kind == CharClass::kApostrophe || d == '-' || d == '_') {
+      pending += next_kind == CharClass::kApostrophe ? '\'' : d;
+      end += next.length;
+    } else {
+      break;
+    }
+  }
+  tokens.push_back({TokenKind::kWord, word, 0, false, 0, Span{at, last_letter_end - at}});
+  at = last_letter_end;
+  // Trailing joiners ("kids' mug") are dropped.
+  while (at < end) {
+    const CodePoint joiner = decode_utf8(text, at);
+    at += joiner.length;
+  }
+  return at;
+}
+
+}  // namespace
+
 std::vector<Token> tokenize(std::string_view text) {
   if (text.size() > kMaxQueryBytes)
     throw QueryError("query is too long (" + std::to_string(text.size()) + " bytes; at most " +
@@ -231,102 +338,11 @@ std::vector<Token> tokenize(std::string_view text) {
       continue;
     }
     if (is_ascii_digit(c)) {
-      // A run of number characters; a '.' counts only between digits ("12." ends a sentence).
-      std::size_t end = at;
-      while (end < text.size()) {
-        const char d = text[end];
-        if (d == '.') {
-          if (end + 1 >= text.size() || !is_ascii_digit(text[end + 1])) break;
-        } else if (!is_ascii_digit(d) && !is_ascii_alpha(d) && d != ':' && d != '+' && d != '-') {
-          break;
-        }
-        ++end;
-      }
-      // "2026-12-13 10:00": a date, one space and a time are one timestamp.
-      if (end - at == 10 && looks_like_date(text.substr(at, 10)) && end + 1 < text.size() &&
-          text[end] == ' ' && is_ascii_digit(text[end + 1])) {
-        std::size_t time_end = end + 1;
-        while (time_end < text.size() &&
-               (is_ascii_digit(text[time_end]) || is_ascii_alpha(text[time_end]) ||
-                text[time_end] == ':' || text[time_end] == '+' || text[time_end] == '-' ||
-                (text[time_end] == '.' && time_end + 1 < text.size() &&
-                 is_ascii_digit(text[time_end + 1]))))
-          ++time_end;
-        double ignored = 0;
-        if (parse_iso8601(text.substr(at, time_end - at), ignored)) end = time_end;
-      }
-      const std::string_view run = text.substr(at, end - at);
-      const Span span{at, run.size()};
-      std::size_t number_end = 0;
-      while (number_end < run.size() && (is_ascii_digit(run[number_end]) || run[number_end] == '.'))
-        ++number_end;
-      double stamp = 0;
-      if (is_decimal(run)) {
-        tokens.push_back(make_number(run, span));
-      } else if (looks_like_date(run)) {
-        if (!parse_iso8601(run, stamp))
-          throw QueryError(
-              "malformed time '" + std::string(run) + "' (expected e.g. 2026-12-13T10:00:00Z)",
-              span);
-        tokens.push_back({TokenKind::kTimestamp, std::string(run), stamp, false, 0, span});
-      } else {
-        std::string tail;
-        bool alnum_tail = true;
-        for (char d : run.substr(number_end)) {
-          alnum_tail = alnum_tail && (is_ascii_alpha(d) || is_ascii_digit(d));
-          tail += ascii_lower(d);
-        }
-        const std::string_view number = run.substr(0, number_end);
-        if (is_decimal(number) && is_glued_unit(tail)) {
-          tokens.push_back(make_number(number, Span{at, number.size()}));
-          tokens.push_back({TokenKind::kWord, tail, 0, false, 0,
-                            Span{at + number.size(), run.size() - number.size()}});
-        } else if (alnum_tail && number.find('.') == std::string_view::npos) {
-          std::string word;
-          for (char d : run) word += ascii_lower(d);
-          tokens.push_back({TokenKind::kWord, word, 0, false, 0, span});
-        } else {
-          throw QueryError("malformed number '" + std::string(run) + "'", span);
-        }
-      }
-      at = end;
+      at = lex_number(text, at, tokens);
       continue;
     }
     if (kind == CharClass::kLetter) {
-      // Letters and digits; '-', '_' and apostrophes only between them ("t-shirt", "what's").
-      std::string word;
-      std::size_t end = at;
-      std::size_t last_letter_end = at;
-      std::string pending;  // joiners not yet followed by a letter or digit
-      while (end < text.size()) {
-        const CodePoint next = decode_utf8(text, end);
-        if (next.length == 0) break;
-        const CharClass next_kind = classify(next.value);
-        const char d = text[end];
-        if (next_kind == CharClass::kLetter || (next.length == 1 && is_ascii_digit(d))) {
-          word += pending;
-          pending.clear();
-          if (next.length == 1) {
-            word += ascii_lower(d);
-          } else {
-            word += text.substr(end, next.length);
-          }
-          end += next.length;
-          last_letter_end = end;
-        } else if (next_kind == CharClass::kApostrophe || d == '-' || d == '_') {
-          pending += next_kind == CharClass::kApostrophe ? '\'' : d;
-          end += next.length;
-        } else {
-          break;
-        }
-      }
-      tokens.push_back({TokenKind::kWord, word, 0, false, 0, Span{at, last_letter_end - at}});
-      at = last_letter_end;
-      // Trailing joiners ("kids' mug") are dropped.
-      while (at < end) {
-        const CodePoint joiner = decode_utf8(text, at);
-        at += joiner.length;
-      }
+      at = lex_word(text, at, tokens);
       continue;
     }
     std::string shown(text.substr(at, point.length));

@@ -191,90 +191,58 @@ class Parser {
     return time;
   }
 
-  Query parse_query() {
-    Query query;
-    skip_politeness();
-    const Token& first = peek();
-    if (first.kind != TokenKind::kWord) {
-      fail(first.kind == TokenKind::kEnd && first.text.empty()
-               ? "empty query"
-               : "a query starts with where, what, find, list, how many, history, changes or why",
-           first.span, "where is <thing>");
+  // "where is X", "where X is", "where did X go", after the first word `word`.
+  void parse_where(Query& query, const std::string& word) {
+    advance();
+    query.form = Form::kLocate;
+    if (word == "where" && peek_word_in({"did", "does", "do"})) {
+      parse_where_did(query);
+    } else if (word == "where" && !peek_word_in(kBe)) {
+      // "(tell me) where the hammer is": the verb comes last.
+      const Span verb{peek().span.offset, 0};
+      query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
+      if (!peek_word_in(kBe)) fail("expected 'is' or 'was' here", verb, replace(verb, "is"));
+      advance();
+    } else {
+      if (word == "where") advance();
+      query.subject = parse_subject(no_stops, "where is", "where is the red hammer");
     }
-    const std::string word = first.text;
-    if (word == "where" || word == "where's" || word == "wheres") {
-      advance();
-      query.form = Form::kLocate;
-      if (word == "where" && peek_word_in({"did", "does", "do"})) {
-        parse_where_did(query);
-      } else if (word == "where" && !peek_word_in(kBe)) {
-        // "(tell me) where the hammer is": the verb comes last.
-        const Span verb{peek().span.offset, 0};
-        query.subject = parse_subject(be_stops, "where is", "where is the red hammer");
-        if (!peek_word_in(kBe)) fail("expected 'is' or 'was' here", verb, replace(verb, "is"));
-        advance();
-      } else {
-        if (word == "where") advance();
-        query.subject = parse_subject(no_stops, "where is", "where is the red hammer");
-      }
-    } else if (one_of(word, {"find", "locate", "search", "look"})) {
-      advance();
-      if (word == "search" || word == "look") accept("for");
-      query.form = Form::kLocate;
-      query.subject = parse_subject(no_stops, word, "find the red hammer");
-    } else if (word == "what" || word == "what's" || word == "whats") {
-      advance();
-      parse_what(query, word != "what");
-    } else if (word == "list" || word == "show") {
-      advance();
-      // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
-      while (peek_word_in(kFillers)) advance();
-      // "history" starts the history form only as "history of/for": "list history object" is a
-      // list (its canonical text must read back the same, found by the fuzzer). Words the
-      // canonical text drops or moves are looked past: "list history a for x" is x's history,
-      // and "list surfaces history for x" is refused (its canonical text puts the kind last).
-      // A state word before the form word stays first in the canonical text: a list.
-      std::size_t form_at = 0;
-      while (dropped_or_moved_back(form_at)) ++form_at;
-      const bool history =
-          peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
-      const bool changes = peek_word("changes", form_at) && changes_clause_ahead(form_at + 1);
-      if ((history || changes) && form_at > 0) {
-        fail("'" + peek().text + "' before '" + peek(form_at).text +
-                 "' reads as neither a list nor " + (history ? "a history" : "changes") +
-                 ": put the kind after it",
-             peek().span, history ? "history of the " + peek().text : std::string());
-      }
-      if (history) {
-        parse_history(query);
-      } else if (changes) {
-        advance();
-        parse_changes(query);
-      } else {
-        query.form = Form::kList;
-        query.subject = parse_subject(no_stops, "list", "list objects");
-      }
-    } else if (word == "how") {
-      advance();
-      if (!accept("many") && !accept("much"))
-        fail("expected 'many' after 'how'", peek().span, replace(peek().span, "many"));
-      parse_count(query);
-    } else if (word == "count") {
-      advance();
-      parse_count(query);
-    } else if (word == "history") {
+  }
+
+  // "list X", "show me the history of X", "list changes since ...", after "list" or "show".
+  void parse_list(Query& query) {
+    advance();
+    // Fillers never start a phrase's meaning: "show me the history of", "list all changes".
+    while (peek_word_in(kFillers)) advance();
+    // "history" starts the history form only as "history of/for": "list history object" is a
+    // list (its canonical text must read back the same, found by the fuzzer). Words the
+    // canonical text drops or moves are looked past: "list history a for x" is x's history,
+    // and "list surfaces history for x" is refused (its canonical text puts the kind last).
+    // A state word before the form word stays first in the canonical text: a list.
+    std::size_t form_at = 0;
+    while (dropped_or_moved_back(form_at)) ++form_at;
+    const bool history =
+        peek_word("history", form_at) && word_past_movable({"of", "for"}, form_at + 1);
+    const bool changes = peek_word("changes", form_at) && changes_clause_ahead(form_at + 1);
+    if ((history || changes) && form_at > 0) {
+      fail("'" + peek().text + "' before '" + peek(form_at).text +
+               "' reads as neither a list nor " + (history ? "a history" : "changes") +
+               ": put the kind after it",
+           peek().span, history ? "history of the " + peek().text : std::string());
+    }
+    if (history) {
       parse_history(query);
-    } else if (word == "changes" || word == "changed") {
+    } else if (changes) {
       advance();
       parse_changes(query);
-    } else if (word == "why") {
-      advance();
-      parse_why(query);
-    } else if (word == "is" || word == "are") {
-      parse_ask(query);
     } else {
-      unknown_start(first);
+      query.form = Form::kList;
+      query.subject = parse_subject(no_stops, "list", "list objects");
     }
+  }
+
+  // What may follow any form: time clauses, a place after the time, "please"; then the end.
+  void parse_ending(Query& query) {
     parse_time_clauses(query);
     // A place may also follow the time: "where was the mug at revision 3 on the desk".
     if (query.at && relation_ahead() &&
@@ -297,6 +265,53 @@ class Parser {
            rest.kind == TokenKind::kNumber ? replace(Span{rest.span.offset, 0}, "at revision")
                                            : std::string());
     }
+  }
+
+  Query parse_query() {
+    Query query;
+    skip_politeness();
+    const Token& first = peek();
+    if (first.kind != TokenKind::kWord) {
+      fail(first.kind == TokenKind::kEnd && first.text.empty()
+               ? "empty query"
+               : "a query starts with where, what, find, list, how many, history, changes or why",
+           first.span, "where is <thing>");
+    }
+    const std::string word = first.text;
+    if (word == "where" || word == "where's" || word == "wheres") {
+      parse_where(query, word);
+    } else if (one_of(word, {"find", "locate", "search", "look"})) {
+      advance();
+      if (word == "search" || word == "look") accept("for");
+      query.form = Form::kLocate;
+      query.subject = parse_subject(no_stops, word, "find the red hammer");
+    } else if (word == "what" || word == "what's" || word == "whats") {
+      advance();
+      parse_what(query, word != "what");
+    } else if (word == "list" || word == "show") {
+      parse_list(query);
+    } else if (word == "how") {
+      advance();
+      if (!accept("many") && !accept("much"))
+        fail("expected 'many' after 'how'", peek().span, replace(peek().span, "many"));
+      parse_count(query);
+    } else if (word == "count") {
+      advance();
+      parse_count(query);
+    } else if (word == "history") {
+      parse_history(query);
+    } else if (word == "changes" || word == "changed") {
+      advance();
+      parse_changes(query);
+    } else if (word == "why") {
+      advance();
+      parse_why(query);
+    } else if (word == "is" || word == "are") {
+      parse_ask(query);
+    } else {
+      unknown_start(first);
+    }
+    parse_ending(query);
     return query;
   }
 
@@ -500,13 +515,10 @@ class Parser {
     } else if (peek_word("time")) {
       advance();
       const Token& value = peek();
-      if (value.kind == TokenKind::kTimestamp) {
-        time.seconds = value.number;
-      } else if (value.kind == TokenKind::kNumber) {
-        time.seconds = value.number;
-      } else {
+      if (value.kind != TokenKind::kTimestamp && value.kind != TokenKind::kNumber) {
         fail("expected Unix seconds or 2026-12-13T10:00:00Z after 'time'", value.span);
       }
+      time.seconds = value.number;
       time.kind = TimeRef::Kind::kStamp;
       time.text = value.text;
       advance();
@@ -590,7 +602,9 @@ class Parser {
     if (peek_word("of", ahead) || peek_word("to", ahead)) ++ahead;
     while (peek_word_in(kFillers, ahead) || peek_word_in({"one", "two"}, ahead)) ++ahead;
     const Token& next = peek(ahead);
-    if (next.kind == TokenKind::kEnd) return peek_word_in({"inside", "in"}, 0) || ahead > 1;
+    // A relation word that ends the query is a detail ("with a crack inside", "with tion near
+    // to"): whatever fillers stood between, which the canonical text drops (found by the fuzzer).
+    if (next.kind == TokenKind::kEnd) return true;
     return peek_word_in(kParts, ahead) || (next.kind == TokenKind::kWord && colour_word(next.text));
   }
 
@@ -677,6 +691,9 @@ class Parser {
       const Token& token = peek();
       const std::string& word = token.text;
       if (stops(word)) break;
+      // "ago" only ends a time: as a word of a phrase, the canonical text, which moves a phrase's
+      // kind word last ("1 minute thing ago" -> "1 minute ago thing"), could read as a time.
+      if (word == "ago") fail("'ago' ends a time, as in '5 minutes ago'", token.span);
       if (one_of(word, kFillers)) {
         advance();
         continue;
@@ -881,6 +898,7 @@ class Parser {
         suggestion = replace(last->span, "removed");
         static const std::vector<std::string_view> kinds = [] {
           std::vector<std::string_view> words;
+          words.reserve(std::size(kWhyKinds));
           for (const KindWord& entry : kWhyKinds) words.push_back(entry.word);
           return words;
         }();

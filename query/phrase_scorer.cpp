@@ -418,12 +418,17 @@ const std::vector<std::string>& scorer_names() {
   return names;
 }
 
-std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback) {
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback,
+                                          const UpdateConfig& config) {
+  const auto semantic = [&] {
+    return std::make_unique<SemanticScorer>(SimilarityModels::from_config(config.models),
+                                            lsf_options(config.lsf));
+  };
   if (name == "lexical") return std::make_unique<LexicalScorer>();
-  if (name == "semantic") return std::make_unique<SemanticScorer>(SimilarityModels::load_default());
+  if (name == "semantic") return semantic();
   if (name == "auto") {
     try {
-      return std::make_unique<SemanticScorer>(SimilarityModels::load_default());
+      return semantic();
     } catch (const std::runtime_error& error) {
       if (fallback != nullptr) *fallback = error.what();
       return std::make_unique<LexicalScorer>();

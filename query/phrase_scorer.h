@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/tracking/update_config.h"
 #include "query/ast.h"
 
 namespace lost3dsg::query {
@@ -131,7 +132,10 @@ const std::vector<std::string>& scorer_names();
 //! the lexical one, with the reason in `fallback` (when not null). Throws std::invalid_argument
 //! for an unknown name, std::runtime_error naming the missing file when "semantic" finds no
 //! installed model.
-std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback = nullptr);
+//! The semantic scorer compares with the similarity options and models of `config` (a profile,
+//! --config): `lsf` (semantics, colour metric) and `models` (the sentence model).
+std::unique_ptr<PhraseScorer> make_scorer(std::string_view name, std::string* fallback = nullptr,
+                                          const UpdateConfig& config = {});
 
 //! The normal form LexicalScorer compares words in ("Mugs" -> "mug", "wooden" -> "wood"); plural-
 //! only nouns stay as they are ("scissors", "glasses").

@@ -272,8 +272,8 @@ class SemanticPhrase : public PreparedPhrase {
 
 }  // namespace
 
-SemanticScorer::SemanticScorer(SimilarityModels models)
-    : models_(std::move(models)), options_(LsfOptions::ours()) {}
+SemanticScorer::SemanticScorer(SimilarityModels models, LsfOptions options)
+    : models_(std::move(models)), options_(options) {}
 
 std::unique_ptr<PreparedPhrase> SemanticScorer::prepare(const Phrase& phrase) const {
   return std::make_unique<SemanticPhrase>(phrase, models_, options_);

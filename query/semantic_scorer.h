@@ -18,7 +18,9 @@ class SemanticScorer : public PhraseScorer {
  public:
   //! `models` parts may be absent: without word vectors labels and materials fall back to
   //! WordNet alone (or drop out), without a sentence encoder details are matched as words.
-  explicit SemanticScorer(SimilarityModels models);
+  //! `options`: how terms and colours compare (semantics, colour metric); its weights are not
+  //! used (the phrase's components have their own, docs/query-language.md).
+  explicit SemanticScorer(SimilarityModels models, LsfOptions options = LsfOptions::ours());
 
   std::string name() const override { return "semantic"; }
   std::unique_ptr<PreparedPhrase> prepare(const Phrase& phrase) const override;

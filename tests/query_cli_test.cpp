@@ -73,6 +73,42 @@ TEST_F(QueryCli, TheDefaultScorerSaysWhichItUsed) {
       << scorer << ": " << result.err;
 }
 
+// --profile and --config, the common options of docs/export-format.md: the phrase scorer
+// compares colours and terms as that configuration says; a bad one is refused naming the key.
+TEST_F(QueryCli, QueryHistoryAndShellTakeAProfileAndAConfig) {
+  testing::write_file(dir_ / "rgb.json", R"({"lsf": {"colour_metric": "rgb"}})");
+  testing::write_file(dir_ / "cielab.json", R"({"lsf": {"colour_metric": "cielab"}})");
+  testing::write_file(dir_ / "typo.json", R"({"lsf": {"colour_metrik": "rgb"}})");
+  const std::string text = quoted("where is the crimson hammer");
+  const auto score = [&](const std::string& config) {
+    const auto result = run_lost3dsg("query " + quoted(db()) + " " + text + " --json --config " +
+                                     quoted((dir_ / config).string()));
+    EXPECT_EQ(result.status, 0) << result.err;
+    const nlohmann::json answer = nlohmann::json::parse(result.out);
+    return std::pair(
+        answer["scorer"].get<std::string>(),
+        answer["results"].empty() ? -1.0 : answer["results"][0]["score"].get<double>());
+  };
+  const auto [scorer, rgb] = score("rgb.json");
+  const double cielab = score("cielab.json").second;
+  if (scorer == "semantic") {
+    EXPECT_NE(rgb, cielab) << "the colour metric reaches the scorer";
+  }
+
+  EXPECT_EQ(query("where is the red hammer", "--profile paper").status, 0);
+  EXPECT_EQ(
+      run_lost3dsg("history " + quoted(db()) + " hammer --scorer lexical --profile paper").status,
+      0);
+  EXPECT_EQ(shell(".help\n", "--profile paper").status, 0);
+  const auto typo =
+      query("where is the red hammer", "--config " + quoted((dir_ / "typo.json").string()));
+  EXPECT_EQ(typo.status, 1);
+  EXPECT_THAT(typo.err, HasSubstr("colour_metrik"));
+  const auto unknown = query("where is the red hammer", "--profile fancy");
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_THAT(unknown.err, HasSubstr("unknown profile \"fancy\""));
+}
+
 TEST_F(QueryCli, NothingFoundIsStillSuccess) {
   const auto result = query("what is on the sofa", "--json");
   EXPECT_EQ(result.status, 0) << result.err;

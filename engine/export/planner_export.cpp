@@ -256,6 +256,7 @@ void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budg
   std::size_t total = base + (plans.empty() ? 0 : plans.size() - 1);  // the commas between
   for (RoomPlan& plan : plans) total += plan.cost(plan.view, context);
   std::vector<RoomPlan*> order;
+  order.reserve(plans.size());
   for (RoomPlan& plan : plans) order.push_back(&plan);
   std::stable_sort(order.begin(), order.end(), [](const RoomPlan* a, const RoomPlan* b) {
     return a->relevance < b->relevance;

@@ -236,9 +236,9 @@ std::string read_version(const json& file) {
   if (!file.contains("SPARK_DSG_header")) return "1.0.0";
   const std::string where = "SPARK_DSG_header.version";
   const json& version = member(file["SPARK_DSG_header"], "version", "SPARK_DSG_header");
-  const std::string text = std::to_string(unsigned_member(version, "major", where)) + "." +
-                           std::to_string(unsigned_member(version, "minor", where)) + "." +
-                           std::to_string(unsigned_member(version, "patch", where));
+  std::string text = std::to_string(unsigned_member(version, "major", where)) + "." +
+                     std::to_string(unsigned_member(version, "minor", where)) + "." +
+                     std::to_string(unsigned_member(version, "patch", where));
   if (version["major"] != 1) refuse(where, text + ": only spark_dsg 1.x files are read");
   return text;
 }

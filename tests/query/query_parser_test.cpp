@@ -320,6 +320,14 @@ TEST(QueryParser, NumbersInsideAPhraseAreWordsOfIt) {
   EXPECT_EQ(query.at->kind, TimeRef::Kind::kSeq);
   EXPECT_EQ(query.at->number, 27);
   EXPECT_EQ(parse("where is the mug 5 minutes ago").at->kind, TimeRef::Kind::kAgo);
+  // Found by the fuzzer: "ago" in a phrase whose kind word the canonical text moves last
+  // ("1 minute thing ago" -> "1 minute ago thing") read back as a time. It only ends a time.
+  EXPECT_THAT(error_of("where is the haermm 1 minute thing ago").what(),
+              HasSubstr("'ago' ends a time"));
+  // And a relation word ending a "with" clause is a detail, with or without the fillers after it
+  // ("near to"), which the canonical text drops.
+  EXPECT_EQ(to_string(parse("list mugs with handles near to")),
+            to_string(parse("list mugs with handles near")));
   query = parse("what is within 1 m of the laptop 3");
   ASSERT_TRUE(query.subject.place);
   EXPECT_EQ(query.subject.place->relation, Relation::kWithin);
