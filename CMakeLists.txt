@@ -41,6 +41,8 @@ add_custom_command(
   DEPENDS ${LOST3DSG_MIGRATIONS} ${CMAKE_SOURCE_DIR}/cmake/embed_migrations.cmake
   COMMENT "Embedding schema migrations"
   VERBATIM)
+# Generated code is not ours to lint: the clang-tidy gate's unity files leave it out.
+set_source_files_properties(${LOST3DSG_MIGRATIONS_CPP} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # engine: the one library, built from rooms (engine/<room>/, docs/architecture.md) so that each
 # builds and tests on its own and links only what it uses. engine/<room>/*.cpp becomes

@@ -3,7 +3,8 @@
 # Idempotent: a second run installs nothing, fetches nothing and rebuilds only what changed.
 #   ./setup.sh                 install packages (if missing), fetch models, build into ./build
 # Environment: LOST3DSG_DATA (model folder, default ./data), BUILD_DIR (default ./build),
-#              BUILD_TYPE (default RelWithDebInfo), SKIP_MODELS=1 (no model fetch).
+#              BUILD_TYPE (default RelWithDebInfo), SKIP_MODELS=1 (no model fetch),
+#              LOST3DSG_EXTRA_PACKAGES (more Debian packages, e.g. clang-tidy for its gate).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -17,6 +18,8 @@ packages=(
   # the formatting gate (tests/format_test.sh)
   clang-format
 )
+read -r -a extra_packages <<<"${LOST3DSG_EXTRA_PACKAGES:-}"
+packages+=("${extra_packages[@]}")
 
 missing=()
 for p in "${packages[@]}"; do

@@ -91,3 +91,9 @@ set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 
 # Formatting (docs/architecture.md, "Gates"): every C++ file is as clang-format writes it.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh ${CMAKE_SOURCE_DIR})
+
+# clang-tidy (docs/architecture.md, "Gates"): .clang-tidy's short list over the rooms; skipped
+# where clang-tidy is not installed, required in CI (.ci/run). The longest test: it starts first.
+add_test(NAME clang_tidy COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tidy_test.sh ${CMAKE_SOURCE_DIR}
+                                 ${CMAKE_BINARY_DIR}/tidy)
+set_tests_properties(clang_tidy PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 1800 COST 10000)
