@@ -14,6 +14,7 @@
 #include <unsupported/Eigen/SpecialFunctions>
 
 #include "engine/base/data_dir.h"
+#include "engine/base/hash.h"
 #include "engine/base/mapped_file.h"
 #include "engine/embedding/onnx_weights.h"
 #include "engine/embedding/q4_kernel.h"
@@ -73,12 +74,6 @@ static_assert(sizeof(TensorEntry) == 80);
 uint64_t payload_bytes(TensorType type, uint64_t rows, uint64_t cols) {
   return type == TensorType::kF32 ? rows * cols * sizeof(float)
                                   : rows / kQ4Tile * (cols / kQ4Block) * kQ4TileBlockBytes;
-}
-
-uint64_t fnv1a(const void* data, size_t size, uint64_t hash = 0xcbf29ce484222325ULL) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < size; ++i) hash = (hash ^ bytes[i]) * 0x100000001b3ULL;
-  return hash;
 }
 
 uint64_t metadata_checksum(const FileHeader& header, const char* table, const char* vocab) {

@@ -17,6 +17,7 @@
 #include <stdexcept>
 
 #include "engine/base/data_dir.h"
+#include "engine/base/hash.h"
 #include "engine/base/mapped_file.h"
 #include "engine/base/text.h"
 
@@ -35,15 +36,6 @@ constexpr double kUnitTolerance = 1e-4;
 
 [[noreturn]] void fail(const std::filesystem::path& file, const std::string& what) {
   throw std::runtime_error(file.string() + ": " + what);
-}
-
-std::uint64_t hash_word(std::string_view word) {
-  std::uint64_t h = 14695981039346656037ull;  // FNV-1a
-  for (unsigned char c : word) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
 }
 
 bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
@@ -148,7 +140,7 @@ struct WordVectors::Impl {
 
   const Row* find_row(std::string_view word) const {
     if (slot_table.empty()) return nullptr;
-    const std::uint64_t hash = hash_word(word);
+    const std::uint64_t hash = fnv1a(word);
     const auto tag = static_cast<std::uint32_t>(hash);
     const std::size_t mask = slot_table.size() - 1;
     for (std::size_t slot = slot_of(hash);; slot = (slot + 1) & mask) {
@@ -177,7 +169,7 @@ struct WordVectors::Impl {
     for (std::size_t i = 0; i < rows.size(); ++i) {
       Row& row = rows[i];
       const std::string_view word = word_of(row);
-      const std::uint64_t hash = hash_word(word);
+      const std::uint64_t hash = fnv1a(word);
       row.hash = static_cast<std::uint32_t>(hash);
       std::size_t slot = slot_of(hash);
       bool repeated = false;
@@ -371,8 +363,8 @@ constexpr std::uint32_t kIndexVersion = 1;
 std::uint64_t fingerprint_of(std::string_view bytes) {
   constexpr std::size_t kEdge = 64 * 1024;
   const std::size_t edge = std::min(bytes.size(), kEdge);
-  return hash_word(bytes.substr(0, edge)) ^
-         std::rotl(hash_word(bytes.substr(bytes.size() - edge)), 1) ^ bytes.size();
+  return fnv1a(bytes.substr(0, edge)) ^ std::rotl(fnv1a(bytes.substr(bytes.size() - edge)), 1) ^
+         bytes.size();
 }
 
 // Maps impl.file and its index; false (and nothing changed) when the index is missing or does

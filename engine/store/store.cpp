@@ -5,6 +5,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "engine/base/hash.h"
 #include "engine/similarity/sqlite_functions.h"
 #include "engine/store/migrations.h"
 #include "engine/store/rows.h"
@@ -115,9 +116,7 @@ void Store::set_every_mode(Mode mode) {
 bool Store::record_dead_letter(const DeadLetter& letter) {
   const std::string_view kept = letter.line.substr(0, kMaxDeadLetterBytes);
   const std::size_t line_bytes = std::max(letter.line_bytes, letter.line.size());
-  std::uint64_t hash = 14695981039346656037ull;  // FNV-1a of what is kept, then of the length
-  for (const unsigned char c : kept) hash = (hash ^ c) * 1099511628211ull;
-  hash = (hash ^ line_bytes) * 1099511628211ull;
+  const std::uint64_t hash = fnv1a(&line_bytes, sizeof line_bytes, fnv1a(kept));
   char hash_hex[17];
   std::snprintf(hash_hex, sizeof hash_hex, "%016llx", static_cast<unsigned long long>(hash));
   auto stmt = db_.prepare_cached(
