@@ -337,6 +337,20 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
   return frame;
 }
 
+// A map line names each room and each surface once: a later line replaces them by name
+// (docs/ingest-format.md), so two of one name in a line have no meaning.
+template <typename Named>
+void reject_repeated_name(const std::vector<Named>& earlier, const std::string& field,
+                          const std::string& name, const char* what) {
+  for (std::size_t i = 0; i < earlier.size(); ++i) {
+    if (earlier[i].name == name) {
+      reject(field, name,
+             std::string("names the same ") + what + " as entry " + std::to_string(i) +
+                 " of this line (each name once per map line)");
+    }
+  }
+}
+
 MapUpdate parse_map(const Reader& line) {
   MapUpdate map;
   if (line.find("rooms")) {
@@ -346,6 +360,7 @@ MapUpdate parse_map(const Reader& line) {
       Reader room(require_object(rooms[i], path), path);
       std::string name = room.string("name");
       if (name.empty()) reject(room.field("name"), name, "must be non-empty");
+      reject_repeated_name(map.rooms, room.field("name"), name, "room");
       map.rooms.push_back({name, room.box()});
     }
   }
@@ -356,6 +371,7 @@ MapUpdate parse_map(const Reader& line) {
       Reader surface(require_object(surfaces[i], path), path);
       std::string name = surface.string("name");
       if (name.empty()) reject(surface.field("name"), name, "must be non-empty");
+      reject_repeated_name(map.surfaces, surface.field("name"), name, "surface");
       map.surfaces.push_back(
           {name, surface.optional_string("label").value_or(name), surface.box()});
     }

@@ -585,16 +585,21 @@ class Parser {
   }
 
   // ---- phrases ----
-  bool relation_ahead() const {
-    if (peek_word_in({"on", "onto", "upon", "in", "inside", "into", "within", "near", "nearby",
-                      "beside", "by", "under", "below", "beneath", "underneath", "above", "over",
-                      "atop"}))
+  bool relation_ahead(std::size_t ahead = 0) const {
+    if (peek_word_in(
+            {"on", "onto", "upon", "in", "inside", "into", "within", "near", "nearby", "beside",
+             "by", "under", "below", "beneath", "underneath", "above", "over", "atop"},
+            ahead))
       return true;
-    return peek_word_in({"next", "close"}) && peek_word("to", 1);
+    return peek_word_in({"next", "close"}, ahead) && peek_word("to", ahead + 1);
   }
 
+  //! Whether a place, not a time clause ("in seq 2"), starts here.
+  bool place_ahead() const { return relation_ahead() && !time_clause_ahead(); }
+
   //! Whether the relation word here names a part of the thing ("on the bottom", "near the
-  //! top", "inside" ending the phrase): in a details clause it is a detail.
+  //! top", "inside" ending the phrase, "in" before the thing's place as in "with cables in under
+  //! the desk"): in a details clause it is a detail.
   bool part_ahead() const {
     std::size_t ahead = 1;
     if (peek_word("next") || peek_word("close") || (peek_word("on") && peek_word("top", 1)))
@@ -605,6 +610,10 @@ class Parser {
     // A relation word that ends the query is a detail ("with a crack inside", "with tion near
     // to"): whatever fillers stood between, which the canonical text drops (found by the fuzzer).
     if (next.kind == TokenKind::kEnd) return true;
+    // A relation word right before another is a detail too: the canonical text writes "inside"
+    // as "in", which is no part, so "with in inside the box" must read as "with in in the box"
+    // does (found by the fuzzer).
+    if (relation_ahead(ahead)) return true;
     return peek_word_in(kParts, ahead) || (next.kind == TokenKind::kWord && colour_word(next.text));
   }
 
@@ -813,7 +822,7 @@ class Parser {
     accept("there");
     query.form = Form::kAsk;
     query.subject = parse_subject(still_stops, "is there", "is there a hammer");
-    if (accept("still") && relation_ahead()) parse_trailing_place(query.subject, no_stops);
+    if (accept("still") && place_ahead()) parse_trailing_place(query.subject, no_stops);
   }
 
   //! "where did the mug go", "where did I leave the keys": where it is now.
@@ -841,7 +850,7 @@ class Parser {
                peek_word_in({"see", "know"}, 2)) {
       advance(), advance(), advance();
     }
-    if (relation_ahead()) parse_trailing_place(query.subject, count_stops);
+    if (place_ahead()) parse_trailing_place(query.subject, count_stops);
   }
 
   void parse_history(Query& query) {

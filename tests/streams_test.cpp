@@ -159,23 +159,35 @@ TEST(Streams, ASecondWriterIsRefusedNamingTheHolderOrWaitsForIt) {
   EXPECT_EQ(query_int(db, "SELECT count(*) FROM revisions"), 1);
 }
 
-// A line the store refuses (two rooms of one name break the unique names) is a dead letter like a
-// malformed one, and the frames after it are applied: no line stops the stream for good.
+// A line the store refuses is a dead letter like a malformed one, and the frames after it are
+// applied: no line stops the stream for good. Two rooms of one name once broke the store's unique
+// names; the parser now refuses them with the field, and a trigger stands in for the store.
 TEST(Streams, ALineTheStoreRefusesIsADeadLetterAndTheStreamGoesOn) {
   TempDir dir;
   const std::string twins =
       R"({"type": "map", "rooms": [{"name": "lab", "min": [0, 0, 0], "max": [3, 5, 3]},)"
       R"( {"name": "lab", "min": [3, 0, 0], "max": [6, 5, 3]}]})";
   testing::write_file(dir / "stream.jsonl",
-                      join({frame(1, "a", "", kMug), twins, frame(2, "a", "", kMug)}));
+                      join({frame(1, "a", "", kMug), twins, kMap, frame(2, "a", "", kMug)}));
   const auto db = dir / "scene.db";
+  {
+    Store store = Store::open(db, OpenMode::kCreate);
+    store.db().exec(
+        "CREATE TRIGGER refuse_rooms BEFORE INSERT ON nodes WHEN NEW.layer = 'room' "
+        "BEGIN SELECT RAISE(ABORT, 'rooms refused by the test'); END");
+  }
   auto ingest = run_lost3dsg("ingest " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
-  EXPECT_EQ(ingest.status, 1) << "a rejected line";
-  EXPECT_THAT(ingest.err, HasSubstr("line 2: could not be applied: "));
+  EXPECT_EQ(ingest.status, 1) << "rejected lines";
+  EXPECT_THAT(ingest.err, HasSubstr("line 2: rooms[1].name: names the same room as entry 0"));
+  EXPECT_THAT(ingest.err, HasSubstr("line 3: could not be applied: "));
   EXPECT_EQ(query_int(db, kFrameRevisions), 2);
   EXPECT_EQ(query_int(db,
                       "SELECT count(*) FROM dead_letters WHERE line_no = 2 AND error LIKE "
-                      "'%UNIQUE constraint failed%'"),
+                      "'%rooms[1].name%'"),
+            1);
+  EXPECT_EQ(query_int(db,
+                      "SELECT count(*) FROM dead_letters WHERE line_no = 3 AND error LIKE "
+                      "'%rooms refused by the test%'"),
             1);
   EXPECT_EQ(query_int(db, "SELECT count(*) FROM nodes WHERE layer = 'room'"), 0)
       << "the refused map changed nothing";

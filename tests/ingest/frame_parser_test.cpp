@@ -232,6 +232,8 @@ INSTANTIATE_TEST_SUITE_P(
         RejectionCase{"ConfidenceRange", frame_with(R"(, "detections": [{"label": "a", "min": [0,0,0], "max": [1,1,1], "confidence": 1.5}])"), "detections[0].confidence", "[0, 1]"},
         RejectionCase{"BadLayer", frame_with(R"(, "detections": [{"label": "a", "min": [0,0,0], "max": [1,1,1], "layer": "room"}])"), "detections[0].layer", "support"},
         RejectionCase{"RoomWithoutName", R"({"type": "map", "rooms": [{"min": [0,0,0], "max": [1,1,1]}]})", "rooms[0].name", "required"},
+        RejectionCase{"RoomNamedTwice", R"({"type": "map", "rooms": [{"name": "hall", "min": [0,0,0], "max": [1,1,1]}, {"name": "hall", "min": [2,0,0], "max": [3,1,1]}]})", "rooms[1].name", "same room as entry 0"},
+        RejectionCase{"SurfaceNamedTwice", R"({"type": "map", "surfaces": [{"name": "desk", "min": [0,0,0], "max": [1,1,1]}, {"name": "shelf", "min": [0,0,0], "max": [1,1,1]}, {"name": "desk", "min": [2,0,0], "max": [3,1,1]}]})", "surfaces[2].name", "same surface as entry 0"},
         RejectionCase{"RoomBadBox", R"({"type": "map", "rooms": [{"name": "k", "min": [0,0,0], "max": [1,-1,1]}]})", "rooms[0].max", "below min"},
         RejectionCase{"ModeLineBad", R"({"type": "mode", "mode": 1})", "mode", "string"}),
     [](const auto& info) { return info.param.name; });

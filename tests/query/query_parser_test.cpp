@@ -351,6 +351,17 @@ TEST(QueryParser, PartsOfAThingAfterWithAreDetailsNotPlaces) {
   EXPECT_EQ(words(query.subject.place->anchor), (std::vector<std::string>{"desk"}));
   const std::string canonical = to_string(parse("where is the box with a sticker on the bottom"));
   EXPECT_EQ(to_string(parse(canonical)), canonical);
+  // A relation word right before the thing's place is a detail ("in" of "cables in"), whether
+  // the place begins with "inside" (a part word) or with "in", which the canonical text writes
+  // for both (found by the fuzzer).
+  query = parse("where is the box with cables in under the desk");
+  ASSERT_TRUE(query.subject.place);
+  EXPECT_EQ(query.subject.place->relation, Relation::kUnder);
+  EXPECT_EQ(words(query.subject), (std::vector<std::string>{"box", "cables", "in"}));
+  EXPECT_EQ(to_string(parse("where is the mug with in x with in inside y")),
+            to_string(parse("where is the mug with in x with in in y")));
+  const std::string found = to_string(parse("where is the mug with in x with in inside y"));
+  EXPECT_EQ(to_string(parse(found)), found);
 }
 
 TEST(QueryParser, YesNoQuestionsAskWhetherANodeFits) {
@@ -400,7 +411,9 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
   for (const char* text :
        {"how many mugs on the table are there in the kitchen",
         "changes since 2026-12-13 10:00 until revision 20", "where is the mug 0.1 minutes ago",
-        "list objects at time 12.25", "what is within 0.3 m of the mug on the desk at head"}) {
+        "list objects at time 12.25", "what is within 0.3 m of the mug on the desk at head",
+        // Found by the fuzzer: "in seq 2" after a count is its time, not a place named "seq 2".
+        "how many mugs in seq 2", "is the mug still in seq 2"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }
