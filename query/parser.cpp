@@ -26,6 +26,9 @@ const Words kBe = {"is", "are", "was", "were"};
 const Words kRevisionWords = {"revision", "rev"};
 const Words kSeqWords = {"seq", "sequence", "frame"};
 const Words kHeadWords = {"head", "now", "present", "latest"};
+// Words that start a time before "seq N" or "revision N": every word a place "in" may be said
+// with, since the canonical text writes them all "in" ("within seq 1" would read back as a time).
+const Words kDuring = {"in", "during", "inside", "into", "within"};
 // Parts of a thing: after "with", "on the bottom", "near the top", "in it" and "inside" say
 // where a detail is on the thing ("with a barcode sticker on the bottom"), not where the thing
 // is; so does a relation before a colour ("a name written in black marker").
@@ -467,8 +470,7 @@ class Parser {
 
   bool time_clause_ahead() const {
     if (peek_word("at") || (peek_word("as") && peek_word("of", 1))) return true;
-    if (peek_word_in({"in", "during"}) &&
-        peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&
+    if (peek_word_in(kDuring) && peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&
         peek(2).kind == TokenKind::kNumber)
       return true;
     if (peek(0).kind == TokenKind::kTimestamp) return true;
@@ -561,7 +563,8 @@ class Parser {
     } else if (peek_word("as")) {
       advance(), advance();
       time = parse_reference("as of");
-    } else if (accept("in") || accept("during")) {
+    } else if (peek_word_in(kDuring)) {
+      advance();
       time = parse_reference("in");
     } else if (accept("now") || accept("currently")) {
       time.kind = TimeRef::Kind::kHead;

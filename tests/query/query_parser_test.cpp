@@ -413,7 +413,9 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
         "changes since 2026-12-13 10:00 until revision 20", "where is the mug 0.1 minutes ago",
         "list objects at time 12.25", "what is within 0.3 m of the mug on the desk at head",
         // Found by the fuzzer: "in seq 2" after a count is its time, not a place named "seq 2".
-        "how many mugs in seq 2", "is the mug still in seq 2"}) {
+        "how many mugs in seq 2", "is the mug still in seq 2",
+        // ... and "within seq 1", which the canonical text wrote as the place "in seq 1".
+        "is there a mug within seq 1"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }
