@@ -10,7 +10,9 @@ namespace lost3dsg {
 //! Returns, per row, the column it is paired with (nullopt: unpaired). No column is used twice,
 //! only allowed cells are paired, and the total utility of the pairs is maximal (utilities are
 //! meant to be positive: a pair of utility <= 0 is no better than none). Every row has the same
-//! number of columns. O(rows^2 x max(rows, columns)).
+//! number of columns. Rows and columns joined by allowed cells are solved apart, each such
+//! component by the Hungarian method in O(small^2 x large) of its sides: the cost is that of the
+//! gated pairs, not of the whole matrix.
 std::vector<std::optional<std::size_t>> assign_one_to_one(
     const std::vector<std::vector<std::optional<double>>>& utility);
 

@@ -1,6 +1,7 @@
 #include "engine/tracking/node_index.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -19,10 +20,16 @@ void erase_value(std::vector<std::size_t>& values, std::size_t value) {
 
 }  // namespace
 
-// 21 bits per axis: +-1,048,576 cells, +-1,000 km at 1 m cells.
+// 21 bits per axis: +-1,048,576 cells, +-1,000 km at 1 m cells (the parser bounds every
+// coordinate to 1e6 m), so a key gives its coordinates back.
 std::int64_t NodeIndex::key(std::int64_t x, std::int64_t y, std::int64_t z) {
   constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;
   return (((x + kBias) & kMask) << 42) | (((y + kBias) & kMask) << 21) | ((z + kBias) & kMask);
+}
+
+std::array<std::int64_t, 3> NodeIndex::coordinates(std::int64_t key) {
+  constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;
+  return {((key >> 42) & kMask) - kBias, ((key >> 21) & kMask) - kBias, (key & kMask) - kBias};
 }
 
 std::int64_t NodeIndex::cell_of(const Eigen::Vector3d& point) const {
@@ -124,6 +131,29 @@ std::vector<std::size_t> NodeIndex::near(const Eigen::Vector3d& centre, double r
   const auto high = [&](double v) {
     return static_cast<std::int64_t>(std::floor((v + radius) / cell_));
   };
+  // A ball that touches more cells than are filled (a radius grown with one huge box) looks at
+  // the filled cells instead, in the order the walk over the ball would take them: the cost stays
+  // within the number of nodes whatever the radius, and the answer is the same.
+  const double touched = double(high(centre.x()) - low(centre.x()) + 1) *
+                         double(high(centre.y()) - low(centre.y()) + 1) *
+                         double(high(centre.z()) - low(centre.z()) + 1);
+  if (touched > double(cells_.size())) {
+    std::vector<std::int64_t> inside;
+    for (const auto& [cell, filed] : cells_) {
+      const auto [x, y, z] = coordinates(cell);
+      if (x >= low(centre.x()) && x <= high(centre.x()) && y >= low(centre.y()) &&
+          y <= high(centre.y()) && z >= low(centre.z()) && z <= high(centre.z())) {
+        inside.push_back(cell);
+      }
+    }
+    std::sort(inside.begin(), inside.end(),
+              [](std::int64_t a, std::int64_t b) { return coordinates(a) < coordinates(b); });
+    for (std::int64_t cell : inside) {
+      const std::vector<std::size_t>& filed = cells_.at(cell);
+      nodes.insert(nodes.end(), filed.begin(), filed.end());
+    }
+    return nodes;
+  }
   for (std::int64_t x = low(centre.x()); x <= high(centre.x()); ++x) {
     for (std::int64_t y = low(centre.y()); y <= high(centre.y()); ++y) {
       for (std::int64_t z = low(centre.z()); z <= high(centre.z()); ++z) {

@@ -6,6 +6,7 @@
 // Queries return supersets by cell; callers apply their exact gate. Not thread-safe.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -34,7 +35,8 @@ class NodeIndex {
   void clear();
 
   //! Every node whose box centre may lie within `radius` of `centre` (the cells the ball
-  //! touches), in no particular order.
+  //! touches), in no particular order. Its cost is bounded by the number of nodes, whatever the
+  //! radius.
   std::vector<std::size_t> near(const Eigen::Vector3d& centre, double radius) const;
   //! Nodes whose description has a cosine of at least `min_cosine` with `unit` (a unit vector
   //! of the index's dimension; another dimension finds nothing).
@@ -54,6 +56,7 @@ class NodeIndex {
   };
   std::int64_t cell_of(const Eigen::Vector3d& point) const;
   static std::int64_t key(std::int64_t x, std::int64_t y, std::int64_t z);
+  static std::array<std::int64_t, 3> coordinates(std::int64_t key);
 
   double cell_;
   double max_diagonal_ = 0;

@@ -30,6 +30,8 @@ TEST(NodeIndexTest, NearFindsWhatIsCloseAndFollowsAMove) {
   EXPECT_THAT(index.near({0.2, 0.2, 0.5}, 0.8), UnorderedElementsAre(0, 1, 2));
   EXPECT_THAT(index.near({25, 3, 0.5}, 0.8), Not(Contains(2)));
   EXPECT_THAT(index.near({-0.9, -0.9, 0.5}, 0.2), Not(Contains(0))) << "negative cells too";
+  // A radius grown with a 10 km box touches 10^12 cells: the filled cells answer instead.
+  EXPECT_THAT(index.near({0, 0, 0}, 1e4), UnorderedElementsAre(0, 1, 2));
 }
 
 TEST(NodeIndexTest, LabelsFollowRelabelling) {
