@@ -151,9 +151,22 @@ std::string trimmed(const std::string& text) {
   return text.substr(begin, text.find_last_not_of(" \t\r\n") - begin + 1);
 }
 
+// A text field within the configured bound (InputLimits::max_text_bytes): a description of
+// 50 MB would otherwise be embedded, stored and printed whole.
+std::optional<std::string> bounded(const Reader& reader, const std::string& name,
+                                   std::optional<std::string> text, const InputLimits& limits) {
+  if (text && static_cast<std::int64_t>(text->size()) > limits.max_text_bytes) {
+    reject(reader.field(name), text->substr(0, 80),
+           "is " + std::to_string(text->size()) + " bytes, more than max_text_bytes (" +
+               std::to_string(limits.max_text_bytes) + ")");
+  }
+  return text;
+}
+
 // "unknown", "" (after trimming) or absent mean missing: never a value to match on.
-std::optional<std::string> attribute(const Reader& reader, const std::string& name) {
-  std::optional<std::string> text = reader.optional_string(name);
+std::optional<std::string> attribute(const Reader& reader, const std::string& name,
+                                     const InputLimits& limits) {
+  std::optional<std::string> text = bounded(reader, name, reader.optional_string(name), limits);
   if (!text) return std::nullopt;
   std::string value = trimmed(*text);
   std::string lower = value;
@@ -278,14 +291,29 @@ DepthGrid parse_depth(const json& value, const ParseContext& context, std::int64
   return grid;
 }
 
-Detection parse_detection(const json& value, const std::string& path) {
+// A box no larger than its layer may be (InputLimits): a 10 km shelf is a perception fault, and
+// every gate that grows with the largest box would grow with it.
+void check_size(const Reader& reader, const Detection& detection, const InputLimits& limits) {
+  const bool object = detection.layer == Layer::kObject;
+  const double bound = object ? limits.max_object_size : limits.max_surface_size;
+  const Eigen::Vector3d size = detection.box.size();
+  if (size.maxCoeff() <= bound) return;
+  const auto metres = [](double value) { return json(value).dump(); };
+  reject(reader.field("max"), reader.require("max"),
+         "makes a box of " + metres(size.x()) + " x " + metres(size.y()) + " x " +
+             metres(size.z()) + " m, larger than " + (object ? "an object" : "a surface") +
+             " may be (" + (object ? "max_object_size " : "max_surface_size ") + metres(bound) +
+             " m)");
+}
+
+Detection parse_detection(const json& value, const std::string& path, const InputLimits& limits) {
   Reader reader(require_object(value, path), path);
   Detection detection;
-  detection.label = trimmed(reader.string("label"));
+  detection.label = trimmed(*bounded(reader, "label", reader.string("label"), limits));
   if (detection.label.empty()) reject(reader.field("label"), value["label"], "must be non-empty");
-  detection.color = attribute(reader, "color");
-  detection.material = attribute(reader, "material");
-  detection.description = attribute(reader, "description");
+  detection.color = attribute(reader, "color", limits);
+  detection.material = attribute(reader, "material", limits);
+  detection.description = attribute(reader, "description", limits);
   detection.box = reader.box();
   if (reader.find("confidence")) {
     double confidence = reader.number("confidence");
@@ -303,7 +331,8 @@ Detection parse_detection(const json& value, const std::string& path) {
       reject(reader.field("layer"), *layer, "must be \"object\" or \"support\"");
     }
   }
-  detection.truth = reader.optional_string("truth");
+  detection.truth = bounded(reader, "truth", reader.optional_string("truth"), limits);
+  check_size(reader, detection, limits);
   return detection;
 }
 
@@ -317,7 +346,11 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
   if (frame.stamp < 0 || frame.stamp >= kEndOfYear9999) {
     reject("stamp", object["stamp"], "must be Unix seconds from 0 to the end of year 9999");
   }
-  if (std::optional<std::string> source = line.optional_string("source")) frame.source = *source;
+  const InputLimits& limits = context.limits;
+  if (std::optional<std::string> source =
+          bounded(line, "source", line.optional_string("source"), limits)) {
+    frame.source = *source;
+  }
   if (line.find("mode")) frame.mode = parse_mode(line, "mode");
   if (const json* camera = line.find("camera")) frame.camera = parse_camera(*camera);
   if (const json* depth = line.find("depth")) {
@@ -329,9 +362,16 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
   }
   if (line.find("detections")) {
     const json& detections = require_array(line, "detections");
+    if (static_cast<std::int64_t>(detections.size()) > limits.max_detections) {
+      reject("detections", "[" + std::to_string(detections.size()) + " detections]",
+             "holds " + std::to_string(detections.size()) +
+                 " detections, more than max_detections (" + std::to_string(limits.max_detections) +
+                 ")");
+    }
+    frame.detections.reserve(detections.size());
     for (std::size_t i = 0; i < detections.size(); ++i) {
       frame.detections.push_back(
-          parse_detection(detections[i], "detections[" + std::to_string(i) + "]"));
+          parse_detection(detections[i], "detections[" + std::to_string(i) + "]", limits));
     }
   }
   return frame;
@@ -351,14 +391,14 @@ void reject_repeated_name(const std::vector<Named>& earlier, const std::string& 
   }
 }
 
-MapUpdate parse_map(const Reader& line) {
+MapUpdate parse_map(const Reader& line, const InputLimits& limits) {
   MapUpdate map;
   if (line.find("rooms")) {
     const json& rooms = require_array(line, "rooms");
     for (std::size_t i = 0; i < rooms.size(); ++i) {
       std::string path = "rooms[" + std::to_string(i) + "]";
       Reader room(require_object(rooms[i], path), path);
-      std::string name = room.string("name");
+      std::string name = *bounded(room, "name", room.string("name"), limits);
       if (name.empty()) reject(room.field("name"), name, "must be non-empty");
       reject_repeated_name(map.rooms, room.field("name"), name, "room");
       map.rooms.push_back({name, room.box()});
@@ -369,11 +409,12 @@ MapUpdate parse_map(const Reader& line) {
     for (std::size_t i = 0; i < surfaces.size(); ++i) {
       std::string path = "surfaces[" + std::to_string(i) + "]";
       Reader surface(require_object(surfaces[i], path), path);
-      std::string name = surface.string("name");
+      std::string name = *bounded(surface, "name", surface.string("name"), limits);
       if (name.empty()) reject(surface.field("name"), name, "must be non-empty");
       reject_repeated_name(map.surfaces, surface.field("name"), name, "surface");
       map.surfaces.push_back(
-          {name, surface.optional_string("label").value_or(name), surface.box()});
+          {name, bounded(surface, "label", surface.optional_string("label"), limits).value_or(name),
+           surface.box()});
     }
   }
   return map;
@@ -443,9 +484,11 @@ std::variant<InputLine, InputError> parse_line(std::string_view text, const Pars
     Reader line(require_object(object, ""), "");
     std::string type = line.string("type");
     if (type == "frame") return InputLine{parse_frame(line, object, context)};
-    if (type == "map") return InputLine{parse_map(line)};
+    if (type == "map") return InputLine{parse_map(line, context.limits)};
     if (type == "mode") {
-      return InputLine{ModeChange{parse_mode(line, "mode"), line.optional_string("source")}};
+      return InputLine{
+          ModeChange{parse_mode(line, "mode"),
+                     bounded(line, "source", line.optional_string("source"), context.limits)}};
     }
     reject("type", type, "unknown type (expected \"map\", \"frame\" or \"mode\")");
   } catch (const Rejection& rejection) {

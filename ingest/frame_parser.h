@@ -26,6 +26,7 @@ struct InputError {
 struct ParseContext {
   std::int64_t line_no = 0;
   std::filesystem::path base_dir;  //!< folder against which depth image paths are resolved
+  InputLimits limits;              //!< bounds on what the line may hold (config "input")
 };
 
 //! Parses and validates one line.

@@ -74,12 +74,13 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
   ++summary_.lines;
   if (text.find_first_not_of(" \t") == std::string_view::npos && length <= kMaxLineBytes) return;
   std::variant<InputLine, InputError> parsed =
-      length > kMaxLineBytes ? std::variant<InputLine, InputError>(InputError{
-                                   line_no, "", "",
-                                   "line of " + std::to_string(length) + " bytes, longer than " +
-                                       std::to_string(kMaxLineBytes) + " (the first " +
-                                       std::to_string(text.size()) + " are kept)"})
-                             : parse_line(text, {line_no, options_.base_dir});
+      length > kMaxLineBytes
+          ? std::variant<InputLine, InputError>(
+                InputError{line_no, "", "",
+                           "line of " + std::to_string(length) + " bytes, longer than " +
+                               std::to_string(kMaxLineBytes) + " (the first " +
+                               std::to_string(text.size()) + " are kept)"})
+          : parse_line(text, {line_no, options_.base_dir, updater_.config().input});
   if (auto* error = std::get_if<InputError>(&parsed)) {
     reject(text, length, *error);
     return;

@@ -193,6 +193,61 @@ TEST(Streams, ALineTheStoreRefusesIsADeadLetterAndTheStreamGoesOn) {
       << "the refused map changed nothing";
 }
 
+// Every class of hostile line the review found, each between two good frames: each is a dead
+// letter with its field, and the good frames around it are applied (a line never stops the
+// stream, nor makes it hang: the big box and the crowd once took minutes, the crowd O(n^3)).
+TEST(Streams, EveryHostileLineIsADeadLetterBetweenGoodFramesThatApply) {
+  TempDir dir;
+  std::string crowd;
+  for (int i = 0; i < 1001; ++i) crowd += std::string(i ? ", " : "") + kMug;
+  const std::string shelf = R"({"label": "shelf", "min": [0, 0, 0], "max": [0.7, 0.8, 10000]})";
+  const std::vector<std::pair<std::string, std::string>> hostile = {
+      {R"({"type":"frame","seq":90,"stamp":1,"camera":)" + std::string(100000, '[') +
+           std::string(100000, ']') + "}",
+       "nested deeper than 64 levels"},
+      {R"({"type": "map", "rooms": [{"name": "lab", "min": [0, 0, 0], "max": [3, 5, 3]},)"
+       R"( {"name": "lab", "min": [3, 0, 0], "max": [6, 5, 3]}]})",
+       "rooms[1].name"},
+      {frame(9223372036854775807, "a", "", kMug), "seq: must be within +-2^53"},
+      {R"({"type": "frame", "seq": 18446744073709551615, "stamp": 1, "detections": []})",
+       "seq: must be an integer below 2^63"},
+      {frame(91, "a", "", shelf), "detections[0].max: makes a box of 0.7 x 0.8 x 10000.0 m"},
+      {frame(92, "a", "", crowd), "more than max_detections (1000)"},
+      {frame(93, "a", "",
+             R"({"label": "mug", "description": ")" + std::string(5000, 'd') +
+                 R"(", "min": [2.4, 1.3, 0.75], "max": [2.5, 1.4, 0.85]})"),
+       "more than max_text_bytes (4096)"},
+  };
+  std::vector<std::string> lines = {kMap};
+  std::int64_t seq = 0;
+  for (const auto& [line, error] : hostile) {
+    lines.push_back(frame(++seq, "a", "", kMug));
+    lines.push_back(line);
+  }
+  lines.push_back(frame(++seq, "a", "", kMug));
+  testing::write_file(dir / "stream.jsonl", join(lines));
+  const auto db = dir / "scene.db";
+  auto ingest = run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
+  EXPECT_EQ(ingest.status, 1) << "rejected lines";
+  EXPECT_EQ(query_int(db, kFrameRevisions), seq) << "every good frame applied";
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters"),
+            static_cast<std::int64_t>(hostile.size()));
+  for (std::size_t i = 0; i < hostile.size(); ++i) {
+    const std::int64_t line_no = 3 + 2 * static_cast<std::int64_t>(i);
+    EXPECT_THAT(ingest.err, HasSubstr("line " + std::to_string(line_no) + ": "));
+    EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters WHERE line_no = " +
+                                std::to_string(line_no) + " AND instr(error, '" +
+                                hostile[i].second + "') > 0"),
+              1)
+        << hostile[i].second;
+  }
+  // The next run reads the same lines again: nothing applied twice, no dead letter stored twice.
+  ingest = run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(dir / "stream.jsonl"));
+  EXPECT_EQ(query_int(db, kFrameRevisions), seq);
+  EXPECT_EQ(query_int(db, "SELECT count(*) FROM dead_letters"),
+            static_cast<std::int64_t>(hostile.size()));
+}
+
 // A restart continues exactly where the stream stopped: the scene, every id and every revision
 // are those of an uninterrupted run, wherever the stop fell.
 TEST(Streams, ARestartedIngestEndsInTheSameSceneAsAnUninterruptedOne) {

@@ -27,6 +27,17 @@ struct Intrinsics {
   bool operator==(const Intrinsics&) const = default;
 };
 
+//! What one line may hold (config group "input"): a line beyond a bound is refused whole, naming
+//! the field, before anything is computed from it. They keep a frame's cost and memory bounded
+//! whatever a stream sends; real perception stays far inside them.
+struct InputLimits {
+  std::int64_t max_detections = 1000;  //!< detections per frame
+  std::int64_t max_text_bytes = 4096;  //!< bytes of each text field (label, description, names)
+  double max_object_size = 10;         //!< metres: the longest edge of an object's box
+  double max_surface_size = 50;        //!< ... of a surface's box, or of a box without a layer
+  bool operator==(const InputLimits&) const = default;
+};
+
 //! The camera of one frame: world_T_camera of the optical frame (z forward, x right, y down).
 struct Camera {
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();

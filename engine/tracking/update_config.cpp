@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "engine/embedding/http_encoder.h"
+
 namespace lost3dsg {
 
 using nlohmann::json;
@@ -72,6 +74,10 @@ constexpr UpdateConfig::FlatAlias kFlatAliases[] = {
     {"reidentify_within", "/reidentify/within"},
     {"support_height_tolerance", "/hierarchy/support_height_tolerance"},
     {"support_labels", "/hierarchy/support_labels"},
+    {"max_detections", "/input/max_detections"},
+    {"max_text_bytes", "/input/max_text_bytes"},
+    {"max_object_size", "/input/max_object_size"},
+    {"max_surface_size", "/input/max_surface_size"},
 };
 
 const UpdateConfig::FlatAlias* alias_with_key(std::string_view key) {
@@ -178,6 +184,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(FrustumAbsence, remove_after_misses,
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PaperVolumeAbsence, near, far)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ReidentifyConfig, enabled, description, within)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(HierarchyConfig, support_height_tolerance, support_labels)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(InputLimits, max_detections, max_text_bytes, max_object_size,
+                                   max_surface_size)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ModelsConfig, embedding_url, embedding_model,
                                    embedding_api_key_env)
 
@@ -193,7 +201,8 @@ void from_json(const json& j, AbsenceConfig& absence) {
 }
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, lsf, match, association, box, attributes,
-                                   confirmation, view, absence, reidentify, hierarchy, models)
+                                   confirmation, view, absence, reidentify, hierarchy, input,
+                                   models)
 
 // ---------------------------------------------------------------------------------------------
 // Overrides.
@@ -326,10 +335,12 @@ void require(bool ok, std::string_view pointer, const std::string& requirement, 
 void validate_models(const ModelsConfig& models) {
   const std::string& url = models.embedding_url;
   if (!url.empty() && !url.starts_with("http://") && !url.starts_with("https://")) {
-    throw std::invalid_argument("config key " + key_name("/models/embedding_url") + " is \"" + url +
+    throw std::invalid_argument("config key " + key_name("/models/embedding_url") + " is \"" +
+                                url_without_secrets(url) +
                                 "\"; expected an http:// or https:// URL, or \"\" for the "
                                 "offline model");
   }
+  if (!url.empty()) refuse_secrets_in_url(url, models.embedding_api_key_env);
   if (url.empty() != models.embedding_model.empty()) {
     const std::string model = key_name("/models/embedding_model");
     throw std::invalid_argument(url.empty() ? "config key " + model +
@@ -407,6 +418,12 @@ void UpdateConfig::validate() const {
   require(view.seen_through_evidence >= 0, "/view/seen_through_evidence", "at least 0",
           view.seen_through_evidence);
   require(reidentify.within >= 0, "/reidentify/within", "at least 0", reidentify.within);
+  require(input.max_detections >= 1, "/input/max_detections", "at least 1", input.max_detections);
+  require(input.max_text_bytes >= 1, "/input/max_text_bytes", "at least 1", input.max_text_bytes);
+  require(input.max_object_size > 0, "/input/max_object_size", "above 0 metres",
+          input.max_object_size);
+  require(input.max_surface_size > 0, "/input/max_surface_size", "above 0 metres",
+          input.max_surface_size);
   if (const auto* frustum = std::get_if<FrustumAbsence>(&absence)) {
     require(frustum->remove_after_misses >= 1, "/absence/remove_after_misses", "at least 1",
             frustum->remove_after_misses);

@@ -17,6 +17,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/base/frame.h"
 #include "engine/similarity/lsf.h"
 #include "engine/tracking/similarity_models.h"
 #include "engine/tracking/visibility.h"
@@ -194,6 +195,9 @@ struct HierarchyConfig {
       "dresser", "nightstand", "bench", "sideboard", "workbench",  "coffee table"};
 };
 
+//! "input": InputLimits (engine/base/frame.h), the bounds the parser applies to every line.
+using InputConfig = InputLimits;
+
 //! The scene update's options. JSON (to_json, --config): {"profile": ..., "lsf": {...}, "match":
 //! {...}, "association": {"kind": "assignment", ...}, ...}, a key per group as named above.
 struct UpdateConfig {
@@ -208,6 +212,7 @@ struct UpdateConfig {
   AbsenceConfig absence;  //!< FrustumAbsence unless chosen otherwise
   ReidentifyConfig reidentify;
   HierarchyConfig hierarchy;
+  InputConfig input;
   ModelsConfig models;  //!< the sentence model (SimilarityModels::from_config)
 
   //! A built-in profile by name; throws std::invalid_argument listing the known names.

@@ -164,6 +164,10 @@ TEST(UpdateConfig, EveryFlatKeyIsAnAliasOfItsNestedOption) {
        [](auto& c) { return c.hierarchy.support_height_tolerance == 0.2; }},
       {"support_labels", json::array({"desk"}),
        [](auto& c) { return c.hierarchy.support_labels == std::vector<std::string>{"desk"}; }},
+      {"max_detections", 20, [](auto& c) { return c.input.max_detections == 20; }},
+      {"max_text_bytes", 64, [](auto& c) { return c.input.max_text_bytes == 64; }},
+      {"max_object_size", 3.5, [](auto& c) { return c.input.max_object_size == 3.5; }},
+      {"max_surface_size", 12, [](auto& c) { return c.input.max_surface_size == 12; }},
   };
   std::set<std::string> keys;
   for (const Flat& f : flat) {
@@ -174,8 +178,9 @@ TEST(UpdateConfig, EveryFlatKeyIsAnAliasOfItsNestedOption) {
     EXPECT_TRUE(f.holds(config)) << f.key;
     keys.insert(f.key);
   }
-  // The table is the flat format's whole list (the 51 keys of the flat struct), and every alias.
-  EXPECT_EQ(keys.size(), 51u);
+  // The table is the flat format's whole list (the 51 keys of the flat struct, and the 4 of
+  // "input" since), and every alias.
+  EXPECT_EQ(keys.size(), 55u);
   std::set<std::string> aliases;
   for (const UpdateConfig::FlatAlias& alias : UpdateConfig::flat_aliases()) {
     aliases.insert(std::string(alias.key));
@@ -204,12 +209,14 @@ TEST(UpdateConfig, EveryOptionHasOneFlatAlias) {
   EXPECT_EQ(named.size(), options.size()) << "an option with two flat keys";
 }
 
-// The flat JSON of the default profile before the options were nested (to_json() then), and
-// where the paper profile's differed.
+// The flat JSON of the default profile before the options were nested (to_json() then, with the
+// input bounds added since), and where the paper profile's differed.
 const char* const kFlatDefault = R"({"aggregate_attributes": true, "association": "assignment",
     "box_tolerance": 0.01, "box_window": 8, "colour_metric": "rgb", "confirm_below_confidence": 0.75,
     "confirm_within": 50, "depth_noise": 0.01, "embedding_api_key_env": "LOST3DSG_EMBEDDING_API_KEY",
     "embedding_model": "", "embedding_url": "", "label_only_place_iou": 0.25, "lsf_semantics": "ours",
+    "max_detections": 1000, "max_object_size": 10.0, "max_surface_size": 50.0,
+    "max_text_bytes": 4096,
     "min_visible_fraction": 0.3, "move_ambiguity_margin": 0.05, "move_min_label_similarity": 0.15,
     "moves_in_exploration": false, "near_gate": 0.3, "near_gate_per_size": 0.3,
     "near_min_agreement": 0.5, "occlusion": true, "occlusion_margin": 0.15,
