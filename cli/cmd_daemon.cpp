@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "engine/base/text.h"
 #include "engine/tracking/scene_update.h"
 #include "ingest/daemon.h"
 
@@ -23,7 +24,7 @@ struct DaemonArgs {
 };
 
 void say(const std::string& line) {
-  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fprintf(stderr, "%s\n", text::printable(line).c_str());
   std::fflush(stderr);
 }
 

@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "cli/options.h"
+#include "engine/base/text.h"
 #include "engine/store/scene_reader.h"
 #include "engine/tracking/scene_update.h"
 #include "ingest/ingest.h"
@@ -57,7 +58,7 @@ int run_ingest(const IngestArgs& args) {
     }
     IngestCallbacks callbacks;
     callbacks.on_reject = [&](const InputError& error) {
-      std::fprintf(stderr, "%s: %s\n", file.c_str(), error.to_string().c_str());
+      std::fprintf(stderr, "%s: %s\n", file.c_str(), text::printable(error.to_string()).c_str());
     };
     if (args.verbose) {
       callbacks.on_applied = [&](const ApplyResult& result) {

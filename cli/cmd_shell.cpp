@@ -26,6 +26,7 @@ struct ShellArgs {
   bool json = false;
   std::optional<double> now;
   ProfileOptions profile;
+  SqlBounds sql;
 };
 
 //! Longest input line read from a pipe; the rest of a longer line is skipped (and refused).
@@ -128,6 +129,19 @@ void add_shell_command(CLI::App& app, int& exit_status) {
       ->check(CLI::IsMember(query::scorer_names()))
       ->capture_default_str();
   args->profile.add_to(*command);
+  command
+      ->add_option("--sql-seconds", args->sql.seconds,
+                   "longest a .sql statement may run before it is stopped")
+      ->check(CLI::Range(0.001, 1e6))
+      ->capture_default_str();
+  command
+      ->add_option("--sql-max-bytes", args->sql.max_value_bytes,
+                   "longest string or blob a .sql statement may make")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1'000'000'000}))
+      ->capture_default_str();
+  command->add_option("--sql-max-rows", args->sql.max_rows, "most rows .sql reads of one answer")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   command->callback([args, &exit_status] {
     exit_status = guarded([&] {
       std::string fallback;
@@ -141,7 +155,7 @@ void add_shell_command(CLI::App& app, int& exit_status) {
       store.map_into_memory();  // a session of many questions
       query::QueryOptions options;
       options.now = args->now;
-      query::Shell shell(store, *scorer, options);
+      query::Shell shell(store, *scorer, options, args->sql);
       if (args->json) {
         std::ostringstream ignored;
         shell.handle(".mode json", ignored, std::cerr);

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "engine/base/text.h"
+
 namespace lost3dsg::query {
 
 namespace {
@@ -236,13 +238,21 @@ std::string plural(std::size_t count, const char* word) {
 std::string render_table(const std::vector<std::string>& header,
                          const std::vector<std::vector<std::string>>& rows,
                          const std::string& indent) {
+  // Cells as printed: a stored text's control characters shown, never sent to the terminal.
+  std::vector<std::vector<std::string>> cells_of;
+  cells_of.reserve(rows.size() + 1);
+  const auto print = [&](const std::vector<std::string>& row) {
+    std::vector<std::string>& printed = cells_of.emplace_back();
+    for (const std::string& cell : row) printed.push_back(text::printable(cell));
+  };
+  print(header);
+  for (const auto& row : rows) print(row);
   std::vector<std::size_t> widths(header.size(), 0);
-  for (std::size_t i = 0; i < header.size(); ++i) widths[i] = display_width(header[i]);
-  for (const auto& row : rows)
+  for (const auto& row : cells_of)
     for (std::size_t i = 0; i < row.size() && i < widths.size(); ++i)
       widths[i] = std::max(widths[i], display_width(row[i]));
   std::string out;
-  const auto line = [&](const std::vector<std::string>& cells) {
+  for (const auto& cells : cells_of) {
     std::string text = indent;
     for (std::size_t i = 0; i < cells.size(); ++i) {
       text += cells[i];
@@ -251,9 +261,7 @@ std::string render_table(const std::vector<std::string>& header,
     }
     while (!text.empty() && text.back() == ' ') text.pop_back();
     out += text + "\n";
-  };
-  line(header);
-  for (const auto& row : rows) line(row);
+  }
   return out;
 }
 
@@ -417,7 +425,7 @@ std::string to_table(const Answer& answer) {
     out += "note: no node fits the word '" + word.word + "'" +
            (word.suggestion.empty() ? "" : " (did you mean '" + word.suggestion + "'?)") + "\n";
   }
-  return out;
+  return text::printable(out, /*keep_newlines=*/true);
 }
 
 }  // namespace lost3dsg::query

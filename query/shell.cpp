@@ -3,6 +3,7 @@
 #include <type_traits>
 #include <variant>
 
+#include "engine/base/text.h"
 #include "query/format.h"
 #include "query/parser.h"
 #include "query/planner.h"
@@ -75,8 +76,11 @@ std::string cell_text(const SqlValue& cell) {
 
 }  // namespace
 
-Shell::Shell(Store& store, const PhraseScorer& scorer, QueryOptions options)
-    : store_(store), engine_(store, scorer), options_(std::move(options)) {}
+Shell::Shell(Store& store, const PhraseScorer& scorer, QueryOptions options, SqlBounds sql_bounds)
+    : store_(store),
+      engine_(store, scorer),
+      options_(std::move(options)),
+      sql_bounds_(sql_bounds) {}
 
 std::string Shell::prompt() const {
   return pinned_ ? "lost3dsg@" + std::to_string(*pinned_) + "> " : "lost3dsg> ";
@@ -110,7 +114,7 @@ Shell::Outcome Shell::handle(std::string_view line, std::ostream& out, std::ostr
   } catch (const QueryError& error) {
     err << format_error(text, error);
   } catch (const std::exception& error) {
-    err << "error: " << error.what() << "\n";
+    err << "error: " << text::printable(error.what(), /*keep_newlines=*/true) << "\n";
   }
   return {false, false};
 }
@@ -174,7 +178,7 @@ void Shell::run_dot(std::string_view command, std::string_view argument, std::os
 }
 
 void Shell::run_sql(std::string_view sql, std::ostream& out) {
-  const SqlAnswer answer = store_.run_read_only_sql(sql, ".sql");
+  const SqlAnswer answer = store_.run_read_only_sql(sql, ".sql", sql_bounds_);
   if (mode_ == OutputMode::kJson) {
     json array = json::array();
     for (const std::vector<SqlValue>& cells : answer.rows) {
@@ -191,7 +195,11 @@ void Shell::run_sql(std::string_view sql, std::ostream& out) {
     for (const SqlValue& cell : cells) row.push_back(cell_text(cell));
   }
   out << render_table(answer.columns, rows);
-  out << "(" << rows.size() << (rows.size() == 1 ? " row)\n" : " rows)\n");
+  if (answer.truncated) {
+    out << "(the first " << rows.size() << " rows; more were not read: --sql-max-rows)\n";
+  } else {
+    out << "(" << rows.size() << (rows.size() == 1 ? " row)\n" : " rows)\n");
+  }
 }
 
 }  // namespace lost3dsg::query

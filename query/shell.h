@@ -24,8 +24,10 @@ enum class OutputMode { kTable, kJson };
 
 class Shell {
  public:
-  //! `store` and `scorer` must outlive the shell.
-  Shell(Store& store, const PhraseScorer& scorer, QueryOptions options = {});
+  //! `store` and `scorer` must outlive the shell. `sql_bounds`: what one `.sql` statement may
+  //! cost.
+  Shell(Store& store, const PhraseScorer& scorer, QueryOptions options = {},
+        SqlBounds sql_bounds = {});
 
   struct Outcome {
     bool ok = true;     //!< false: the line was refused or failed (the error went to `err`)
@@ -51,6 +53,7 @@ class Shell {
   QueryOptions options_;
   OutputMode mode_ = OutputMode::kTable;
   std::optional<std::int64_t> pinned_;  //!< .at: the revision queries answer for
+  SqlBounds sql_bounds_;
 };
 
 }  // namespace lost3dsg::query

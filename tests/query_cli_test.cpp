@@ -109,6 +109,35 @@ TEST_F(QueryCli, QueryHistoryAndShellTakeAProfileAndAConfig) {
   EXPECT_THAT(unknown.err, HasSubstr("unknown profile \"fancy\""));
 }
 
+// A label with an escape sequence (a hostile stream, or a VLM's stray bytes) reaches a person's
+// terminal shown, never obeyed: query, history and the shell's .sql print "\x1b"; JSON keeps the
+// exact text.
+TEST(QueryCliOutput, ControlCharactersInStoredTextAreShownNotSentToTheTerminal) {
+  TempDir dir;
+  const std::string db = (dir / "scene.db").string();
+  testing::write_file(
+      dir / "stream.jsonl",
+      R"({"type": "frame", "seq": 1, "stamp": 1765650000, "detections": [{"label": "mug\u001b[2J",)"
+      R"( "description": "red\u0007 mug\u009b", "min": [1, 1, 0.7], "max": [1.1, 1.1, 0.8]}]})"
+      "\n");
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(dir / "stream.jsonl")).status, 0);
+  for (const std::string& command : {"query " + quoted(db) + " 'list objects' --scorer lexical",
+                                     "history " + quoted(db) + " 'mug' --scorer lexical"}) {
+    const auto result = run_lost3dsg(command);
+    EXPECT_EQ(result.status, 0) << command << ": " << result.err;
+    EXPECT_THAT(result.out, HasSubstr("mug\\x1b[2J")) << command;
+    EXPECT_EQ(result.out.find('\x1b'), std::string::npos) << command;
+  }
+  testing::write_file(dir / "input.txt", ".sql SELECT label, description FROM nodes\n");
+  const auto sql =
+      run_lost3dsg("shell " + quoted(db) + " --scorer lexical < " + quoted(dir / "input.txt"));
+  EXPECT_THAT(sql.out, HasSubstr("red\\x07 mug\\u009b"));
+  EXPECT_EQ(sql.out.find('\a'), std::string::npos);
+  const auto json = run_lost3dsg("query " + quoted(db) + " 'list objects' --scorer lexical --json");
+  ASSERT_EQ(json.status, 0) << json.err;
+  EXPECT_EQ(nlohmann::json::parse(json.out)["results"][0]["label"], "mug\x1b[2J");
+}
+
 TEST_F(QueryCli, NothingFoundIsStillSuccess) {
   const auto result = query("what is on the sofa", "--json");
   EXPECT_EQ(result.status, 0) << result.err;

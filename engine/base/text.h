@@ -22,4 +22,11 @@ std::vector<std::string_view> words(std::string_view s);
 //! The words of `s`, lower-cased, joined by single spaces: the canonical form of an attribute.
 std::string canonical(std::string_view s);
 
+//! `s` safe to print on a terminal: every control character (C0, DEL, and the C1 range U+0080 to
+//! U+009F as UTF-8 writes it), which could move the cursor, retitle the window or hide text,
+//! becomes visible as `\xHH` (C1: `\u0080` ...); '\n' too unless `keep_newlines`. Other bytes,
+//! UTF-8 included, are unchanged: text of stored labels, descriptions and error messages goes
+//! through this before it reaches a person, never into JSON (which escapes them itself).
+std::string printable(std::string_view s, bool keep_newlines = false);
+
 }  // namespace lost3dsg::text

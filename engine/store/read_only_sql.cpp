@@ -1,6 +1,8 @@
 // Store::run_read_only_sql(): read-only by construction, whatever the connection allows.
 #include <algorithm>
 #include <cctype>
+#include <chrono>
+#include <cstdio>
 #include <initializer_list>
 #include <memory>
 #include <stdexcept>
@@ -103,17 +105,66 @@ SqlValue cell(sqlite3_stmt* stmt, int column) {
   }
 }
 
+// The bounds of one statement on the connection while it runs: SQLite's progress handler stops it
+// at the deadline (checked every 1,000 virtual machine steps), SQLITE_LIMIT_LENGTH refuses longer
+// values; both are restored after, whatever happens.
+class BoundedRun {
+ public:
+  BoundedRun(sqlite3* db, const SqlBounds& bounds)
+      : db_(db),
+        deadline_(std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(std::clamp(bounds.seconds, 0.0, 1e6)))),
+        length_(sqlite3_limit(
+            db, SQLITE_LIMIT_LENGTH,
+            static_cast<int>(std::clamp<std::int64_t>(bounds.max_value_bytes, 1, 1'000'000'000)))) {
+    sqlite3_progress_handler(db, 1000, past_deadline, &deadline_);
+  }
+  ~BoundedRun() {
+    sqlite3_progress_handler(db_, 0, nullptr, nullptr);
+    sqlite3_limit(db_, SQLITE_LIMIT_LENGTH, length_);
+  }
+  BoundedRun(const BoundedRun&) = delete;
+  BoundedRun& operator=(const BoundedRun&) = delete;
+
+ private:
+  static int past_deadline(void* deadline) {
+    return std::chrono::steady_clock::now() >
+           *static_cast<std::chrono::steady_clock::time_point*>(deadline);
+  }
+  sqlite3* db_;
+  std::chrono::steady_clock::time_point deadline_;
+  int length_;
+};
+
 }  // namespace
 
-SqlAnswer Store::run_read_only_sql(std::string_view sql, std::string_view origin) {
+SqlAnswer Store::run_read_only_sql(std::string_view sql, std::string_view origin,
+                                   const SqlBounds& bounds) {
+  const BoundedRun bounded(db_.handle(), bounds);
   RawStatement stmt = prepare_read_only(db_.handle(), sql, origin);
   SqlAnswer answer;
   const int columns = sqlite3_column_count(stmt.get());
   for (int i = 0; i < columns; ++i) answer.columns.emplace_back(sqlite3_column_name(stmt.get(), i));
   int rc;
   while ((rc = sqlite3_step(stmt.get())) == SQLITE_ROW) {
+    if (answer.rows.size() == bounds.max_rows) {
+      answer.truncated = true;
+      return answer;
+    }
     std::vector<SqlValue>& row = answer.rows.emplace_back();
     for (int i = 0; i < columns; ++i) row.push_back(cell(stmt.get(), i));
+  }
+  if (rc == SQLITE_INTERRUPT) {
+    char seconds[32];
+    std::snprintf(seconds, sizeof seconds, "%g", bounds.seconds);
+    throw std::runtime_error(std::string(origin) + ": stopped after " + seconds +
+                             " s (the time one statement may take)");
+  }
+  if (rc == SQLITE_TOOBIG) {
+    throw std::runtime_error(std::string(origin) + ": a value longer than " +
+                             std::to_string(bounds.max_value_bytes) +
+                             " bytes (the longest one statement may make)");
   }
   if (rc != SQLITE_DONE) throw std::runtime_error(sqlite3_errmsg(db_.handle()));
   return answer;

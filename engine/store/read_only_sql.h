@@ -18,10 +18,20 @@ struct BlobSize {
 //! One cell: NULL, an integer, a real, a text or a blob.
 using SqlValue = std::variant<std::monostate, std::int64_t, double, std::string, BlobSize>;
 
-//! The answer to one statement: its column names and every row, in the order SQLite gave them.
+//! The answer to one statement: its column names and its rows, in the order SQLite gave them.
 struct SqlAnswer {
   std::vector<std::string> columns;
   std::vector<std::vector<SqlValue>> rows;
+  bool truncated = false;  //!< more rows followed than SqlBounds::max_rows: they were not read
+};
+
+//! What one statement may cost: a person's typo (a recursive CTE without an end, randomblob(1e9))
+//! must not hold the shell, or its memory, for good.
+struct SqlBounds {
+  double seconds = 10;  //!< wall time; then the statement is stopped
+  std::int64_t max_value_bytes = std::int64_t{16}
+                                 << 20;  //!< a string or blob (SQLITE_LIMIT_LENGTH)
+  std::size_t max_rows = 10000;          //!< rows kept; the answer says when more came
 };
 
 }  // namespace lost3dsg

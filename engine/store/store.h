@@ -157,9 +157,11 @@ class Store {
   //! Runs one statement a person typed and returns every row, refusing whatever could write,
   //! whatever the connection allows: it must be one statement starting with SELECT, WITH, VALUES,
   //! EXPLAIN or PRAGMA, read-only for SQLite (sqlite3_stmt_readonly), and is authorised piece by
-  //! piece: no ATTACH, no PRAGMA that sets a value, no load_extension(). Throws std::runtime_error,
-  //! naming `origin` (".sql") when refused and with SQLite's message when it fails.
-  SqlAnswer run_read_only_sql(std::string_view sql, std::string_view origin);
+  //! piece: no ATTACH, no PRAGMA that sets a value, no load_extension(). Within `bounds`: a
+  //! statement running longer, or making a longer value, is stopped. Throws std::runtime_error,
+  //! naming `origin` (".sql") when refused or stopped and with SQLite's message when it fails.
+  SqlAnswer run_read_only_sql(std::string_view sql, std::string_view origin,
+                              const SqlBounds& bounds = {});
 
   //! The faster way to read the versions alive right after `revision`: per node (two primary-key
   //! lookups each, in key order: nearly sequential pages), unless fewer versions ended after it

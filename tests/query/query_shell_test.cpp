@@ -162,6 +162,32 @@ TEST_F(ShellTest, RawSqlCannotWrite) {
   EXPECT_EQ(sqlite3_total_changes(store_->db().handle()), 0);
 }
 
+// A typo in .sql cannot hold the shell or its memory: a recursive CTE without an end is stopped
+// at the time bound, randomblob(1e9) is refused by the length bound, a long answer is cut, and
+// the shell answers the next line.
+TEST_F(ShellTest, SqlStatementsAreBoundedInTimeLengthAndRows) {
+  SqlBounds bounds;
+  bounds.seconds = 0.2;
+  bounds.max_value_bytes = 1 << 20;
+  bounds.max_rows = 50;
+  shell_ = std::make_unique<Shell>(*store_, scorer_, QueryOptions{}, bounds);
+  Output output =
+      run(".sql WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n) "
+          "SELECT count(*) FROM n");
+  EXPECT_FALSE(output.ok);
+  EXPECT_THAT(output.err, HasSubstr(".sql: stopped after 0.2 s"));
+  output = run(".sql SELECT length(randomblob(1000000000))");
+  EXPECT_FALSE(output.ok);
+  EXPECT_THAT(output.err, HasSubstr("a value longer than 1048576 bytes"));
+  output =
+      run(".sql WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n) SELECT i FROM n");
+  EXPECT_TRUE(output.ok) << output.err;
+  EXPECT_THAT(output.out, HasSubstr("(the first 50 rows; more were not read: --sql-max-rows)"));
+  EXPECT_THAT(run(".sql SELECT count(*) AS n FROM nodes").out, HasSubstr("(1 row)"));
+  EXPECT_THAT(run(".sql SELECT length(randomblob(1000)) AS n").out, HasSubstr("1000"))
+      << "the bounds are the statement's, restored after a refusal";
+}
+
 TEST_F(ShellTest, CompletesCommandsAndWords) {
   EXPECT_THAT(shell_->completions(".s"), ::testing::ElementsAre(".sql", ".schema"));
   EXPECT_THAT(shell_->completions("hist"), ::testing::ElementsAre("history"));
