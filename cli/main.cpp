@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "cli/commands.h"
+#include "engine/base/text.h"
 #include "query/parser.h"
 
 namespace lost3dsg::cli {
@@ -14,7 +15,9 @@ int guarded(const std::function<int()>& body) {
   try {
     return body();
   } catch (const std::exception& error) {
-    std::fprintf(stderr, "lost3dsg: error: %s\n", error.what());
+    // A server's error body or a stored name may hold control characters: shown, not sent.
+    std::fprintf(stderr, "lost3dsg: error: %s\n",
+                 text::printable(error.what(), /*keep_newlines=*/true).c_str());
     return 1;
   } catch (...) {
     std::fprintf(stderr, "lost3dsg: error: an unknown exception\n");
@@ -52,9 +55,10 @@ int run(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_status = 0;
   // In the order --help lists them.
-  for (auto add : {add_daemon_command, add_embed_command, add_eval_command, add_export_command,
-                   add_history_command, add_import_command, add_ingest_command, add_models_command,
-                   add_query_command, add_shell_command, add_sim_command, add_similarity_command}) {
+  for (auto add : {add_check_command, add_daemon_command, add_embed_command, add_eval_command,
+                   add_export_command, add_history_command, add_import_command, add_ingest_command,
+                   add_models_command, add_query_command, add_shell_command, add_sim_command,
+                   add_similarity_command}) {
     add(app, exit_status);
   }
   if (refuse_unknown_command(app, argc, argv)) return 2;

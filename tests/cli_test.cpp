@@ -154,6 +154,29 @@ TEST(Cli, RefusesAFileThatIsNotOurDatabaseWithoutTouchingIt) {
   EXPECT_EQ(run_lost3dsg("export " + quoted(notes) + " --format json").status, 1);
 }
 
+// `lost3dsg check`: a database the engine wrote is sound (exit 0); a broken invariant is named
+// with its check (exit 1), as text and as JSON.
+TEST(Cli, CheckFindsAnIngestedDatabaseSoundAndNamesABrokenInvariant) {
+  TempDir dir;
+  const auto db = dir / "scene.db";
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(db) + " " + quoted(kExample)).status, 0);
+  auto result = run_lost3dsg("check " + quoted(db));
+  EXPECT_EQ(result.status, 0) << result.out << result.err;
+  EXPECT_THAT(result.out, HasSubstr(": ok ("));
+  {
+    Store store = Store::open(db, OpenMode::kExisting);
+    store.db().exec("PRAGMA foreign_keys = OFF");
+    store.db().exec(
+        "DELETE FROM events WHERE kind = 'spawn' AND node_id = (SELECT min(id) FROM "
+        "nodes WHERE layer = 'object')");
+  }
+  result = run_lost3dsg("check " + quoted(db));
+  EXPECT_EQ(result.status, 1);
+  EXPECT_THAT(result.out, HasSubstr(": events: node "));
+  result = run_lost3dsg("check " + quoted(db) + " --json");
+  EXPECT_EQ(nlohmann::json::parse(result.out)["ok"], false);
+}
+
 TEST(Cli, ExitStatusesFollowTheSpec) {
   TempDir dir;
   const auto db = dir / "scene.db";

@@ -152,10 +152,21 @@ struct Connection {
   char error[CURL_ERROR_SIZE] = {};
 };
 
+// `text` with every occurrence of `key` replaced: a server's error message may echo the
+// Authorization header it was sent.
+std::string without_key(std::string text, const std::string& key) {
+  if (key.empty()) return text;
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 5)) {
+    text.replace(at, key.size(), "[key]");
+  }
+  return text;
+}
+
 // POSTs `body` until it succeeds, fails for good (HttpEmbeddingError prefixed with `where`) or
 // the retries run out. Returns the successful reply.
 Reply post_with_retries(Connection& connection, const std::string& body,
-                        const HttpEncoderConfig& config, bool have_key, const std::string& where) {
+                        const HttpEncoderConfig& config, const std::string& api_key,
+                        const std::string& where) {
   CURL* h = connection.handle.get();
   curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
   curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
@@ -180,7 +191,7 @@ Reply post_with_retries(Connection& connection, const std::string& body,
       retry = retryable_transport(reply.transport);
     } else if (reply.status < 200 || reply.status >= 300) {
       problem = "HTTP " + std::to_string(reply.status) + ": " + server_message(reply.body);
-      if ((reply.status == 401 || reply.status == 403) && !have_key) {
+      if ((reply.status == 401 || reply.status == 403) && api_key.empty()) {
         problem += config.api_key_env.empty()
                        ? " (no API key configured)"
                        : " (environment variable " + config.api_key_env + " is not set)";
@@ -191,7 +202,7 @@ Reply post_with_retries(Connection& connection, const std::string& body,
     }
     if (!retry || attempt == config.max_retries) {
       if (attempt > 0) problem += " (after " + std::to_string(attempt + 1) + " attempts)";
-      throw HttpEmbeddingError(where + problem, reply.status);
+      throw HttpEmbeddingError(where + without_key(problem, api_key), reply.status);
     }
     auto wait = std::min(config.max_backoff,
                          config.initial_backoff * (int64_t{1} << std::min(attempt, 20)));
@@ -262,15 +273,62 @@ void read_vectors(const Reply& reply, const std::string& where, bool dimension_c
   }
 }
 
+// The URL handle of libcurl's parser, freed whatever happens.
+struct UrlHandle {
+  std::unique_ptr<CURLU, decltype(&curl_url_cleanup)> handle{curl_url(), curl_url_cleanup};
+  // Whether `part` is present (libcurl answers CURLUE_NO_USER, CURLUE_NO_QUERY, ... when not).
+  bool has(CURLUPart part) const {
+    char* value = nullptr;
+    const bool present = curl_url_get(handle.get(), part, &value, 0) == CURLUE_OK;
+    curl_free(value);
+    return present;
+  }
+};
+
 }  // namespace
+
+std::string url_without_secrets(const std::string& url) {
+  UrlHandle parsed;
+  if (!parsed.handle ||
+      curl_url_set(parsed.handle.get(), CURLUPART_URL, url.c_str(), 0) != CURLUE_OK)
+    return "(a URL that cannot be parsed)";
+  for (CURLUPart part :
+       {CURLUPART_USER, CURLUPART_PASSWORD, CURLUPART_OPTIONS, CURLUPART_QUERY, CURLUPART_FRAGMENT})
+    curl_url_set(parsed.handle.get(), part, nullptr, 0);
+  char* text = nullptr;
+  if (curl_url_get(parsed.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
+    return "(a URL that cannot be parsed)";
+  }
+  std::string shown(text);
+  curl_free(text);
+  return shown;
+}
+
+void refuse_secrets_in_url(const std::string& url, const std::string& api_key_env) {
+  UrlHandle parsed;
+  if (!parsed.handle ||
+      curl_url_set(parsed.handle.get(), CURLUPART_URL, url.c_str(), 0) != CURLUE_OK)
+    return;  // not a URL: the caller's own checks say so
+  const bool credentials = parsed.has(CURLUPART_USER) || parsed.has(CURLUPART_PASSWORD);
+  if (!credentials && !parsed.has(CURLUPART_QUERY)) return;
+  throw std::invalid_argument(
+      "embedding server: the URL " + url_without_secrets(url) + " carries " +
+      (credentials ? "credentials" : "a query") +
+      ", which would be printed and stored with the model id; give the server's root URL and put "
+      "the key in the environment variable " +
+      (api_key_env.empty() ? std::string("named by embedding_api_key_env") : api_key_env) +
+      " (sent as Authorization: Bearer)");
+}
 
 HttpEncoder::HttpEncoder(HttpEncoderConfig config)
     : config_(std::move(config)), dimension_(config_.dimension) {
   const std::string base = normalised_base(config_.base_url);
   if (!base.starts_with("http://") && !base.starts_with("https://")) {
-    throw std::invalid_argument("embedding server: base_url '" + config_.base_url +
+    throw std::invalid_argument("embedding server: base_url '" +
+                                url_without_secrets(config_.base_url) +
                                 "' must start with http:// or https://");
   }
+  refuse_secrets_in_url(config_.base_url, config_.api_key_env);
   if (config_.model.empty()) throw std::invalid_argument("embedding server: model is empty");
   if (config_.max_inputs_per_request < 1 || config_.dimension < 0 || config_.max_retries < 0 ||
       config_.connect_timeout.count() <= 0 || config_.request_timeout.count() <= 0 ||
@@ -303,7 +361,7 @@ std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> 
     json request = {{"model", config_.model}, {"input", json::array()}};
     for (size_t i = first; i < first + count; ++i) request["input"].push_back(texts[i]);
     const std::string body = request.dump(-1, ' ', false, json::error_handler_t::replace);
-    const Reply reply = post_with_retries(connection, body, config_, !api_key_.empty(), where);
+    const Reply reply = post_with_retries(connection, body, config_, api_key_, where);
     read_vectors(reply, where, config_.dimension != 0, dimension_,
                  std::span(vectors).subspan(first, count));
   }

@@ -52,6 +52,16 @@ class HttpEmbeddingError : public std::runtime_error {
   long status_;
 };
 
+//! `url` without what may be a secret: its user, password, query and fragment (libcurl's URL
+//! parser reads it). What messages show of a URL; "(a URL that cannot be parsed)" if it is none.
+std::string url_without_secrets(const std::string& url);
+
+//! Throws std::invalid_argument when `url` carries credentials (user or password) or a query
+//! (where keys such as ?api_key= travel): a key in a URL is printed, logged and stored with the
+//! model id. The message shows url_without_secrets(url) and names `api_key_env`, the environment
+//! variable the key belongs in.
+void refuse_secrets_in_url(const std::string& url, const std::string& api_key_env);
+
 //! SentenceEncoder over HTTP (libcurl). Vectors are L2-normalised here, whatever the server does.
 //! Texts are sent as they are (invalid UTF-8 bytes become U+FFFD); some servers (OpenAI) reject
 //! an empty text with HTTP 400. Thread safety: embed() may be called from several threads at
@@ -59,7 +69,9 @@ class HttpEmbeddingError : public std::runtime_error {
 class HttpEncoder final : public SentenceEncoder {
  public:
   //! Throws std::invalid_argument for an empty base_url or model, a base_url that is not
-  //! http(s)://, or a non-positive max_inputs_per_request or timeout, or negative retries.
+  //! http(s):// or carries credentials or a query (refuse_secrets_in_url), or a non-positive
+  //! max_inputs_per_request or timeout, or negative retries. The key is never in a message: a
+  //! server's error text that echoes it shows "[key]" instead.
   explicit HttpEncoder(HttpEncoderConfig config);
 
   //! "http:" + base URL (normalised) + "/" + model.

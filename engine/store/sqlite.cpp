@@ -44,12 +44,41 @@ class StatementCache {
 };
 
 namespace {
-[[noreturn]] void fail(sqlite3* db, int rc, std::string_view context) {
-  std::string message(context);
-  message += ": ";
-  message += db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  throw SqliteError(message, rc);
+
+// What a failure of the file or its surroundings means, in words: a person told "attempt to write
+// a readonly database" after a statement's SQL does not learn that the folder is read-only.
+// nullptr: the statement's own failure (a constraint, a type), where its SQL helps.
+const char* environment_fault(int rc) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return "another program holds a lock on the database (waited 5 s)";
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+      return "the database or its folder is read-only";
+    case SQLITE_CANTOPEN:
+      return "a file of the database (its -wal or -shm beside it) cannot be opened: is the folder "
+             "writable?";
+    case SQLITE_FULL:
+      return "the disk is full";
+    case SQLITE_IOERR:
+      return "an I/O error on the database file";
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+      return "the database file is damaged (lost3dsg check DB tells more)";
+    default:
+      return nullptr;
+  }
 }
+
+[[noreturn]] void fail(sqlite3* db, int rc, std::string_view context) {
+  const std::string sqlite_message = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  if (const char* words = environment_fault(rc)) {
+    throw SqliteError(std::string(words) + " (SQLite: " + sqlite_message + ")", rc);
+  }
+  throw SqliteError(std::string(context) + ": " + sqlite_message, rc);
+}
+
 }  // namespace
 
 Database Database::open(const std::filesystem::path& path, Mode mode) {
@@ -103,6 +132,8 @@ void Database::exec(std::string_view sql) {
   if (rc != SQLITE_OK) {
     std::string message = error ? error : sqlite3_errstr(rc);
     sqlite3_free(error);
+    if (const char* words = environment_fault(rc))
+      message = std::string(words) + " (SQLite: " + message + ")";
     throw SqliteError(message, rc);
   }
 }

@@ -25,12 +25,35 @@ FileKind classify(Database& db) {
   // never with the tables but not yet the application id.
   const ReadTransaction snapshot(db);
   std::int64_t application_id = db.pragma_int("application_id");
-  if (application_id == kApplicationId) return FileKind::kOurs;
+  if (application_id == kApplicationId) {
+    // Our id is one number any program may set: the file is ours only with our history tables.
+    auto ours = db.prepare(
+        "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name IN "
+        "('revisions', 'nodes', 'node_versions', 'events', 'observations')");
+    ours.step();
+    return ours.column_int(0) == 5 && db.pragma_int("user_version") >= 1 ? FileKind::kOurs
+                                                                         : FileKind::kForeign;
+  }
   if (application_id != 0) return FileKind::kForeign;
   auto tables = db.prepare("SELECT count(*) FROM sqlite_master");
   tables.step();
   return tables.column_int(0) == 0 && db.pragma_int("user_version") == 0 ? FileKind::kNew
                                                                          : FileKind::kForeign;
+}
+
+// Throws, naming the first problem, unless SQLite's quick_check finds the file sound.
+void refuse_damaged(Database& db, const std::string& name) {
+  std::string first;
+  try {
+    auto check = db.prepare("PRAGMA quick_check(1)");
+    if (check.step()) first = check.column_text(0);
+  } catch (const SqliteError& error) {
+    first = error.what();
+  }
+  if (first == "ok") return;
+  throw std::runtime_error(name + ": the database is damaged (" + first +
+                           "); nothing was written. lost3dsg check " + name +
+                           " lists what is wrong; restore a copy");
 }
 
 }  // namespace
@@ -68,6 +91,9 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode, const Writer
     }
     db.exec("PRAGMA query_only = ON");
   } else {
+    // A writer first reads every page's structure: a damaged file is reported before it is
+    // written to, and not made worse (a reader is not held up by it).
+    if (kind == FileKind::kOurs) refuse_damaged(db, name);
     // WAL: readers (shell, export) never block the writer. synchronous=NORMAL in WAL mode is
     // durable against a crash of the process; a power loss may lose the last commits, never
     // consistency. Foreign keys guard the references between history tables.

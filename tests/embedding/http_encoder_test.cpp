@@ -397,6 +397,46 @@ TEST(HttpEncoderTest, InvalidUtf8IsSentAsReplacementCharacters) {
   EXPECT_EQ(json::parse(server.requests()[0].body).at("input").at(0), "caf\xEF\xBF\xBD");
 }
 
+// A key never travels in the URL (printed in errors, stored in the model id, readable from the
+// shell): credentials and queries are refused, and the message shows the URL without them.
+TEST(HttpEncoderTest, CredentialsInTheUrlAreRefusedWithoutPrintingThem) {
+  HttpEncoderConfig config;
+  config.model = "m";
+  for (const char* url : {"http://admin:sk-in-url@127.0.0.1:1", "http://sk-in-url@127.0.0.1:1/v1",
+                          "https://127.0.0.1:1/?api_key=sk-in-url"}) {
+    config.base_url = url;
+    try {
+      HttpEncoder encoder(config);
+      ADD_FAILURE() << url << " was accepted";
+    } catch (const std::invalid_argument& error) {
+      EXPECT_THAT(error.what(), AllOf(Not(HasSubstr("sk-in-url")), HasSubstr("127.0.0.1:1"),
+                                      HasSubstr("LOST3DSG_EMBEDDING_API_KEY")))
+          << url;
+    }
+  }
+  EXPECT_EQ(url_without_secrets("http://admin:sk@host:8080/v1?api_key=sk#x"),
+            "http://host:8080/v1");
+  EXPECT_EQ(url_without_secrets("not a url at all"), "(a URL that cannot be parsed)");
+}
+
+// A server that echoes the Authorization header in its error body does not print the key.
+TEST(HttpEncoderTest, AnErrorBodyEchoingTheKeyShowsItRedacted) {
+  ScriptedServer server(1, [](const HttpRequest& request, int) {
+    const auto authorization = request.headers.find("authorization");
+    const std::string echoed =
+        authorization == request.headers.end() ? "none" : authorization->second;
+    return HttpReply{401, json{{"error", "bad credentials: " + echoed}}.dump(), "", 0ms};
+  });
+  ::setenv("LOST3DSG_TEST_EMBEDDING_KEY", "sk-echoed-secret", 1);
+  HttpEncoderConfig config = config_for(server);
+  config.api_key_env = "LOST3DSG_TEST_EMBEDDING_KEY";
+  HttpEncoder encoder(config);
+  const std::string message = embed_error(encoder, {"one"});
+  EXPECT_THAT(message, AllOf(HasSubstr("HTTP 401"), HasSubstr("Bearer [key]"),
+                             Not(HasSubstr("sk-echoed-secret"))));
+  ::unsetenv("LOST3DSG_TEST_EMBEDDING_KEY");
+}
+
 TEST(HttpEncoderTest, BadConfigurationIsRefused) {
   HttpEncoderConfig config;
   config.model = "m";

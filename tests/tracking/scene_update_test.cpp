@@ -272,5 +272,60 @@ TEST_F(SceneUpdateTest, AFailedRevisionLeavesNoTrace) {
   EXPECT_EQ(SceneReader(store).live_nodes().size(), 1u);
 }
 
+// Fault injection in the manner of SQLite's own tests: the file may grow by only k pages
+// (PRAGMA max_page_count) for k = 0, 1, 2, ... until a frame fits, so the disk fills at every
+// write of the frame in turn. Each failure says so, rolls the frame back whole and leaves the file
+// sound; a new updater (a restart) continues, and the end is the scene of a run that never failed.
+TEST(SceneUpdateFaults, ADiskFullAtAnyWriteOfAFrameRollsItBackAndARestartContinues) {
+  testing::TempDir dir;
+  const SimilarityModels models = SimilarityModels::load_default();
+  const UpdateConfig config = UpdateConfig::builtin("default");
+  std::vector<Frame> frames;
+  for (int seq = 1; seq <= 6; ++seq) {
+    std::vector<Detection> detections;
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d min(0.5 * i, 0.01 * seq, 0);
+      Detection d = detection(i % 2 ? "mug" : "book", min, min + Eigen::Vector3d(0.1, 0.1, 0.1));
+      d.description =
+          "object number " + std::to_string(i) + " seen in frame " + std::to_string(seq);
+      detections.push_back(d);
+    }
+    frames.push_back(frame(seq, detections));
+  }
+  Store straight = Store::open(dir / "straight.db", OpenMode::kCreate);
+  {
+    SceneUpdater updater{straight, config, models};
+    for (const Frame& f : frames) updater.apply(f);
+  }
+  Store faulty = Store::open(dir / "faulty.db", OpenMode::kCreate);
+  int failures = 0;
+  for (const Frame& f : frames) {
+    for (std::int64_t room = 0;; ++room) {
+      const std::int64_t head = faulty.head_revision();
+      SceneUpdater updater{faulty, config, models};
+      faulty.db().exec("PRAGMA max_page_count = " +
+                       std::to_string(faulty.db().pragma_int("page_count") + room));
+      try {
+        updater.apply(f);
+        faulty.db().exec("PRAGMA max_page_count = 1073741823");
+        break;
+      } catch (const std::exception& error) {
+        ++failures;
+        EXPECT_THAT(error.what(), ::testing::HasSubstr("the disk is full")) << error.what();
+        faulty.db().exec("PRAGMA max_page_count = 1073741823");
+        EXPECT_EQ(faulty.head_revision(), head) << "frame " << f.seq << " rolled back";
+        auto check = faulty.db().prepare("PRAGMA quick_check");
+        ASSERT_TRUE(check.step());
+        EXPECT_EQ(check.column_text(0), "ok");
+      }
+      ASSERT_LT(room, 200) << "frame " << f.seq << " never fitted";
+    }
+  }
+  EXPECT_GE(failures, static_cast<int>(frames.size())) << "every frame met a full disk";
+  EXPECT_EQ(faulty.head_revision(), straight.head_revision());
+  EXPECT_EQ(export_scene(faulty, {faulty.head_revision(), true}),
+            export_scene(straight, {straight.head_revision(), true}));
+}
+
 }  // namespace
 }  // namespace lost3dsg
