@@ -79,8 +79,12 @@ class Judge {
     }
   }
 
-  //! The node's truth object index, -1 for a phantom.
-  int truth_of(const NodeSnapshot& node) const {
+  //! The node's truth object index (-1 for a phantom) and how many of its observations have it.
+  struct Majority {
+    int truth = -1;
+    int observations = 0;
+  };
+  Majority majority_of(const NodeSnapshot& node) const {
     std::map<int, std::pair<int, std::pair<std::int64_t, int>>> tally;  // count, first seen
     for (const auto& key : node.provenance) {
       auto it = run_.detections.find(key);
@@ -91,13 +95,23 @@ class Judge {
       ++entry->second.first;
       if (!fresh) entry->second.second = std::min(entry->second.second, key);
     }
-    int best = -1;
+    Majority best;
     for (const auto& [index, stats] : tally) {
-      if (best < 0 || stats.first > tally.at(best).first ||
-          (stats.first == tally.at(best).first && stats.second < tally.at(best).second))
-        best = index;
+      if (best.truth < 0 || stats.first > best.observations ||
+          (stats.first == best.observations && stats.second < tally.at(best.truth).second))
+        best = {index, stats.first};
     }
     return best;
+  }
+
+  //! The node's truth object index, -1 for a phantom.
+  int truth_of(const NodeSnapshot& node) const { return majority_of(node).truth; }
+
+  //! The first detection's seq of `object`, if it was ever detected.
+  std::optional<std::int64_t> first_detection(int object) const {
+    auto it = first_detected_.find(object);
+    if (it == first_detected_.end()) return std::nullopt;
+    return it->second;
   }
 
   //! Nodes that are scored: all but the prior map's surfaces.
@@ -198,6 +212,13 @@ json score_json(const Score& s) {
 }
 
 json count_json(const Count& c) { return {{"hit", c.hit}, {"total", c.total}}; }
+
+json purity_json(const Purity& p) {
+  return {{"nodes", p.nodes},        {"min", p.min},
+          {"pooled", p.pooled},      {"below_target", p.below_target},
+          {"target", kPurityTarget}, {"min_observations", kPurityMinObservations},
+          {"worst_node", p.worst}};
+}
 
 }  // namespace
 
@@ -335,6 +356,60 @@ int count_false_deletions(const Truth& truth, const RunRecord& run, const Judge&
   return false_deletions;
 }
 
+// Identity purity over every node ever live, each with the provenance of its last export.
+Purity measure_purity(const RunRecord& run, const Judge& judge) {
+  std::map<std::int64_t, const NodeSnapshot*> last_seen;
+  for (const auto& [seq, scene] : run.live)
+    for (const NodeSnapshot& node : scene.nodes)
+      if (Judge::scored(node)) last_seen[node.id] = &node;
+  Purity purity;
+  std::int64_t majority_total = 0, observation_total = 0;
+  for (const auto& [id, node] : last_seen) {
+    const int observations = static_cast<int>(node->provenance.size());
+    const Judge::Majority majority = judge.majority_of(*node);
+    if (majority.truth < 0 || observations < kPurityMinObservations) continue;
+    const double share = static_cast<double>(majority.observations) / observations;
+    ++purity.nodes;
+    majority_total += majority.observations;
+    observation_total += observations;
+    if (share < kPurityTarget) ++purity.below_target;
+    if (purity.worst < 0 || share < purity.min) {
+      purity.min = share;
+      purity.worst = id;
+    }
+  }
+  if (observation_total > 0)
+    purity.pooled = static_cast<double>(majority_total) / static_cast<double>(observation_total);
+  return purity;
+}
+
+// Whether a live node of `object`'s truth is at its place right after its first detection's
+// frame or one of the next kFoundWithinFrames - 1 frames.
+bool found_in_time(const RunRecord& run, const Judge& judge, int object, std::int64_t first) {
+  int frames = 0;
+  for (auto it = run.live.lower_bound(first); it != run.live.end() && frames < kFoundWithinFrames;
+       ++it, ++frames) {
+    const std::map<int, Box> present = judge.present_at(it->first);
+    auto place = present.find(object);
+    if (place == present.end()) return false;
+    for (const NodeSnapshot* node : judge.nodes_of(it->second, object))
+      if ((node->box.center() - place->second.center()).norm() <= kPositionTolerance) return true;
+  }
+  return false;
+}
+
+Count count_found_in_time(const Truth& truth, const RunRecord& run, const Judge& judge) {
+  Count found;
+  for (std::size_t o = 0; o < truth.objects.size(); ++o) {
+    const int object = static_cast<int>(o);
+    const std::optional<std::int64_t> first = judge.first_detection(object);
+    if (truth.objects[o].support || !first) continue;
+    ++found.total;
+    found.hit += found_in_time(run, judge, object, *first);
+  }
+  return found;
+}
+
 }  // namespace
 
 Report evaluate(const Truth& truth, const RunRecord& run) {
@@ -351,6 +426,8 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
     report.events.push_back(judge_event(truth, run, judge, e, report));
   }
   report.false_deletions += count_false_deletions(truth, run, judge);
+  report.identity_purity = measure_purity(run, judge);
+  report.found_within_3_frames = count_found_in_time(truth, run, judge);
 
   report.final = judge.score(end, end_seq, Judge::Layers::kAll);
   report.final_objects = judge.score(end, end_seq, Judge::Layers::kObjects);
@@ -376,6 +453,8 @@ json to_json(const Report& report, const Truth& truth) {
               {"updates", count_json(report.updates)},
               {"updates_same_id", count_json(report.updates_same_id)},
               {"false_deletions", report.false_deletions},
+              {"identity_purity", purity_json(report.identity_purity)},
+              {"found_within_3_frames", count_json(report.found_within_3_frames)},
               {"final", score_json(report.final)},
               {"final_objects", score_json(report.final_objects)}};
   json history = json::array();

@@ -17,6 +17,14 @@
 //   lowest-id live node) is the one at the new place.
 // - false_deletions (beyond the contract): how many times an object that stayed where it was lost
 //   its last live node between two frames: the price of deleting on too little evidence.
+// - identity_purity (beyond the contract, issue #19): per node ever live, with its provenance as
+//   last exported, the share of its observations (truth-tagged or false detections) whose truth
+//   is the node's truth; phantoms are left out. Reported over the nodes with at least
+//   kPurityMinObservations observations: the minimum, the pooled share and the count below
+//   kPurityTarget. A node that flip-flops between two look-alikes is right by F1 and impure here.
+// - found_within_3_frames (beyond the contract, issue #19): of the object-layer truths ever
+//   detected, how many have a live node of their truth at their place in one of the scenes
+//   after their first detection's frame and the two frames after it.
 #pragma once
 
 #include <cstdint>
@@ -32,6 +40,9 @@
 namespace lost3dsg::sim {
 
 inline constexpr double kPositionTolerance = 0.3;  //!< metres between box centres
+inline constexpr int kPurityMinObservations = 5;   //!< nodes with fewer are not judged
+inline constexpr double kPurityTarget = 0.98;      //!< a node below it counts as impure
+inline constexpr int kFoundWithinFrames = 3;       //!< the first detection's frame included
 
 struct NodeSnapshot {
   std::int64_t id = 0;
@@ -72,6 +83,15 @@ struct Score {
   double precision = 1, recall = 1, f1 = 1;  //!< 1 for an empty scene against an empty truth
 };
 
+//! How pure the nodes' identities are (kPurityMinObservations or more observations each).
+struct Purity {
+  int nodes = 0;            //!< nodes judged
+  double min = 1;           //!< the lowest node's share; 1 when no node is judged
+  double pooled = 1;        //!< majority observations / observations, over the judged nodes
+  int below_target = 0;     //!< judged nodes below kPurityTarget
+  std::int64_t worst = -1;  //!< the id of the lowest node, -1 when none
+};
+
 //! How one remove or move event was judged.
 struct EventOutcome {
   std::size_t event = 0;   //!< index into Truth::events
@@ -85,6 +105,8 @@ struct Report {
   std::string scenario;
   Count detections, support_detections, deletions, updates, updates_same_id;
   int false_deletions = 0;
+  Purity identity_purity;
+  Count found_within_3_frames;
   Score final, final_objects;
   std::vector<std::pair<std::int64_t, Score>> history;  //!< by sampled seq
   double history_f1 = 1;                                //!< mean of history's f1

@@ -169,6 +169,12 @@ void print_run(std::ostream& out, const RunOutput& run, const std::string& profi
   row("updates same id", r.updates_same_id);
   out << "  " << std::setw(20) << "false deletions" << r.false_deletions
       << " (an unmoved object lost its last node)\n";
+  row("found in 3 frames", r.found_within_3_frames);
+  const Purity& purity = r.identity_purity;
+  out << "  " << std::setw(20) << "identity purity"
+      << "min " << fixed(purity.min) << "  pooled " << fixed(purity.pooled) << "  ("
+      << purity.below_target << " of " << purity.nodes << " nodes below " << fixed(kPurityTarget, 2)
+      << ", " << kPurityMinObservations << "+ observations each)\n";
   out << "  " << std::setw(20) << "final" << score(r.final) << '\n';
   out << "  " << std::setw(20) << "final (objects)" << score(r.final_objects) << '\n';
   out << "  " << std::setw(20) << "history F1" << fixed(r.history_f1) << " over "

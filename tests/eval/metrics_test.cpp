@@ -148,6 +148,78 @@ TEST(Metrics, UndetectedObjectsAreNotFalseNegatives) {
   EXPECT_DOUBLE_EQ(r.final.f1, 1.0);
 }
 
+// Two red apples side by side, one with a leaf on the stem, one with a bite taken out (issue
+// #19), seen together in 34 frames: detection 0 is the leaf apple, detection 1 the bitten one.
+Truth two_apples() {
+  Truth t;
+  t.scenario = "apples";
+  t.objects = {{"apple-1", "apple", false, "red", "organic", "a red apple with a leaf on the stem"},
+               {"apple-2", "apple", false, "red", "organic", "a red apple with a bite taken out"}};
+  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}},
+              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}}};
+  return t;
+}
+
+// Two nodes at the apples' places that take either apple's detection, alternating (`swapped`)
+// or each always its own.
+RunRecord apple_run(bool swapped) {
+  RunRecord run;
+  std::vector<std::pair<std::int64_t, int>> first, second;
+  for (std::int64_t seq = 0; seq < 34; ++seq) {
+    run.detections[{seq, 0}] = "apple-1";
+    run.detections[{seq, 1}] = "apple-2";
+    const bool flip = swapped && seq % 2 == 1;
+    first.push_back({seq, flip ? 1 : 0});
+    second.push_back({seq, flip ? 0 : 1});
+    run.live[seq].nodes = {node(10, at(1, 1), first), node(11, at(1.2, 1), second)};
+  }
+  return run;
+}
+
+TEST(Metrics, ANodeThatFlipFlopsBetweenLookAlikesIsImpureThoughF1IsPerfect) {
+  const Report flip_flop = evaluate(two_apples(), apple_run(true));
+  // Premise: each node's truth is its own apple (a 17-17 tie, to the earliest), so F1 is 1.
+  ASSERT_EQ(flip_flop.final.tp, 2);
+  ASSERT_DOUBLE_EQ(flip_flop.final.f1, 1.0);
+  EXPECT_EQ(flip_flop.identity_purity.nodes, 2);
+  EXPECT_DOUBLE_EQ(flip_flop.identity_purity.min, 0.5);
+  EXPECT_DOUBLE_EQ(flip_flop.identity_purity.pooled, 0.5);
+  EXPECT_EQ(flip_flop.identity_purity.below_target, 2);
+
+  const Report faithful = evaluate(two_apples(), apple_run(false));
+  EXPECT_DOUBLE_EQ(faithful.identity_purity.min, 1.0);
+  EXPECT_DOUBLE_EQ(faithful.identity_purity.pooled, 1.0);
+  EXPECT_EQ(faithful.identity_purity.below_target, 0);
+  const json j = to_json(flip_flop, two_apples());
+  EXPECT_EQ(j["identity_purity"]["below_target"], 2);
+  EXPECT_EQ(j["identity_purity"]["nodes"], 2);
+}
+
+TEST(Metrics, PurityCountsFalseDetectionsAndSkipsSmallNodesAndPhantoms) {
+  RunRecord run = apple_run(false);
+  // Node 10 absorbs one false detection (36 observations, 34 its apple's): below 0.98.
+  run.live[33].nodes[0].provenance.push_back({33, 5});
+  run.live[33].nodes[0].provenance.push_back({32, 5});
+  run.live[33].nodes.push_back(node(12, at(3, 3), {{0, 0}, {1, 1}}));  // 2 observations
+  run.live[33].nodes.push_back(node(13, at(4, 4), {{0, 6}, {1, 6}, {2, 6}, {3, 6}, {4, 6}}));
+  const Purity p = evaluate(two_apples(), run).identity_purity;
+  EXPECT_EQ(p.nodes, 2);
+  EXPECT_NEAR(p.min, 34.0 / 36, 1e-12);
+  EXPECT_EQ(p.worst, 10);
+  EXPECT_NEAR(p.pooled, 68.0 / 70, 1e-12);
+  EXPECT_EQ(p.below_target, 1);
+}
+
+TEST(Metrics, ObjectsAreFoundWhenANodeIsAtTheirPlaceWithinThreeFrames) {
+  EXPECT_EQ(evaluate(two_cups(), ideal()).found_within_3_frames.hit, 2);
+  RunRecord late = ideal();
+  // cup-2's node appears only at seq 3, the fourth frame after its first detection at seq 0.
+  for (std::int64_t seq = 0; seq <= 2; ++seq) late.live[seq].nodes.pop_back();
+  const Count found = evaluate(two_cups(), late).found_within_3_frames;
+  EXPECT_EQ(found.hit, 1);
+  EXPECT_EQ(found.total, 2);
+}
+
 TEST(Metrics, SampleSeqsAreEvenAndEndAtTheLast) {
   EXPECT_EQ(sample_seqs({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}, 4),
             (std::vector<std::int64_t>{2, 5, 7, 10}));
