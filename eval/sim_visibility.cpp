@@ -3,23 +3,71 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace lost3dsg::sim {
 
 namespace {
 
-// Nearest entry of a ray into any opaque thing except entity `self`.
-double nearest_hit(const World& world, const Eigen::Vector3d& origin,
-                   const Eigen::Vector3d& direction, int self) {
-  double nearest = std::numeric_limits<double>::infinity();
+// The opaque boxes (walls, present entities but `self`) that may hide a point of `target` from
+// `eye`: those overlapping the box spanned by both, which holds every segment from the eye into
+// the target. Testing only these gives what testing all would, at a fraction of the cost.
+std::vector<const Box*> occluders_between(const World& world, const Eigen::Vector3d& eye,
+                                          const Box& target, int self) {
+  constexpr double kSlack = 1e-6;
+  const Eigen::Vector3d lo = target.min.cwiseMin(eye).array() - kSlack;
+  const Eigen::Vector3d hi = target.max.cwiseMax(eye).array() + kSlack;
+  auto overlaps = [&](const Box& box) {
+    return (box.min.array() <= hi.array()).all() && (lo.array() <= box.max.array()).all();
+  };
+  std::vector<const Box*> out;
   for (const Box& wall : world.walls)
-    if (auto t = ray_crossing(origin, direction, wall)) nearest = std::min(nearest, t->first);
+    if (overlaps(wall)) out.push_back(&wall);
   for (std::size_t i = 0; i < world.entities.size(); ++i) {
     const Entity& e = world.entities[i];
-    if (!e.present || static_cast<int>(i) == self) continue;
-    if (auto t = ray_crossing(origin, direction, e.box)) nearest = std::min(nearest, t->first);
+    if (e.present && static_cast<int>(i) != self && overlaps(e.box)) out.push_back(&e.box);
   }
-  return nearest;
+  return out;
+}
+
+// The cells of a cols x rows grid over the image whose centre rays may enter `box`: all of them
+// when a corner of the box is not in front of the camera, else those whose centre lies in the
+// rectangle spanned by the corners' pixels (the image of a box in front of the camera lies in
+// the hull of its corners' images), widened by a pixel against rounding; empty when outside.
+struct CellRange {
+  int col_min = 0, col_max = -1, row_min = 0, row_max = -1;
+};
+
+CellRange cells_covered(const Camera& camera, const Box& box, int cols, int rows) {
+  const Intrinsics& k = camera.intrinsics;
+  const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d world_P((corner & 1 ? box.max : box.min).x(),
+                                  (corner & 2 ? box.max : box.min).y(),
+                                  (corner & 4 ? box.max : box.min).z());
+    const Eigen::Vector3d camera_P = camera_T_world * world_P;
+    if (camera_P.z() < 1e-3) return CellRange{0, cols - 1, 0, rows - 1};
+    const Eigen::Vector2d pixel = pixel_of(k, camera_P);
+    lo = lo.cwiseMin(pixel);
+    hi = hi.cwiseMax(pixel);
+  }
+  // Cell c's centre is at (c + 0.5) * width / cols.
+  auto first = [](double pixel, double cell_size) {
+    return static_cast<int>(std::ceil((pixel - 1.0) / cell_size - 0.5));
+  };
+  auto last = [](double pixel, double cell_size) {
+    return static_cast<int>(std::floor((pixel + 1.0) / cell_size - 0.5));
+  };
+  const double cell_width = static_cast<double>(k.width) / cols;
+  const double cell_height = static_cast<double>(k.height) / rows;
+  CellRange out;
+  out.col_min = std::max(0, first(lo.x(), cell_width));
+  out.col_max = std::min(cols - 1, last(hi.x(), cell_width));
+  out.row_min = std::max(0, first(lo.y(), cell_height));
+  out.row_max = std::min(rows - 1, last(hi.y(), cell_height));
+  return out;
 }
 
 // Distance parameter at which a ray from inside `box` leaves it.
@@ -65,19 +113,27 @@ std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector
 double visible_fraction(const World& world, const Camera& camera, const Box& target, int self) {
   static constexpr double kFractions[] = {0.15, 0.5, 0.85};
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
-  int seen = 0, total = 0;
+  std::vector<Eigen::Vector3d> in_frustum;
   for (double fx : kFractions)
     for (double fy : kFractions)
       for (double fz : kFractions) {
-        ++total;
         const Eigen::Vector3d point =
             target.min + Eigen::Vector3d(fx, fy, fz).cwiseProduct(target.size());
-        if (!project(camera, point)) continue;
-        // A ray from the eye reaching the point at t = 1: anything entered before hides it.
-        if (nearest_hit(world, eye, point - eye, self) < 1.0 - 1e-9) continue;
-        ++seen;
+        if (project(camera, point)) in_frustum.push_back(point);
       }
-  return static_cast<double>(seen) / total;
+  constexpr int kSamples = 27;
+  if (in_frustum.empty()) return 0;
+  const std::vector<const Box*> occluders = occluders_between(world, eye, target, self);
+  int seen = 0;
+  for (const Eigen::Vector3d& point : in_frustum) {
+    // A ray from the eye reaching the point at t = 1: anything entered before hides it.
+    const bool hidden = std::any_of(occluders.begin(), occluders.end(), [&](const Box* box) {
+      const auto t = ray_crossing(eye, point - eye, *box);
+      return t && t->first < 1.0 - 1e-9;
+    });
+    seen += hidden ? 0 : 1;
+  }
+  return static_cast<double>(seen) / kSamples;
 }
 
 DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,
@@ -87,18 +143,33 @@ DepthGrid render_depth(const World& world, const Camera& camera, int cols, int r
   grid.rows = rows;
   grid.data.resize(static_cast<std::size_t>(cols) * rows);
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
-  const Box shell = world.shell();
   const Intrinsics& k = camera.intrinsics;
+  std::vector<Eigen::Vector3d> directions;
+  directions.reserve(grid.data.size());
   for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
-      const double u = (c + 0.5) * k.width / cols;
-      const double v = (r + 0.5) * k.height / rows;
-      const Eigen::Vector3d direction = ray_through(camera, u, v);
-      const double depth =
-          std::min(nearest_hit(world, eye, direction, -1), exit_of(eye, direction, shell));
-      grid.data[static_cast<std::size_t>(r) * cols + c] =
-          depth <= max_depth ? static_cast<float>(depth) : 0.0f;
-    }
+    for (int c = 0; c < cols; ++c)
+      directions.push_back(
+          ray_through(camera, (c + 0.5) * k.width / cols, (r + 0.5) * k.height / rows));
+  // The nearest entry into anything opaque per cell: each box is tried on the cells its image
+  // can cover only, which changes nothing but the time.
+  std::vector<double> nearest(grid.data.size(), std::numeric_limits<double>::infinity());
+  auto cast = [&](const Box& box) {
+    const CellRange range = cells_covered(camera, box, cols, rows);
+    for (int r = range.row_min; r <= range.row_max; ++r)
+      for (int c = range.col_min; c <= range.col_max; ++c) {
+        const std::size_t cell = static_cast<std::size_t>(r) * cols + c;
+        if (auto t = ray_crossing(eye, directions[cell], box))
+          nearest[cell] = std::min(nearest[cell], t->first);
+      }
+  };
+  for (const Box& wall : world.walls) cast(wall);
+  for (const Entity& e : world.entities)
+    if (e.present) cast(e.box);
+  const Box shell = world.shell();
+  for (std::size_t cell = 0; cell < grid.data.size(); ++cell) {
+    const double depth = std::min(nearest[cell], exit_of(eye, directions[cell], shell));
+    grid.data[cell] = depth <= max_depth ? static_cast<float>(depth) : 0.0f;
+  }
   return grid;
 }
 
