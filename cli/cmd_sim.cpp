@@ -1,4 +1,4 @@
-// lost3dsg sim --level {1,2,3} --seed N --out DIR [noise options]
+// lost3dsg sim --level {1,2,3,4} --seed N --out DIR [noise options]
 // Writes DIR/frames.jsonl (docs/ingest-format.md) and DIR/truth.json (docs/evaluation.md).
 #include <iostream>
 #include <memory>
@@ -103,12 +103,13 @@ void add_sim_command(CLI::App& app, int& exit_status) {
   command->footer(
       "Levels (docs/evaluation.md): 1 three objects that move and finally disappear; 2 about 21\n"
       "objects on five surfaces in two rooms; 3 a small, highly dynamic room (9 objects,\n"
-      "14 moves, many unobserved). The same level, seed and options give the same files.\n"
+      "14 moves, many unobserved); 4 a floor of ten rooms, 200+ objects, 2,000+ frames of a\n"
+      "long day of tracking. The same level, seed and options give the same files.\n"
       "Noise presets: none, low, default, high; the rate options override the preset.\n"
       "Example: lost3dsg sim --level 2 --seed 7 --out /tmp/level2 --miss-rate 0.2");
   command->add_option("--level", args->scenario.level, "scenario level")
       ->required()
-      ->check(CLI::Range(1, 3));
+      ->check(CLI::Range(1, 4));
   command->add_option("--seed", args->scenario.seed, "random seed")->capture_default_str();
   command->add_option("--out", args->out, "output folder (created if missing)")->required();
   command->add_option("--noise", args->noise, "noise preset")

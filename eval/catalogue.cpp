@@ -458,13 +458,23 @@ Appearance random_appearance(int kind_index, int n_details, Random& random) {
 }
 
 Appearance look_alike(const Appearance& look, Random& random) {
+  return look_alike_of_all({look}, random);
+}
+
+Appearance look_alike_of_all(const std::vector<Appearance>& group, Random& random) {
+  const Appearance& look = group.front();
   const Catalogue& c = catalogue();
   const ObjectKind& kind = c.kinds[look.kind];
   const int available = static_cast<int>(kind.details.size() + c.generic_details.size());
+  auto taken = [&](int detail) {
+    return std::any_of(group.begin(), group.end(), [&](const Appearance& member) {
+      return std::find(member.details.begin(), member.details.end(), detail) !=
+             member.details.end();
+    });
+  };
   std::vector<int> others;
   for (int i = 0; i < available; ++i)
-    if (std::find(look.details.begin(), look.details.end(), i) == look.details.end())
-      others.push_back(i);
+    if (!taken(i)) others.push_back(i);
   random.shuffle(others);
   Appearance twin = look;
   const std::size_t n = std::min(std::max<std::size_t>(look.details.size(), 1), others.size());

@@ -75,5 +75,9 @@ Attributes vlm_attributes(const Appearance& look, const WordingNoise& noise, Ran
 Appearance random_appearance(int kind, int n_details, Random& random);
 //! A look-alike of `look`: same kind, colours and material, details all different.
 Appearance look_alike(const Appearance& look, Random& random);
+//! A new member of a look-alike group (`group` not empty): the first member's kind, colours and
+//! material, and details none of the members has (fewer when the kind runs out of them).
+//! look_alike(look) is look_alike_of_all({look}), draw for draw.
+Appearance look_alike_of_all(const std::vector<Appearance>& group, Random& random);
 
 }  // namespace lost3dsg::sim

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <numeric>
 #include <set>
 #include <stdexcept>
 
@@ -85,16 +86,23 @@ class Generator {
       case 3:
         build_level3();
         break;
+      case 4:
+        build_level4();
+        break;
       default:
-        throw std::invalid_argument("sim: --level must be 1, 2 or 3, got " +
+        throw std::invalid_argument("sim: --level must be 1, 2, 3 or 4, got " +
                                     std::to_string(options_.level));
     }
     lines_.push_back(map_line());
     explore();
     tracking_ = true;
-    for (const EventPlan& plan : plans_) {
-      track(plan);
-      if (random_.chance(0.5)) visit(random_.pick(world_.surfaces()), 2);
+    if (options_.level == 4) {
+      track_day();
+    } else {
+      for (const EventPlan& plan : plans_) {
+        track(plan);
+        if (random_.chance(0.5)) visit(random_.pick(world_.surfaces()), 2);
+      }
     }
     std::vector<int> tour = world_.surfaces();
     random_.shuffle(tour);
@@ -255,6 +263,105 @@ class Generator {
     revisit_rate_ = 0.35;
   }
 
+  // Level 4: a floor of ten rooms in two rows joined by doors, up to three surfaces each, one
+  // table crowded with a dozen objects, look-alike groups of 3 to 5, 200 objects and more; a
+  // long day of tracking (track_day).
+  void build_level4() {
+    add_floor(world_, {5.0, 4.5, 5.5, 4.5, 5.0}, {4.5, 4.5},
+              {"kitchen", "dining room", "living room", "study", "office", "pantry", "hall",
+               "meeting room", "workshop", "storage room"},
+              2.8, random_);
+    std::vector<int> capacities;  // objects per surface, by area; the first table crowded
+    for (std::size_t room = 0; room < world_.rooms.size(); ++room)
+      for (const std::string& label : furniture(room == 0)) {
+        const std::optional<int> surface = furnish(static_cast<int>(room), label);
+        if (surface) capacities.push_back(capacities.empty() ? kCrowdedTable : capacity(*surface));
+      }
+    // At least kLevel4Objects at the start: the surfaces but the crowded one take turns at one
+    // more.
+    for (std::size_t s = 1;
+         std::accumulate(capacities.begin(), capacities.end(), 0) < kLevel4Objects;
+         s = s + 1 < capacities.size() ? s + 1 : 1)
+      ++capacities[s];
+    populate(world_.surfaces(), capacities, 0);
+    for (int room : look_alike_rooms())
+      add_look_alike_group(room, 3 + static_cast<int>(random_.index(3)));
+    plans_ = shuffled_plans(150, 50, 20, 6, 20, 8);
+    revisit_rate_ = 0.5;
+  }
+
+  static constexpr int kCrowdedTable = 12;    // objects on the first table of level 4
+  static constexpr int kLevel4Objects = 205;  // objects at the start, before the look-alikes
+
+  // The surface labels of a room: a table first in the first room, then kinds drawn at random.
+  std::vector<std::string> furniture(bool first_room) {
+    static const std::vector<std::string> kinds = {"table", "counter", "coffee table", "desk",
+                                                   "shelf"};
+    std::vector<std::string> out;
+    if (first_room) out.push_back("table");
+    while (out.size() < 3) out.push_back(random_.pick(kinds));
+    return out;
+  }
+
+  // Objects a surface holds on a busy day: about one per 0.12 m2 of its top.
+  int capacity(int surface) const {
+    const Eigen::Vector3d size = world_.entities[surface].box.size();
+    return std::max(3, static_cast<int>(size.x() * size.y() / 0.12));
+  }
+
+  // A surface of kind `label` at a random place of `room`, clear of its walls and at least a
+  // robot's width from the room's other surfaces; nullopt when none fits.
+  std::optional<int> furnish(int room, const std::string& label) {
+    constexpr double kAisle = 0.7;  // free floor between two surfaces: room for the robot
+    const Box& r = world_.rooms[room].box;
+    const bool quarter_turn = random_.chance(0.5);
+    Eigen::Vector3d size = catalogue().kinds[catalogue().kind(label)].size;
+    if (quarter_turn) std::swap(size.x(), size.y());
+    const Eigen::Vector2d half = size.head<2>() / 2 + Eigen::Vector2d::Constant(0.25);
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::Vector2d centre(random_.uniform(r.min.x() + half.x(), r.max.x() - half.x()),
+                                   random_.uniform(r.min.y() + half.y(), r.max.y() - half.y()));
+      bool clear = true;
+      for (int s : world_.surfaces()) {
+        const Box& other = world_.entities[s].box;
+        if (room_of_entity(s) == room &&
+            std::abs(other.center().x() - centre.x()) < other.size().x() / 2 + half.x() + kAisle &&
+            std::abs(other.center().y() - centre.y()) < other.size().y() / 2 + half.y() + kAisle)
+          clear = false;
+      }
+      if (clear) return add_surface(label, centre.x(), centre.y(), quarter_turn);
+    }
+    return std::nullopt;
+  }
+
+  // Rooms that hold a look-alike group, one group each: four of the ten, the first included
+  // (its crowded table makes the hardest case).
+  std::vector<int> look_alike_rooms() {
+    std::vector<int> rooms;
+    for (std::size_t room = 1; room < world_.rooms.size(); ++room)
+      rooms.push_back(static_cast<int>(room));
+    random_.shuffle(rooms);
+    rooms.resize(3);
+    rooms.insert(rooms.begin(), 0);
+    return rooms;
+  }
+
+  // `size` look-alikes in `room`: one of its objects and size - 1 new ones with the same kind,
+  // colours and material and details none of the others has, on the room's surfaces.
+  void add_look_alike_group(int room, int size) {
+    std::vector<int> surfaces, objects;
+    for (int s : world_.surfaces())
+      if (room_of_entity(s) == room) surfaces.push_back(s);
+    for (int s : surfaces)
+      for (int o : world_.objects_on(s)) objects.push_back(o);
+    if (objects.empty()) return;
+    std::vector<Appearance> group = {world_.entities[random_.pick(objects)].look};
+    while (static_cast<int>(group.size()) < size) {
+      group.push_back(look_alike_of_all(group, random_));
+      add_object(random_.pick(surfaces), group.back());
+    }
+  }
+
   std::string map_line() const {
     ordered_json line = {{"type", "map"}};
     line["rooms"] = ordered_json::array();
@@ -380,24 +487,45 @@ class Generator {
       if (e.support || !e.present) continue;
       if (move_each_once_ && kind == EventKind::kMove && moved_.count(static_cast<int>(i)))
         continue;
+      if (!focus_.empty() && !focus_.count(room_of_entity(static_cast<int>(i)))) continue;
       candidates.push_back(static_cast<int>(i));
     }
     return candidates.empty() ? -1 : random_.pick(candidates);
   }
 
-  // A new place for `object` at least kMinMove away, on another surface when possible.
+  // A new place for `object` at least kMinMove away: on another surface when possible, or, on
+  // level 4's day, in the same room half of the time.
   std::optional<std::pair<int, Box>> destination(int object) {
     const Entity& e = world_.entities[object];
-    std::vector<int> shuffled = world_.surfaces();
-    random_.shuffle(shuffled);
-    // Other surfaces first; the object's own surface early only now and then.
-    std::vector<int> surfaces, later;
-    for (int s : shuffled) (s != e.surface || random_.chance(0.3) ? surfaces : later).push_back(s);
-    surfaces.insert(surfaces.end(), later.begin(), later.end());
+    const std::vector<int> surfaces =
+        options_.level == 4 ? same_room_or_not(e.surface) : other_surfaces_first(e.surface);
     for (int s : surfaces)
       if (auto spot = world_.free_spot(s, e.box.size(), random_, object, e.box.center(), kMinMove))
         return std::make_pair(s, *spot);
     return std::nullopt;
+  }
+
+  // Every surface, shuffled: other surfaces first, `own` early only now and then.
+  std::vector<int> other_surfaces_first(int own) {
+    std::vector<int> shuffled = world_.surfaces();
+    random_.shuffle(shuffled);
+    std::vector<int> surfaces, later;
+    for (int s : shuffled) (s != own || random_.chance(0.3) ? surfaces : later).push_back(s);
+    surfaces.insert(surfaces.end(), later.begin(), later.end());
+    return surfaces;
+  }
+
+  // Every surface, shuffled: those of `own`'s room (itself included) first half of the time,
+  // those of the other rooms first otherwise.
+  std::vector<int> same_room_or_not(int own) {
+    std::vector<int> same, other;
+    for (int s : world_.surfaces())
+      (room_of_entity(s) == room_of_entity(own) ? same : other).push_back(s);
+    random_.shuffle(same);
+    random_.shuffle(other);
+    if (random_.chance(0.5)) std::swap(same, other);
+    other.insert(other.end(), same.begin(), same.end());
+    return other;
   }
 
   // A change about to happen: what changes, the surface the camera watches during it when it
@@ -515,6 +643,33 @@ class Generator {
     }
   }
 
+  // Level 4's day in kDayPhases phases: the robot works in one column of the floor (two rooms
+  // joined by a door) at a time, moving on along it. Changes it watches happen where it works,
+  // unseen ones anywhere, so that a room left early is seen again hundreds of frames later, when
+  // an unseen change elsewhere sends the camera there or on the final tour. Between changes it
+  // patrols where it works; the day lasts at least kDayFrames frames before the tour.
+  void track_day() {
+    constexpr int kDayPhases = 5;
+    constexpr std::int64_t kDayFrames = 2000;
+    std::vector<int> patrol;
+    for (std::size_t i = 0; i < plans_.size(); ++i) {
+      const int phase = static_cast<int>(i * kDayPhases / plans_.size());
+      patrol = surfaces_in({phase, phase + kDayPhases});
+      focus_ = plans_[i].in_view ? std::set<int>{phase, phase + kDayPhases} : std::set<int>{};
+      track(plans_[i]);
+      focus_.clear();
+      for (int n = 0; n < 3 && !patrol.empty(); ++n) visit(random_.pick(patrol), 2);
+    }
+    while (next_seq_ < kDayFrames && !patrol.empty()) visit(random_.pick(patrol), 2);
+  }
+
+  std::vector<int> surfaces_in(const std::set<int>& rooms) const {
+    std::vector<int> out;
+    for (int s : world_.surfaces())
+      if (rooms.count(room_of_entity(s))) out.push_back(s);
+    return out;
+  }
+
   // Applies a change to the world and the truth (the event carries the next frame's seq).
   void apply(const Change& change) {
     Entity& e = world_.entities[change.entity];
@@ -627,6 +782,7 @@ class Generator {
       const Entity& e = world_.entities[i];
       if (!e.present) continue;
       const double seen = visible_fraction(world_, camera, e.box, static_cast<int>(i));
+      if (seen < noise.min_visible) continue;  // its draws are its own: skipping changes no other
       Random random(
           derive_seed(options_.seed, kDetectionStream, static_cast<std::uint64_t>(seq), i));
       // The same draws whatever the outcome (common random numbers across noise settings).
@@ -636,7 +792,6 @@ class Generator {
       for (int a = 0; a < 3; ++a) size[a] *= std::max(0.3, random.normal(1, noise.size_jitter));
       const Attributes words = vlm_attributes(e.look, noise.wording, random);
       const double confidence = std::clamp(0.5 + 0.45 * seen + random.normal(0, 0.05), 0.05, 0.99);
-      if (seen < noise.min_visible) continue;
       if (e.support) visible_surfaces.push_back(static_cast<int>(i));
       if (missed) continue;
       const Box box = rounded(Box{centre - size / 2, centre + size / 2});
@@ -691,6 +846,7 @@ class Generator {
   std::vector<Change> pending_;  // applied right before the next frame
   std::vector<Open> open_;       // events whose place is current: collecting in-view seqs
   std::set<int> moved_;
+  std::set<int> focus_;  // rooms an object to change is picked in (level 4's day); empty: any
   double revisit_rate_ = 0.5;
   bool move_each_once_ = false;
   bool tracking_ = false;

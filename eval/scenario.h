@@ -38,7 +38,7 @@ std::optional<NoiseOptions> noise_preset(std::string_view name);
 nlohmann::json to_json(const NoiseOptions& noise);
 
 struct ScenarioOptions {
-  int level = 1;  //!< 1, 2 or 3 (docs/evaluation.md)
+  int level = 1;  //!< 1, 2, 3 or 4 (docs/evaluation.md)
   std::uint64_t seed = 0;
   NoiseOptions noise;
   int depth_cols = 32;  //!< 0: frames carry no depth grid
@@ -55,7 +55,7 @@ struct Scenario {
   Truth truth;
 };
 
-//! Generates the scenario. Throws std::invalid_argument for a level other than 1..3 or a rate
+//! Generates the scenario. Throws std::invalid_argument for a level other than 1..4 or a rate
 //! outside [0, 1].
 Scenario generate_scenario(const ScenarioOptions& options);
 

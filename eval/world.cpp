@@ -9,6 +9,22 @@ bool overlap_xy(const Box& a, const Box& b, double gap) {
   return a.min.x() < b.max.x() + gap && b.min.x() < a.max.x() + gap &&
          a.min.y() < b.max.y() + gap && b.min.y() < a.max.y() + gap;
 }
+// The wall across `axis` at `at` from `from` to `to` along the other axis, with a door.
+void add_wall_with_door(World& world, int axis, double at, double from, double to, double height,
+                        Random& random) {
+  constexpr double kDoorMargin = 0.5;  // from the wall's ends
+  const int along = 1 - axis;
+  const double door = random.uniform(from + kDoorMargin, to - kDoorMargin - kDoorWidth);
+  for (auto [lo, hi] : {std::pair{from, door}, {door + kDoorWidth, to}}) {
+    Box wall{{0, 0, 0}, {0, 0, height}};
+    wall.min[axis] = at - kWallHalf;
+    wall.max[axis] = at + kWallHalf;
+    wall.min[along] = lo;
+    wall.max[along] = hi;
+    world.walls.push_back(rounded(wall));
+  }
+}
+
 }  // namespace
 
 double round_to(double value, double step) {
@@ -29,6 +45,24 @@ Box rounded(const Box& box) {
 
 Eigen::Vector3d turned(const Eigen::Vector3d& size, Random& random) {
   return random.chance(0.5) ? Eigen::Vector3d(size.y(), size.x(), size.z()) : size;
+}
+
+void add_floor(World& world, const std::vector<double>& widths, const std::vector<double>& depths,
+               const std::vector<std::string>& names, double height, Random& random) {
+  std::vector<double> x = {0}, y = {0};
+  for (double w : widths) x.push_back(x.back() + w);
+  for (double d : depths) y.push_back(y.back() + d);
+  const std::size_t columns = widths.size(), rows = depths.size();
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c < columns; ++c)
+      world.rooms.push_back(
+          {names.at(r * columns + c), Box{{x[c], y[r], 0}, {x[c + 1], y[r + 1], height}}});
+  for (std::size_t r = 0; r < rows; ++r)
+    for (std::size_t c = 0; c + 1 < columns; ++c)
+      add_wall_with_door(world, 0, x[c + 1], y[r], y[r + 1], height, random);
+  for (std::size_t r = 0; r + 1 < rows; ++r)
+    for (std::size_t c = 0; c < columns; ++c)
+      add_wall_with_door(world, 1, y[r + 1], x[c], x[c + 1], height, random);
 }
 
 Box World::shell() const {

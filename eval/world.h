@@ -56,6 +56,15 @@ struct World {
   bool standable(const Eigen::Vector3d& world_P, double radius) const;
 };
 
+//! Adds a floor of widths.size() x depths.size() rooms (column widths along x, row depths along
+//! y, from the origin, `height` tall) named row by row from `names`, and an inner wall between
+//! every two adjacent rooms with a door of kDoorWidth at a random place along it: every room is
+//! reachable and seen into through its doors only. `names` holds at least one name per room.
+void add_floor(World& world, const std::vector<double>& widths, const std::vector<double>& depths,
+               const std::vector<std::string>& names, double height, Random& random);
+inline constexpr double kDoorWidth = 1.0;  //!< metres
+inline constexpr double kWallHalf = 0.05;  //!< half an inner wall's thickness, metres
+
 //! A size with a random quarter turn about z (x and y swapped half the time).
 Eigen::Vector3d turned(const Eigen::Vector3d& size, Random& random);
 //! Rounds every coordinate to 0.1 mm, the precision of the files.

@@ -231,7 +231,7 @@ TEST(EvalCli, RefusesMalformedFramesNamingTheLine) {
 }
 
 TEST(EvalCli, UsageErrorsExitTwo) {
-  EXPECT_EQ(lost3dsg("sim --level 4 --seed 1 --out /tmp/x").status, 2);
+  EXPECT_EQ(lost3dsg("sim --level 5 --seed 1 --out /tmp/x").status, 2);
   EXPECT_EQ(lost3dsg("eval --frames /nonexistent --truth /nonexistent").status, 2);
 }
 

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
+#include <vector>
 
 #include "eval/scenario.h"
 
@@ -71,6 +74,84 @@ TEST(Scenario, LevelsHaveThePaperSizes) {
     EXPECT_GE(moves, e.moves_min) << "level " << e.level;
     EXPECT_EQ(removes, e.removes) << "level " << e.level;
   }
+}
+
+// Objects placed at the start on each surface: resting on its top, centred over it.
+std::map<std::string, int> objects_per_surface(const Truth& truth) {
+  std::map<std::string, Box> tops;
+  for (const TruthEvent& e : truth.events)
+    if (e.seq == 0 && truth.objects[truth.find(e.id)].support) tops[e.id] = e.box;
+  std::map<std::string, int> out;
+  for (const TruthEvent& e : truth.events) {
+    if (e.seq != 0 || truth.objects[truth.find(e.id)].support) continue;
+    const Eigen::Vector3d centre = e.box.center();
+    for (const auto& [id, top] : tops)
+      if (e.box.min.z() == top.max.z() && centre.x() > top.min.x() && centre.x() < top.max.x() &&
+          centre.y() > top.min.y() && centre.y() < top.max.y())
+        ++out[id];
+  }
+  return out;
+}
+
+// Look-alike groups: objects of the same label, colour and material, by their descriptions.
+std::vector<std::set<std::string>> look_alike_groups(const Truth& truth) {
+  std::map<std::tuple<std::string, std::string, std::string>, std::set<std::string>> groups;
+  for (const TruthObject& o : truth.objects)
+    if (!o.support) groups[{o.label, o.color, o.material}].insert(o.description);
+  std::vector<std::set<std::string>> out;
+  for (auto& [look, descriptions] : groups)
+    if (descriptions.size() > 1) out.push_back(std::move(descriptions));
+  return out;
+}
+
+// The longest run of frames, over the rooms, between two frames taken from inside a room.
+std::int64_t longest_absence(const Scenario& s) {
+  const json rooms = json::parse(s.lines.front())["rooms"];
+  std::vector<std::int64_t> last(rooms.size(), -1);
+  std::int64_t longest = 0;
+  for (std::size_t i = 1; i < s.lines.size(); ++i) {
+    const json frame = json::parse(s.lines[i]);
+    const json& p = frame["camera"]["position"];
+    for (std::size_t r = 0; r < rooms.size(); ++r) {
+      const json& box = rooms[r];
+      if (p[0] < box["min"][0] || p[0] > box["max"][0] || p[1] < box["min"][1] ||
+          p[1] > box["max"][1])
+        continue;
+      const std::int64_t seq = frame["seq"];
+      if (last[r] >= 0) longest = std::max(longest, seq - last[r]);
+      last[r] = seq;
+      break;
+    }
+  }
+  return longest;
+}
+
+// One test, as a level-4 generation takes seconds: the same seed gives the same bytes, and the
+// world keeps the promises of docs/evaluation.md.
+TEST(Scenario, Level4IsALargeFloorAndALongDayDeterministicPerSeed) {
+  const Scenario s = generate_scenario(options(4, 2));
+  const Scenario again = generate_scenario(options(4, 2));
+  EXPECT_EQ(again.lines, s.lines);
+  EXPECT_EQ(format_truth(again.truth), format_truth(s.truth));
+
+  EXPECT_GE(json::parse(s.lines.front())["rooms"].size(), 10u);
+  int objects = 0;
+  for (const TruthObject& o : s.truth.objects) objects += !o.support;
+  EXPECT_GE(objects, 200);
+  EXPECT_GE(s.lines.size() - 1, 2000u);
+  std::set<EventKind> later;
+  for (const TruthEvent& e : s.truth.events)
+    if (e.seq > 0) later.insert(e.kind);
+  EXPECT_EQ(later.size(), 3u) << "places, moves and removals during the day";
+
+  int most = 0;
+  for (const auto& [id, count] : objects_per_surface(s.truth)) most = std::max(most, count);
+  EXPECT_GE(most, 10) << "a crowded surface";
+  int groups_of_3_to_5 = 0;
+  for (const auto& group : look_alike_groups(s.truth))
+    groups_of_3_to_5 += group.size() >= 3 && group.size() <= 5;
+  EXPECT_GE(groups_of_3_to_5, 3);
+  EXPECT_GE(longest_absence(s), 300) << "a room revisited hundreds of frames later";
 }
 
 TEST(Scenario, FramesFollowTheStreamFormat) {
@@ -150,7 +231,7 @@ TEST(Scenario, EveryEventOfTheRunIsSeenAfterwardsMostly) {
 }
 
 TEST(Scenario, RejectsBadOptions) {
-  EXPECT_THROW(generate_scenario(options(4, 1)), std::invalid_argument);
+  EXPECT_THROW(generate_scenario(options(5, 1)), std::invalid_argument);
   ScenarioOptions o = options(1, 1);
   o.noise.miss_rate = 1.5;
   EXPECT_THROW(generate_scenario(o), std::invalid_argument);
