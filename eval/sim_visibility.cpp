@@ -9,6 +9,21 @@ namespace lost3dsg::sim {
 
 namespace {
 
+// project() with the camera's inverse pose computed once by the caller for many points.
+std::optional<Eigen::Vector3d> project_from(const Camera& camera,
+                                            const Eigen::Isometry3d& camera_T_world,
+                                            const Eigen::Vector3d& world_P) {
+  const Eigen::Vector3d camera_P = camera_T_world * world_P;
+  const double depth = camera_P.z();
+  if (depth < camera.near || depth > camera.far) return std::nullopt;
+  const Intrinsics& k = camera.intrinsics;
+  const Eigen::Vector2d pixel = pixel_of(k, camera_P);
+  if (pixel.x() < 0 || pixel.y() < 0 || pixel.x() >= k.width || pixel.y() >= k.height) {
+    return std::nullopt;
+  }
+  return Eigen::Vector3d(pixel.x(), pixel.y(), depth);
+}
+
 // The opaque boxes (walls, present entities but `self`) that may hide a point of `target` from
 // `eye`: those overlapping the box spanned by both, which holds every segment from the eye into
 // the target. Testing only these gives what testing all would, at a fraction of the cost.
@@ -38,9 +53,9 @@ struct CellRange {
   int col_min = 0, col_max = -1, row_min = 0, row_max = -1;
 };
 
-CellRange cells_covered(const Camera& camera, const Box& box, int cols, int rows) {
+CellRange cells_covered(const Camera& camera, const Eigen::Isometry3d& camera_T_world,
+                        const Box& box, int cols, int rows) {
   const Intrinsics& k = camera.intrinsics;
-  const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
   for (int corner = 0; corner < 8; ++corner) {
@@ -99,27 +114,20 @@ Camera look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
 }
 
 std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector3d& world_P) {
-  const Eigen::Vector3d camera_P = camera.world_T_camera.inverse() * world_P;
-  const double depth = camera_P.z();
-  if (depth < camera.near || depth > camera.far) return std::nullopt;
-  const Intrinsics& k = camera.intrinsics;
-  const Eigen::Vector2d pixel = pixel_of(k, camera_P);
-  if (pixel.x() < 0 || pixel.y() < 0 || pixel.x() >= k.width || pixel.y() >= k.height) {
-    return std::nullopt;
-  }
-  return Eigen::Vector3d(pixel.x(), pixel.y(), depth);
+  return project_from(camera, camera.world_T_camera.inverse(), world_P);
 }
 
 double visible_fraction(const World& world, const Camera& camera, const Box& target, int self) {
   static constexpr double kFractions[] = {0.15, 0.5, 0.85};
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
+  const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
   std::vector<Eigen::Vector3d> in_frustum;
   for (double fx : kFractions)
     for (double fy : kFractions)
       for (double fz : kFractions) {
         const Eigen::Vector3d point =
             target.min + Eigen::Vector3d(fx, fy, fz).cwiseProduct(target.size());
-        if (project(camera, point)) in_frustum.push_back(point);
+        if (project_from(camera, camera_T_world, point)) in_frustum.push_back(point);
       }
   constexpr int kSamples = 27;
   if (in_frustum.empty()) return 0;
@@ -153,8 +161,9 @@ DepthGrid render_depth(const World& world, const Camera& camera, int cols, int r
   // The nearest entry into anything opaque per cell: each box is tried on the cells its image
   // can cover only, which changes nothing but the time.
   std::vector<double> nearest(grid.data.size(), std::numeric_limits<double>::infinity());
+  const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
   auto cast = [&](const Box& box) {
-    const CellRange range = cells_covered(camera, box, cols, rows);
+    const CellRange range = cells_covered(camera, camera_T_world, box, cols, rows);
     for (int r = range.row_min; r <= range.row_max; ++r)
       for (int c = range.col_min; c <= range.col_max; ++c) {
         const std::size_t cell = static_cast<std::size_t>(r) * cols + c;
