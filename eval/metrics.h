@@ -90,6 +90,7 @@ struct Purity {
   double pooled = 1;        //!< majority observations / observations, over the judged nodes
   int below_target = 0;     //!< judged nodes below kPurityTarget
   std::int64_t worst = -1;  //!< the id of the lowest node, -1 when none
+  bool operator==(const Purity&) const = default;
 };
 
 //! How one remove or move event was judged.

@@ -181,15 +181,9 @@ TEST(Metrics, ANodeThatFlipFlopsBetweenLookAlikesIsImpureThoughF1IsPerfect) {
   // Premise: each node's truth is its own apple (a 17-17 tie, to the earliest), so F1 is 1.
   ASSERT_EQ(flip_flop.final.tp, 2);
   ASSERT_DOUBLE_EQ(flip_flop.final.f1, 1.0);
-  EXPECT_EQ(flip_flop.identity_purity.nodes, 2);
-  EXPECT_DOUBLE_EQ(flip_flop.identity_purity.min, 0.5);
-  EXPECT_DOUBLE_EQ(flip_flop.identity_purity.pooled, 0.5);
-  EXPECT_EQ(flip_flop.identity_purity.below_target, 2);
-
-  const Report faithful = evaluate(two_apples(), apple_run(false));
-  EXPECT_DOUBLE_EQ(faithful.identity_purity.min, 1.0);
-  EXPECT_DOUBLE_EQ(faithful.identity_purity.pooled, 1.0);
-  EXPECT_EQ(faithful.identity_purity.below_target, 0);
+  // Both nodes: 17 of 34 observations their apple's; node 10 is the first of the lowest.
+  EXPECT_EQ(flip_flop.identity_purity, (Purity{2, 0.5, 0.5, 2, 10}));
+  EXPECT_EQ(evaluate(two_apples(), apple_run(false)).identity_purity, (Purity{2, 1.0, 1.0, 0, 10}));
   const json j = to_json(flip_flop, two_apples());
   EXPECT_EQ(j["identity_purity"]["below_target"], 2);
   EXPECT_EQ(j["identity_purity"]["nodes"], 2);
@@ -197,7 +191,7 @@ TEST(Metrics, ANodeThatFlipFlopsBetweenLookAlikesIsImpureThoughF1IsPerfect) {
 
 TEST(Metrics, PurityCountsFalseDetectionsAndSkipsSmallNodesAndPhantoms) {
   RunRecord run = apple_run(false);
-  // Node 10 absorbs one false detection (36 observations, 34 its apple's): below 0.98.
+  // Node 10 absorbs two false detections (36 observations, 34 its apple's): below 0.98.
   run.live[33].nodes[0].provenance.push_back({33, 5});
   run.live[33].nodes[0].provenance.push_back({32, 5});
   run.live[33].nodes.push_back(node(12, at(3, 3), {{0, 0}, {1, 1}}));  // 2 observations
