@@ -6,7 +6,7 @@
 //   levels and seeds, as markdown tables, PNG line charts and JSON.
 // Deterministic: the same options give the same tallies, tables and JSON, except wall times
 // (Tally::seconds, the suites' seconds). Errors: std::runtime_error from running the engine or
-// writing a file, std::invalid_argument for a level outside 1..3 or an unknown noise preset; a
+// writing a file, std::invalid_argument for a level outside 1..4 or an unknown noise preset; a
 // config the LSF ablation cannot reweigh (or whose ablated run fails) does not fail the paper
 // suite: the ablation stops and says why in ablation_error.
 // Thread safety: none; the suites run the engine (eval/run.h): one thread at a time.
