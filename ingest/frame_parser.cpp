@@ -151,22 +151,32 @@ std::string trimmed(const std::string& text) {
   return text.substr(begin, text.find_last_not_of(" \t\r\n") - begin + 1);
 }
 
-// A text field within the configured bound (InputLimits::max_text_bytes): a description of
-// 50 MB would otherwise be embedded, stored and printed whole.
-std::optional<std::string> bounded(const Reader& reader, const std::string& name,
-                                   std::optional<std::string> text, const InputLimits& limits) {
-  if (text && static_cast<std::int64_t>(text->size()) > limits.max_text_bytes) {
-    reject(reader.field(name), text->substr(0, 80),
-           "is " + std::to_string(text->size()) + " bytes, more than max_text_bytes (" +
-               std::to_string(limits.max_text_bytes) + ")");
-  }
+// Text fields within the configured bound (InputLimits::max_text_bytes): a description of 50 MB
+// would otherwise be embedded, stored and printed whole.
+void check_text_bound(const Reader& reader, const std::string& name, const std::string& text,
+                      const InputLimits& limits) {
+  if (static_cast<std::int64_t>(text.size()) <= limits.max_text_bytes) return;
+  reject(reader.field(name), text.substr(0, 80),
+         "is " + std::to_string(text.size()) + " bytes, more than max_text_bytes (" +
+             std::to_string(limits.max_text_bytes) + ")");
+}
+std::string required_text(const Reader& reader, const std::string& name,
+                          const InputLimits& limits) {
+  std::string text = reader.string(name);
+  check_text_bound(reader, name, text, limits);
+  return text;
+}
+std::optional<std::string> optional_text(const Reader& reader, const std::string& name,
+                                         const InputLimits& limits) {
+  std::optional<std::string> text = reader.optional_string(name);
+  if (text) check_text_bound(reader, name, *text, limits);
   return text;
 }
 
 // "unknown", "" (after trimming) or absent mean missing: never a value to match on.
 std::optional<std::string> attribute(const Reader& reader, const std::string& name,
                                      const InputLimits& limits) {
-  std::optional<std::string> text = bounded(reader, name, reader.optional_string(name), limits);
+  std::optional<std::string> text = optional_text(reader, name, limits);
   if (!text) return std::nullopt;
   std::string value = trimmed(*text);
   std::string lower = value;
@@ -309,7 +319,7 @@ void check_size(const Reader& reader, const Detection& detection, const InputLim
 Detection parse_detection(const json& value, const std::string& path, const InputLimits& limits) {
   Reader reader(require_object(value, path), path);
   Detection detection;
-  detection.label = trimmed(*bounded(reader, "label", reader.string("label"), limits));
+  detection.label = trimmed(required_text(reader, "label", limits));
   if (detection.label.empty()) reject(reader.field("label"), value["label"], "must be non-empty");
   detection.color = attribute(reader, "color", limits);
   detection.material = attribute(reader, "material", limits);
@@ -331,7 +341,7 @@ Detection parse_detection(const json& value, const std::string& path, const Inpu
       reject(reader.field("layer"), *layer, "must be \"object\" or \"support\"");
     }
   }
-  detection.truth = bounded(reader, "truth", reader.optional_string("truth"), limits);
+  detection.truth = optional_text(reader, "truth", limits);
   check_size(reader, detection, limits);
   return detection;
 }
@@ -347,8 +357,7 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
     reject("stamp", object["stamp"], "must be Unix seconds from 0 to the end of year 9999");
   }
   const InputLimits& limits = context.limits;
-  if (std::optional<std::string> source =
-          bounded(line, "source", line.optional_string("source"), limits)) {
+  if (std::optional<std::string> source = optional_text(line, "source", limits)) {
     frame.source = *source;
   }
   if (line.find("mode")) frame.mode = parse_mode(line, "mode");
@@ -398,7 +407,7 @@ MapUpdate parse_map(const Reader& line, const InputLimits& limits) {
     for (std::size_t i = 0; i < rooms.size(); ++i) {
       std::string path = "rooms[" + std::to_string(i) + "]";
       Reader room(require_object(rooms[i], path), path);
-      std::string name = *bounded(room, "name", room.string("name"), limits);
+      std::string name = required_text(room, "name", limits);
       if (name.empty()) reject(room.field("name"), name, "must be non-empty");
       reject_repeated_name(map.rooms, room.field("name"), name, "room");
       map.rooms.push_back({name, room.box()});
@@ -409,12 +418,11 @@ MapUpdate parse_map(const Reader& line, const InputLimits& limits) {
     for (std::size_t i = 0; i < surfaces.size(); ++i) {
       std::string path = "surfaces[" + std::to_string(i) + "]";
       Reader surface(require_object(surfaces[i], path), path);
-      std::string name = *bounded(surface, "name", surface.string("name"), limits);
+      std::string name = required_text(surface, "name", limits);
       if (name.empty()) reject(surface.field("name"), name, "must be non-empty");
       reject_repeated_name(map.surfaces, surface.field("name"), name, "surface");
       map.surfaces.push_back(
-          {name, bounded(surface, "label", surface.optional_string("label"), limits).value_or(name),
-           surface.box()});
+          {name, optional_text(surface, "label", limits).value_or(name), surface.box()});
     }
   }
   return map;
@@ -487,8 +495,7 @@ std::variant<InputLine, InputError> parse_line(std::string_view text, const Pars
     if (type == "map") return InputLine{parse_map(line, context.limits)};
     if (type == "mode") {
       return InputLine{
-          ModeChange{parse_mode(line, "mode"),
-                     bounded(line, "source", line.optional_string("source"), context.limits)}};
+          ModeChange{parse_mode(line, "mode"), optional_text(line, "source", context.limits)}};
     }
     reject("type", type, "unknown type (expected \"map\", \"frame\" or \"mode\")");
   } catch (const Rejection& rejection) {

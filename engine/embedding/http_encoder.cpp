@@ -156,8 +156,10 @@ struct Connection {
 // Authorization header it was sent.
 std::string without_key(std::string text, const std::string& key) {
   if (key.empty()) return text;
-  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 5)) {
-    text.replace(at, key.size(), "[key]");
+  constexpr std::string_view kShown = "[key]";
+  for (std::size_t at = text.find(key); at != std::string::npos;
+       at = text.find(key, at + kShown.size())) {
+    text.replace(at, key.size(), kShown);
   }
   return text;
 }
@@ -273,9 +275,12 @@ void read_vectors(const Reply& reply, const std::string& where, bool dimension_c
   }
 }
 
-// The URL handle of libcurl's parser, freed whatever happens.
+// `url` as libcurl's parser reads it, freed whatever happens; `parsed` false when it is no URL.
 struct UrlHandle {
+  explicit UrlHandle(const std::string& url)
+      : parsed(handle && curl_url_set(handle.get(), CURLUPART_URL, url.c_str(), 0) == CURLUE_OK) {}
   std::unique_ptr<CURLU, decltype(&curl_url_cleanup)> handle{curl_url(), curl_url_cleanup};
+  const bool parsed;
   // Whether `part` is present (libcurl answers CURLUE_NO_USER, CURLUE_NO_QUERY, ... when not).
   bool has(CURLUPart part) const {
     char* value = nullptr;
@@ -288,15 +293,13 @@ struct UrlHandle {
 }  // namespace
 
 std::string url_without_secrets(const std::string& url) {
-  UrlHandle parsed;
-  if (!parsed.handle ||
-      curl_url_set(parsed.handle.get(), CURLUPART_URL, url.c_str(), 0) != CURLUE_OK)
-    return "(a URL that cannot be parsed)";
+  const UrlHandle u(url);
+  if (!u.parsed) return "(a URL that cannot be parsed)";
   for (CURLUPart part :
        {CURLUPART_USER, CURLUPART_PASSWORD, CURLUPART_OPTIONS, CURLUPART_QUERY, CURLUPART_FRAGMENT})
-    curl_url_set(parsed.handle.get(), part, nullptr, 0);
+    curl_url_set(u.handle.get(), part, nullptr, 0);
   char* text = nullptr;
-  if (curl_url_get(parsed.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
+  if (curl_url_get(u.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
     return "(a URL that cannot be parsed)";
   }
   std::string shown(text);
@@ -305,12 +308,10 @@ std::string url_without_secrets(const std::string& url) {
 }
 
 void refuse_secrets_in_url(const std::string& url, const std::string& api_key_env) {
-  UrlHandle parsed;
-  if (!parsed.handle ||
-      curl_url_set(parsed.handle.get(), CURLUPART_URL, url.c_str(), 0) != CURLUE_OK)
-    return;  // not a URL: the caller's own checks say so
-  const bool credentials = parsed.has(CURLUPART_USER) || parsed.has(CURLUPART_PASSWORD);
-  if (!credentials && !parsed.has(CURLUPART_QUERY)) return;
+  const UrlHandle u(url);
+  if (!u.parsed) return;  // not a URL: the caller's own checks say so
+  const bool credentials = u.has(CURLUPART_USER) || u.has(CURLUPART_PASSWORD);
+  if (!credentials && !u.has(CURLUPART_QUERY)) return;
   throw std::invalid_argument(
       "embedding server: the URL " + url_without_secrets(url) + " carries " +
       (credentials ? "credentials" : "a query") +

@@ -45,14 +45,18 @@ class StatementCache {
 
 namespace {
 
+// How long every connection waits for another's lock before it fails with SQLITE_BUSY.
+constexpr int kBusyTimeoutMs = 5000;
+
 // What a failure of the file or its surroundings means, in words: a person told "attempt to write
 // a readonly database" after a statement's SQL does not learn that the folder is read-only.
-// nullptr: the statement's own failure (a constraint, a type), where its SQL helps.
-const char* environment_fault(int rc) {
+// Empty: the statement's own failure (a constraint, a type), where its SQL helps.
+std::string environment_fault(int rc) {
   switch (rc & 0xff) {
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return "another program holds a lock on the database (waited 5 s)";
+      return "another program holds a lock on the database (waited " +
+             std::to_string(kBusyTimeoutMs / 1000) + " s)";
     case SQLITE_READONLY:
     case SQLITE_PERM:
       return "the database or its folder is read-only";
@@ -67,16 +71,22 @@ const char* environment_fault(int rc) {
     case SQLITE_NOTADB:
       return "the database file is damaged (lost3dsg check DB tells more)";
     default:
-      return nullptr;
+      return {};
   }
 }
 
-[[noreturn]] void fail(sqlite3* db, int rc, std::string_view context) {
-  const std::string sqlite_message = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
-  if (const char* words = environment_fault(rc)) {
-    throw SqliteError(std::string(words) + " (SQLite: " + sqlite_message + ")", rc);
+// The error of `rc`: an environment fault in words, then SQLite's message; else SQLite's message
+// after `context` (the statement, when it helps).
+[[noreturn]] void fail_with(int rc, const std::string& sqlite_message, std::string_view context) {
+  if (const std::string words = environment_fault(rc); !words.empty()) {
+    throw SqliteError(words + " (SQLite: " + sqlite_message + ")", rc);
   }
-  throw SqliteError(std::string(context) + ": " + sqlite_message, rc);
+  throw SqliteError(context.empty() ? sqlite_message : std::string(context) + ": " + sqlite_message,
+                    rc);
+}
+
+[[noreturn]] void fail(sqlite3* db, int rc, std::string_view context) {
+  fail_with(rc, db ? sqlite3_errmsg(db) : sqlite3_errstr(rc), context);
 }
 
 }  // namespace
@@ -103,7 +113,7 @@ Database Database::open(const std::filesystem::path& path, Mode mode) {
     throw SqliteError(message, rc);
   }
   sqlite3_extended_result_codes(db, 1);
-  sqlite3_busy_timeout(db, 5000);
+  sqlite3_busy_timeout(db, kBusyTimeoutMs);
   return Database(db);
 }
 
@@ -130,11 +140,9 @@ void Database::exec(std::string_view sql) {
   char* error = nullptr;
   int rc = sqlite3_exec(db_, owned.c_str(), nullptr, nullptr, &error);
   if (rc != SQLITE_OK) {
-    std::string message = error ? error : sqlite3_errstr(rc);
+    const std::string message = error ? error : sqlite3_errstr(rc);
     sqlite3_free(error);
-    if (const char* words = environment_fault(rc))
-      message = std::string(words) + " (SQLite: " + message + ")";
-    throw SqliteError(message, rc);
+    fail_with(rc, message, "");
   }
 }
 

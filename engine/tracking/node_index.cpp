@@ -4,12 +4,14 @@
 #include <array>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace lost3dsg {
 
 namespace {
 
-constexpr std::size_t kNoNode = static_cast<std::size_t>(-1);  // a freed column
+constexpr std::size_t kNoNode = static_cast<std::size_t>(-1);   // a freed column
+constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;  // a cell key's axes (key())
 
 void erase_value(std::vector<std::size_t>& values, std::size_t value) {
   auto it = std::find(values.begin(), values.end(), value);
@@ -23,12 +25,10 @@ void erase_value(std::vector<std::size_t>& values, std::size_t value) {
 // 21 bits per axis: +-1,048,576 cells, +-1,000 km at 1 m cells (the parser bounds every
 // coordinate to 1e6 m), so a key gives its coordinates back.
 std::int64_t NodeIndex::key(std::int64_t x, std::int64_t y, std::int64_t z) {
-  constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;
   return (((x + kBias) & kMask) << 42) | (((y + kBias) & kMask) << 21) | ((z + kBias) & kMask);
 }
 
 std::array<std::int64_t, 3> NodeIndex::coordinates(std::int64_t key) {
-  constexpr std::int64_t kBias = 1 << 20, kMask = (1 << 21) - 1;
   return {((key >> 42) & kMask) - kBias, ((key >> 21) & kMask) - kBias, (key & kMask) - kBias};
 }
 
@@ -124,39 +124,35 @@ void NodeIndex::clear() {
 }
 
 std::vector<std::size_t> NodeIndex::near(const Eigen::Vector3d& centre, double radius) const {
+  using Cell = std::array<std::int64_t, 3>;
+  Cell low{}, high{};
+  double touched = 1;
+  for (int axis = 0; axis < 3; ++axis) {
+    low[axis] = static_cast<std::int64_t>(std::floor((centre[axis] - radius) / cell_));
+    high[axis] = static_cast<std::int64_t>(std::floor((centre[axis] + radius) / cell_));
+    touched *= double(high[axis] - low[axis] + 1);
+  }
   std::vector<std::size_t> nodes;
-  const auto low = [&](double v) {
-    return static_cast<std::int64_t>(std::floor((v - radius) / cell_));
-  };
-  const auto high = [&](double v) {
-    return static_cast<std::int64_t>(std::floor((v + radius) / cell_));
-  };
   // A ball that touches more cells than are filled (a radius grown with one huge box) looks at
   // the filled cells instead, in the order the walk over the ball would take them: the cost stays
   // within the number of nodes whatever the radius, and the answer is the same.
-  const double touched = double(high(centre.x()) - low(centre.x()) + 1) *
-                         double(high(centre.y()) - low(centre.y()) + 1) *
-                         double(high(centre.z()) - low(centre.z()) + 1);
   if (touched > double(cells_.size())) {
-    std::vector<std::int64_t> inside;
+    std::vector<std::pair<Cell, const std::vector<std::size_t>*>> inside;
     for (const auto& [cell, filed] : cells_) {
-      const auto [x, y, z] = coordinates(cell);
-      if (x >= low(centre.x()) && x <= high(centre.x()) && y >= low(centre.y()) &&
-          y <= high(centre.y()) && z >= low(centre.z()) && z <= high(centre.z())) {
-        inside.push_back(cell);
+      const Cell at = coordinates(cell);
+      if (at[0] >= low[0] && at[0] <= high[0] && at[1] >= low[1] && at[1] <= high[1] &&
+          at[2] >= low[2] && at[2] <= high[2]) {
+        inside.emplace_back(at, &filed);
       }
     }
     std::sort(inside.begin(), inside.end(),
-              [](std::int64_t a, std::int64_t b) { return coordinates(a) < coordinates(b); });
-    for (std::int64_t cell : inside) {
-      const std::vector<std::size_t>& filed = cells_.at(cell);
-      nodes.insert(nodes.end(), filed.begin(), filed.end());
-    }
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [at, filed] : inside) nodes.insert(nodes.end(), filed->begin(), filed->end());
     return nodes;
   }
-  for (std::int64_t x = low(centre.x()); x <= high(centre.x()); ++x) {
-    for (std::int64_t y = low(centre.y()); y <= high(centre.y()); ++y) {
-      for (std::int64_t z = low(centre.z()); z <= high(centre.z()); ++z) {
+  for (std::int64_t x = low[0]; x <= high[0]; ++x) {
+    for (std::int64_t y = low[1]; y <= high[1]; ++y) {
+      for (std::int64_t z = low[2]; z <= high[2]; ++z) {
         auto it = cells_.find(key(x, y, z));
         if (it != cells_.end()) nodes.insert(nodes.end(), it->second.begin(), it->second.end());
       }

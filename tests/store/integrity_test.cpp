@@ -15,8 +15,10 @@
 namespace lost3dsg {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using testing::TempDir;
+using ::testing::ThrowsMessage;
 
 // Two frames of source "a": a mug spawned, then updated (a second version).
 void write_history(Store& store) {
@@ -39,6 +41,11 @@ void write_history(Store& store) {
     }
     writer.commit();
   }
+}
+
+// Opening `path` for writing, as a callable for ThrowsMessage.
+auto opening_for_writing(const std::filesystem::path& path) {
+  return [path] { Store store = Store::open(path, OpenMode::kExisting); };
 }
 
 std::vector<std::string> checks_failing(Store& store) {
@@ -99,13 +106,9 @@ TEST(Integrity, ADamagedPageIsReportedBeforeAWriterTouchesTheFile) {
     file << std::string(static_cast<std::size_t>(page_size), '\x5a');
   }
   const std::string damaged = testing::read_file(path);
-  try {
-    Store store = Store::open(path, OpenMode::kExisting);
-    ADD_FAILURE() << "a damaged file was opened for writing";
-  } catch (const std::runtime_error& error) {
-    EXPECT_THAT(error.what(), HasSubstr("the database is damaged"));
-    EXPECT_THAT(error.what(), HasSubstr("nothing was written"));
-  }
+  EXPECT_THAT(opening_for_writing(path),
+              ThrowsMessage<std::runtime_error>(
+                  AllOf(HasSubstr("the database is damaged"), HasSubstr("nothing was written"))));
   EXPECT_EQ(testing::read_file(path), damaged) << "the writer changed nothing";
   Store reader = Store::open(path, OpenMode::kReadOnly);
   const std::vector<IntegrityProblem> problems = check_integrity(reader);
@@ -123,12 +126,8 @@ TEST(Integrity, OurApplicationIdWithoutOurTablesIsNotOurs) {
     db.exec("CREATE TABLE accounts (id INTEGER PRIMARY KEY, owner TEXT)");
   }
   const std::string before = testing::read_file(path);
-  try {
-    Store store = Store::open(path, OpenMode::kExisting);
-    ADD_FAILURE() << "another program's file was opened";
-  } catch (const std::runtime_error& error) {
-    EXPECT_THAT(error.what(), HasSubstr("not a lost3dsg database"));
-  }
+  EXPECT_THAT(opening_for_writing(path),
+              ThrowsMessage<std::runtime_error>(HasSubstr("not a lost3dsg database")));
   EXPECT_EQ(testing::read_file(path), before) << "never migrated";
 }
 
