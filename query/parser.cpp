@@ -603,7 +603,7 @@ class Parser {
   //! Whether the relation word here names a part of the thing ("on the bottom", "near the
   //! top", "inside" ending the phrase, "in" before the thing's place as in "with cables in under
   //! the desk"): in a details clause it is a detail.
-  bool part_ahead() const {
+  bool part_ahead(Stops stops) const {
     std::size_t ahead = 1;
     if (peek_word("next") || peek_word("close") || (peek_word("on") && peek_word("top", 1)))
       ++ahead;
@@ -613,6 +613,9 @@ class Parser {
     // A relation word that ends the query is a detail ("with a crack inside", "with tion near
     // to"): whatever fillers stood between, which the canonical text drops (found by the fuzzer).
     if (next.kind == TokenKind::kEnd) return true;
+    // So is one before the word that ends the phrase: the canonical text of a count writes its
+    // details before "are there" ("how many mugs with on are there", found by the fuzzer).
+    if (next.kind == TokenKind::kWord && stops(next.text)) return true;
     // A relation word right before another is a detail too: the canonical text writes "inside"
     // as "in", which is no part, so "with in inside the box" must read as "with in in the box"
     // does (found by the fuzzer).
@@ -696,7 +699,7 @@ class Parser {
         advance();
         continue;
       }
-      if (relation_ahead() && !(in_details && part_ahead())) {
+      if (relation_ahead() && !(in_details && part_ahead(stops))) {
         phrase.place = std::make_unique<Place>(parse_place(stops, depth));
         break;
       }
@@ -825,7 +828,9 @@ class Parser {
     accept("there");
     query.form = Form::kAsk;
     query.subject = parse_subject(still_stops, "is there", "is there a hammer");
-    if (accept("still") && place_ahead()) parse_trailing_place(query.subject, no_stops);
+    // "still" is no word of a phrase in this form: the canonical text drops it, so a place's
+    // anchor must not take it ("is the mug still in the box still", found by the fuzzer).
+    if (accept("still") && place_ahead()) parse_trailing_place(query.subject, still_stops);
   }
 
   //! "where did the mug go", "where did I leave the keys": where it is now.

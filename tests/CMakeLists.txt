@@ -78,7 +78,8 @@ if(LOST3DSG_CLANGXX AND LOST3DSG_FUZZER_LINKS)
 endif()
 add_test(NAME fuzz_query_parser
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_query_parser.sh "${fuzzer}"
-                 ${CMAKE_SOURCE_DIR}/fuzz/query_parser.dict ${CMAKE_CURRENT_SOURCE_DIR}/golden/query 300000)
+                 ${CMAKE_SOURCE_DIR}/fuzz/query_parser.dict ${CMAKE_CURRENT_SOURCE_DIR}/golden/query
+                 ${CMAKE_SOURCE_DIR}/fuzz/query_parser_findings.txt 300000)
 set_tests_properties(fuzz_query_parser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # The walls between rooms (docs/architecture.md): no include crosses one.

@@ -23,11 +23,24 @@ pid_t read_holder(int fd) {
   return n > 0 ? static_cast<pid_t>(std::strtol(text, nullptr, 10)) : 0;
 }
 
+//! The holder's pid for a refusal message. A writer locks first and writes its pid just after,
+//! so an empty file is given a moment (up to 0.2 s) before the message names no one.
+pid_t read_settled_holder(int fd) {
+  pid_t holder = read_holder(fd);
+  for (int attempt = 0; holder == 0 && attempt < 20; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    holder = read_holder(fd);
+  }
+  return holder;
+}
+
 void write_holder(int fd) {
   const std::string text = std::to_string(getpid()) + "\n";
-  // The pid is for messages only: a failed write leaves the lock held and correct.
-  if (ftruncate(fd, 0) == 0) {
-    [[maybe_unused]] const ssize_t written = pwrite(fd, text.data(), text.size(), 0);
+  // Written over the last holder's pid, then cut to length, so a reader never finds the file
+  // empty once a pid is in it. The pid is for messages only: a failed write leaves the lock
+  // held and correct.
+  if (pwrite(fd, text.data(), text.size(), 0) == static_cast<ssize_t>(text.size())) {
+    [[maybe_unused]] const int cut = ftruncate(fd, static_cast<off_t>(text.size()));
   }
 }
 
@@ -59,8 +72,8 @@ WriterLock WriterLock::acquire(const std::filesystem::path& database, const Writ
     if (errno != EWOULDBLOCK) {
       throw std::runtime_error(path.string() + ": cannot lock: " + std::strerror(errno));
     }
-    const pid_t holder = read_holder(fd);
     if (Clock::now() >= deadline) {
+      const pid_t holder = read_settled_holder(fd);
       const std::string who =
           holder ? "the writer pid " + std::to_string(holder) : "another writer";
       throw WriterBusy(
@@ -69,7 +82,7 @@ WriterLock WriterLock::acquire(const std::filesystem::path& database, const Writ
               (wait.seconds > 0 ? ", waited " + seconds_text(wait.seconds) + " s" : std::string()),
           holder);
     }
-    if (!waiting && wait.on_wait) wait.on_wait(holder);
+    if (!waiting && wait.on_wait) wait.on_wait(read_holder(fd));
     waiting = true;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }

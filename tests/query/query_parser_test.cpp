@@ -415,10 +415,19 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
         // Found by the fuzzer: "in seq 2" after a count is its time, not a place named "seq 2".
         "how many mugs in seq 2", "is the mug still in seq 2",
         // ... and "within seq 1", which the canonical text wrote as the place "in seq 1".
-        "is there a mug within seq 1"}) {
+        "is there a mug within seq 1",
+        // ... and a count whose details end in a relation word, printed before "are there".
+        "how many ve with on", "how many mugs with a crack inside are there"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }
+}
+
+// Found by the fuzzer: "still" read as a word of the place's anchor, which the canonical text
+// then dropped. It is no word of a phrase in "is ... still ...": a second one is refused.
+TEST(QueryParser, StillIsNoWordOfAPlace) {
+  EXPECT_EQ(to_string(parse("is the mug still in the box at seq 2")), "is there mug in box at seq 2");
+  EXPECT_THROW(parse("is the mug still in the box still in seq 2"), QueryError);
 }
 
 TEST(QueryParser, TimeReferencesForTheShell) {
