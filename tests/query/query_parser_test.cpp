@@ -426,7 +426,8 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
 // Found by the fuzzer: "still" read as a word of the place's anchor, which the canonical text
 // then dropped. It is no word of a phrase in "is ... still ...": a second one is refused.
 TEST(QueryParser, StillIsNoWordOfAPlace) {
-  EXPECT_EQ(to_string(parse("is the mug still in the box at seq 2")), "is there mug in box at seq 2");
+  EXPECT_EQ(to_string(parse("is the mug still in the box at seq 2")),
+            "is there mug in box at seq 2");
   EXPECT_THROW(parse("is the mug still in the box still in seq 2"), QueryError);
 }
 
