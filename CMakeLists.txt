@@ -15,6 +15,14 @@ option(LOST3DSG_WERROR "treat compiler warnings as errors" ON)
 if(LOST3DSG_WERROR)
   add_compile_options(-Werror)
 endif()
+# The ingest fuzzer's own build (tests/fuzz_ingest.sh configures it with clang++): every module
+# instrumented for libFuzzer's coverage, AddressSanitizer and UndefinedBehaviorSanitizer, and only
+# the target ingest_fuzz built (fuzz/ingest_fuzz.cpp).
+option(LOST3DSG_FUZZ "a clang build for the ingest fuzz target, with sanitizers" OFF)
+if(LOST3DSG_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # Link only the shared libraries actually used: OpenCV (and PCL) pull in ~140 libraries whose
 # loading alone took 0.25 s at every start of the CLI.
 add_link_options(-Wl,--as-needed)
@@ -106,6 +114,15 @@ target_link_libraries(lost3dsg PRIVATE engine ingest query eval CLI11::CLI11)
 # The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
 find_library(READLINE_LIBRARY readline REQUIRED)
 target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
+
+if(LOST3DSG_FUZZ)
+  add_executable(ingest_fuzz EXCLUDE_FROM_ALL fuzz/ingest_fuzz.cpp)
+  target_link_libraries(ingest_fuzz PRIVATE ingest)
+  target_link_options(ingest_fuzz PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(
+    ingest_fuzz PRIVATE LOST3DSG_FUZZ_DEPTH_PNG="${CMAKE_SOURCE_DIR}/tests/data/png/depth_4x3_16bit.png")
+  return()  # nothing else is built or tested in it
+endif()
 
 # Benchmarks (Google Benchmark): build/bench/<name>; never run by the tests.
 find_package(benchmark REQUIRED)

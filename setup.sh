@@ -4,7 +4,9 @@
 #   ./setup.sh                 install packages (if missing), fetch models, build into ./build
 # Environment: LOST3DSG_DATA (model folder, default ./data), BUILD_DIR (default ./build),
 #              BUILD_TYPE (default RelWithDebInfo), SKIP_MODELS=1 (no model fetch),
-#              LOST3DSG_EXTRA_PACKAGES (more Debian packages, e.g. clang-tidy for its gate).
+#              LOST3DSG_EXTRA_PACKAGES (more Debian packages, e.g. clang-tidy for its gate),
+#              LOST3DSG_FUZZ_BUILD=1 (also the ingest fuzzer's sanitizer build, BUILD_DIR/fuzz-ingest:
+#              about 10 CPU-minutes more; ctest fuzz_ingest runs it, CI does).
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -46,6 +48,13 @@ if [ ! -f "$build_dir/CMakeCache.txt" ]; then
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}"
 fi
 cmake --build "$build_dir" -j"$(nproc)"
+if [ "${LOST3DSG_FUZZ_BUILD:-0}" = 1 ]; then
+  if [ ! -f "$build_dir/fuzz-ingest/CMakeCache.txt" ]; then
+    cmake -S . -B "$build_dir/fuzz-ingest" -DCMAKE_CXX_COMPILER=clang++ -DLOST3DSG_FUZZ=ON \
+      -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  fi
+  cmake --build "$build_dir/fuzz-ingest" --target ingest_fuzz -j"$(nproc)"
+fi
 
 # Convert the downloads once into the engine's memory-mappable model files (skipped when valid).
 if [ "${SKIP_MODELS:-0}" != 1 ]; then

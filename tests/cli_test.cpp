@@ -154,6 +154,42 @@ TEST(Cli, RefusesAFileThatIsNotOurDatabaseWithoutTouchingIt) {
   EXPECT_EQ(run_lost3dsg("export " + quoted(notes) + " --format json").status, 1);
 }
 
+// A database in a folder this user cannot write: readers answer (SQLite cannot create its -shm
+// file there, so the file is read as immutable), and a writer is refused in words. As root,
+// whom permissions do not stop, the commands run as nobody (setpriv); skipped where nobody
+// cannot run the build (a checkout in a private folder).
+TEST(Cli, ADatabaseInAReadOnlyFolderIsReadAndWritersAreRefusedInWords) {
+  namespace fs = std::filesystem;
+  TempDir dir;
+  fs::permissions(dir.path(), fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                  fs::perms::others_read | fs::perms::others_exec);
+  const fs::path shelf = dir / "shelf", open_folder = dir / "open";
+  fs::create_directory(shelf);
+  fs::create_directory(open_folder);
+  fs::permissions(open_folder, fs::perms::all);
+  ASSERT_EQ(run_lost3dsg("ingest -q " + quoted(shelf / "scene.db") + " " + quoted(kExample)).status,
+            0);
+  fs::copy_file(shelf / "scene.db", open_folder / "scene.db");
+  fs::permissions(open_folder / "scene.db", fs::perms::all);
+  fs::permissions(shelf, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                             fs::perms::group_exec | fs::perms::others_read |
+                             fs::perms::others_exec);
+  std::string as_user = quoted(testing::lost3dsg_binary());
+  if (geteuid() == 0) as_user = "setpriv --reuid=65534 --regid=65534 --clear-groups " + as_user;
+  const std::string question = " 'where is the hammer'";
+  const auto probe = run_command(as_user + " query " + quoted(open_folder / "scene.db") + question);
+  if (probe.status != 0) GTEST_SKIP() << "this user cannot run the build: " << probe.err;
+
+  const auto query = run_command(as_user + " query " + quoted(shelf / "scene.db") + question);
+  EXPECT_EQ(query.status, 0) << query.err;
+  EXPECT_EQ(query.out, probe.out);
+  const auto ingest =
+      run_command(as_user + " ingest " + quoted(shelf / "scene.db") + " " + quoted(kExample));
+  EXPECT_EQ(ingest.status, 1);
+  EXPECT_THAT(ingest.err, HasSubstr("the folder is read-only for this user"));
+  fs::permissions(shelf, fs::perms::owner_all);
+}
+
 // `lost3dsg check`: a database the engine wrote is sound (exit 0); a broken invariant is named
 // with its check (exit 1), as text and as JSON.
 TEST(Cli, CheckFindsAnIngestedDatabaseSoundAndNamesABrokenInvariant) {

@@ -89,6 +89,23 @@ std::string environment_fault(int rc) {
   fail_with(rc, db ? sqlite3_errmsg(db) : sqlite3_errstr(rc), context);
 }
 
+//! "file:" URI of `path` with `query`: '%', '?' and '#', which end or escape a URI's path, and
+//! every byte outside printable ASCII percent-encoded (SQLite's URI rules).
+std::string file_uri(const std::filesystem::path& path, std::string_view query) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string uri = "file:";
+  for (const unsigned char c : path.string()) {
+    if (c <= ' ' || c >= 0x7f || c == '%' || c == '?' || c == '#') {
+      uri += '%';
+      uri += kHex[c >> 4];
+      uri += kHex[c & 0xf];
+    } else {
+      uri += static_cast<char>(c);
+    }
+  }
+  return uri + "?" + std::string(query);
+}
+
 }  // namespace
 
 Database Database::open(const std::filesystem::path& path, Mode mode) {
@@ -103,9 +120,13 @@ Database Database::open(const std::filesystem::path& path, Mode mode) {
     case Mode::kReadOnly:
       flags |= SQLITE_OPEN_READONLY;
       break;
+    case Mode::kImmutable:
+      flags |= SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+      break;
   }
   sqlite3* db = nullptr;
-  int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  const std::string name = mode == Mode::kImmutable ? file_uri(path, "immutable=1") : path.string();
+  int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
   if (rc != SQLITE_OK) {
     std::string message =
         "cannot open " + path.string() + ": " + (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));

@@ -36,7 +36,9 @@ class StatementCache;
 //! An open connection. Move-only; closes on destruction.
 class Database {
  public:
-  enum class Mode { kReadWriteCreate, kReadWrite, kReadOnly };
+  //! kImmutable: read-only, and SQLite told the file never changes (its URI parameter
+  //! immutable=1): no lock and no -shm file, for a file in a folder we cannot write.
+  enum class Mode { kReadWriteCreate, kReadWrite, kReadOnly, kImmutable };
 
   //! Opens `path` (":memory:" for a private in-memory database). Throws SqliteError.
   static Database open(const std::filesystem::path& path, Mode mode);

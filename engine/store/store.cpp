@@ -1,5 +1,7 @@
 #include "engine/store/store.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
@@ -41,6 +43,13 @@ FileKind classify(Database& db) {
                                                                          : FileKind::kForeign;
 }
 
+//! Whether a reader of `path` is in a folder it cannot write, with no -wal file beside it.
+bool unwritable_wal_folder(OpenMode mode, const std::filesystem::path& path) {
+  if (mode != OpenMode::kReadOnly) return false;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  return access(folder.c_str(), W_OK) != 0 && !std::filesystem::exists(path.string() + "-wal");
+}
+
 // Throws, naming the first problem, unless SQLite's quick_check finds the file sound.
 void refuse_damaged(Database& db, const std::string& name) {
   std::string first;
@@ -73,7 +82,13 @@ Store Store::open(const std::filesystem::path& path, OpenMode mode, const Writer
   try {
     kind = classify(db);
   } catch (const SqliteError& error) {
-    throw std::runtime_error(name + ": not a lost3dsg database (" + error.what() + ")");
+    if (!unwritable_wal_folder(mode, path))
+      throw std::runtime_error(name + ": not a lost3dsg database (" + error.what() + ")");
+    // A WAL database whose folder we cannot write: SQLite cannot make the -shm file it reads
+    // through. With no -wal file no writer is at work (it keeps one while open), so the file
+    // is read as immutable.
+    db = Database::open(path, Database::Mode::kImmutable);
+    kind = classify(db);
   }
   if (kind == FileKind::kForeign) {
     throw std::runtime_error(name +

@@ -60,8 +60,12 @@ WriterLock WriterLock::acquire(const std::filesystem::path& database, const Writ
   const std::filesystem::path path = path_for(database);
   const int fd = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0) {
-    throw std::runtime_error(path.string() +
-                             ": cannot create the writer lock file: " + std::strerror(errno));
+    const bool read_only = errno == EACCES || errno == EROFS;
+    throw std::runtime_error(path.string() + ": cannot create the writer lock file: " +
+                             (read_only ? "the folder is read-only for this user; a writer "
+                                          "creates files beside the database ("
+                                        : "(") +
+                             std::strerror(errno) + ")");
   }
   WriterLock lock(fd);
   using Clock = std::chrono::steady_clock;

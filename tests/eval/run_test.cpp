@@ -56,6 +56,20 @@ TEST(ParseStream, RefusesAnUnknownTruthTagOrAnInvalidLineNamingIt) {
   EXPECT_THROW(read_stream("/nonexistent/frames.jsonl", s.truth), std::runtime_error);
 }
 
+// eval reads a stream within the input bounds of its --config, as ingest does.
+TEST(ParseStream, AppliesTheConfiguredInputLimits) {
+  const Scenario s = level1();
+  EXPECT_NO_THROW(parse_stream(s.lines, s.name, {}, s.truth));
+  InputLimits one_detection;
+  one_detection.max_detections = 1;
+  try {
+    parse_stream(s.lines, "f.jsonl", {}, s.truth, one_detection);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& error) {
+    EXPECT_THAT(error.what(), HasSubstr("more than max_detections (1)"));
+  }
+}
+
 TEST(ReadStream, ReadsAFramesFile) {
   const Scenario s = level1();
   const TempDir dir;
