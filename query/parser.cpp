@@ -424,9 +424,9 @@ class Parser {
     if (token.kind == TokenKind::kWord) return number_word(token.text);
     return std::nullopt;
   }
-  bool ago_ahead() const {
-    return amount_ahead(0) && peek(1).kind == TokenKind::kWord &&
-           find_unit(kTimeUnits, peek(1).text) && peek_word("ago", 2);
+  bool ago_ahead(std::size_t ahead = 0) const {
+    return amount_ahead(ahead) && peek(ahead + 1).kind == TokenKind::kWord &&
+           find_unit(kTimeUnits, peek(ahead + 1).text) && peek_word("ago", ahead + 2);
   }
   //! Whether a time clause starts here; phrases end before one.
   //! After "list/show changes": the changes form only if what follows reads as its clause
@@ -468,14 +468,16 @@ class Parser {
     }
   }
 
-  bool time_clause_ahead() const {
-    if (peek_word("at") || (peek_word("as") && peek_word("of", 1))) return true;
-    if (peek_word_in(kDuring) && peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, 1) &&
-        peek(2).kind == TokenKind::kNumber)
+  bool time_clause_ahead(std::size_t ahead = 0) const {
+    if (peek_word("at", ahead) || (peek_word("as", ahead) && peek_word("of", ahead + 1)))
       return true;
-    if (peek(0).kind == TokenKind::kTimestamp) return true;
-    if (peek_word("now") || peek_word("currently")) return true;
-    return ago_ahead();
+    if (peek_word_in(kDuring, ahead) &&
+        peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, ahead + 1) &&
+        peek(ahead + 2).kind == TokenKind::kNumber)
+      return true;
+    if (peek(ahead).kind == TokenKind::kTimestamp) return true;
+    if (peek_word("now", ahead) || peek_word("currently", ahead)) return true;
+    return ago_ahead(ahead);
   }
 
   std::int64_t expect_integer(std::string_view what) {
@@ -616,6 +618,9 @@ class Parser {
     // So is one before the word that ends the phrase: the canonical text of a count writes its
     // details before "are there" ("how many mugs with on are there", found by the fuzzer).
     if (next.kind == TokenKind::kWord && stops(next.text)) return true;
+    // ... or before a time clause, which the canonical text writes as "at ..." ("with in inside
+    // seq 2" is the detail "in" at seq 2, found by the fuzzer).
+    if (time_clause_ahead(ahead)) return true;
     // A relation word right before another is a detail too: the canonical text writes "inside"
     // as "in", which is no part, so "with in inside the box" must read as "with in in the box"
     // does (found by the fuzzer).

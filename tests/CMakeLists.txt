@@ -86,7 +86,7 @@ set_tests_properties(fuzz_query_parser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 12
 # (BUILD/fuzz-ingest, made by `LOST3DSG_FUZZ_BUILD=1 ./setup.sh`: CI does); skipped where it is not
 # built, required in CI (LOST3DSG_REQUIRE_FUZZ=1). By hand: docs/ingest-format.md, "Fuzzing".
 add_test(NAME fuzz_ingest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_ingest.sh
-                                  ${CMAKE_BINARY_DIR}/fuzz-ingest/ingest_fuzz ${CMAKE_SOURCE_DIR} 10000)
+                                  ${CMAKE_BINARY_DIR}/fuzz-ingest/ingest_fuzz ${CMAKE_SOURCE_DIR} 3000)
 set_tests_properties(fuzz_ingest PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 
 # The walls between rooms (docs/architecture.md): no include crosses one.

@@ -417,7 +417,9 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
         // ... and "within seq 1", which the canonical text wrote as the place "in seq 1".
         "is there a mug within seq 1",
         // ... and a count whose details end in a relation word, printed before "are there".
-        "how many ve with on", "how many mugs with a crack inside are there"}) {
+        "how many ve with on", "how many mugs with a crack inside are there",
+        // ... or before a time clause, which the canonical text writes as "at seq 2".
+        "where is the mug in x with in inside seq 2"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }
