@@ -66,7 +66,7 @@ class TokenHashEncoder final : public SentenceEncoder {
 
 //! What every input shares: the models (loaded once), the stream's folder (holding a 4 x 3 depth
 //! PNG, depth.png, for frames that name one), and a new database's file, copied for each input
-//! so that no input sees another's scene. Prints how many inputs and lines ran when it ends.
+//! so that no input sees another's scene. Counts the inputs and lines that ran.
 struct Fixture {
   TokenHashEncoder sentences;
   SimilarityModels models{SimilarityModels::load_default().lexicon(), &sentences};
@@ -81,9 +81,18 @@ struct Fixture {
     fs::copy_file(LOST3DSG_FUZZ_DEPTH_PNG, dir / "depth.png", fs::copy_options::overwrite_existing);
     Store::open(empty, OpenMode::kCreate);
   }
+  //! Also appends "INPUTS LINES" to the file LOST3DSG_FUZZ_TALLY names, if set: the children
+  //! of libFuzzer's -fork mode print into logs it deletes.
   ~Fixture() {
     std::fprintf(stderr, "ingest_fuzz: %lld inputs, %lld lines\n", static_cast<long long>(inputs),
                  static_cast<long long>(lines));
+    if (const char* tally = std::getenv("LOST3DSG_FUZZ_TALLY")) {
+      if (std::FILE* file = std::fopen(tally, "a")) {
+        std::fprintf(file, "%lld %lld\n", static_cast<long long>(inputs),
+                     static_cast<long long>(lines));
+        std::fclose(file);
+      }
+    }
     std::error_code ignored;
     fs::remove_all(dir, ignored);
   }
