@@ -1,6 +1,7 @@
 #include "engine/store/rows.h"
 
 #include <chrono>
+#include <stdexcept>
 
 namespace lost3dsg::rows {
 
@@ -63,6 +64,46 @@ void bind_state(Statement& stmt, int first, const Node& node) {
   stmt.bind(first + 14, node.first_seen_seq)
       .bind(first + 15, node.last_seen_seq)
       .bind(first + 16, node.observations);
+}
+
+nlohmann::json camera_json(const Camera& camera) {
+  const Eigen::Vector3d t = camera.world_T_camera.translation();
+  const Eigen::Quaterniond q(camera.world_T_camera.rotation());
+  const Intrinsics& k = camera.intrinsics;
+  return {{"position", {t.x(), t.y(), t.z()}},
+          {"orientation", {q.x(), q.y(), q.z(), q.w()}},
+          {"intrinsics",
+           {{"width", k.width},
+            {"height", k.height},
+            {"fx", k.fx},
+            {"fy", k.fy},
+            {"cx", k.cx},
+            {"cy", k.cy}}},
+          {"range", {camera.near, camera.far}}};
+}
+
+Camera read_camera_json(std::string_view text) {
+  try {
+    const nlohmann::json stored = nlohmann::json::parse(text);
+    const nlohmann::json& p = stored.at("position");
+    const nlohmann::json& q = stored.at("orientation");
+    const nlohmann::json& k = stored.at("intrinsics");
+    Camera camera;
+    const Eigen::Quaterniond orientation(q.at(3).get<double>(), q.at(0).get<double>(),
+                                         q.at(1).get<double>(), q.at(2).get<double>());
+    camera.world_T_camera =
+        Eigen::Translation3d(p.at(0).get<double>(), p.at(1).get<double>(), p.at(2).get<double>()) *
+        orientation.normalized();
+    camera.intrinsics = {k.at("width").get<int>(), k.at("height").get<int>(),
+                         k.at("fx").get<double>(), k.at("fy").get<double>(),
+                         k.at("cx").get<double>(), k.at("cy").get<double>()};
+    camera.near = stored.at("range").at(0).get<double>();
+    camera.far = stored.at("range").at(1).get<double>();
+    return camera;
+  } catch (const nlohmann::json::exception& error) {
+    throw std::runtime_error(std::string("revisions.camera: not a stored camera (") + error.what() +
+                             ")");
+  }
 }
 
 double wall_clock() {

@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include <nlohmann/json.hpp>
+
 #include "engine/base/frame.h"
 #include "engine/store/scene_graph.h"
 #include "engine/store/sqlite.h"
@@ -28,6 +30,13 @@ Box read_box(const Statement& row, int first);
 void bind_box(Statement& stmt, int first, const Box& box);
 //! Binds the node's state to parameters first..first+16 in node_columns()' order after id.
 void bind_state(Statement& stmt, int first, const Node& node);
+
+//! The JSON of revisions.camera: "position" [x, y, z], "orientation" [x, y, z, w] (world_T_camera
+//! of the optical frame), "intrinsics" {width, height, fx, fy, cx, cy} and "range" [near, far].
+nlohmann::json camera_json(const Camera& camera);
+//! The camera in a revisions.camera JSON text; throws std::runtime_error naming the member when
+//! a member is missing or not of its type (a file another program wrote).
+Camera read_camera_json(std::string_view text);
 
 //! Unix seconds now: what the store writes in revisions.applied_at and dead_letters.received_at.
 double wall_clock();

@@ -49,7 +49,8 @@ RevisionWriter::RevisionWriter(Store& store, const RevisionInfo& info)
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)");
   stmt.bind(1, info.kind).bind(2, info.source).bind(3, info.seq).bind(4, info.stamp);
   stmt.bind(5, info.mode ? std::optional<std::string>(to_string(*info.mode)) : std::nullopt);
-  stmt.bind(6, info.camera ? std::optional<std::string>(info.camera->dump()) : std::nullopt);
+  stmt.bind(6, info.camera ? std::optional<std::string>(rows::camera_json(*info.camera).dump())
+                           : std::nullopt);
   stmt.bind(7, rows::wall_clock()).bind(8, info.n_detections);
   stmt.run();
   rev_ = store_.db().last_insert_rowid();

@@ -64,7 +64,8 @@ struct RevisionInfo {
   std::optional<std::int64_t> seq;
   std::optional<double> stamp;
   std::optional<Mode> mode;
-  std::optional<nlohmann::json> camera;
+  //! The frame's camera (stored as JSON, rows::camera_json); nullopt: the frame had none.
+  std::optional<Camera> camera;
   std::int64_t n_detections = 0;
 };
 

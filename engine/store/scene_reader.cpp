@@ -229,4 +229,18 @@ std::map<std::int64_t, FrameMark> SceneReader::last_sightings_at(std::int64_t re
   return sightings;
 }
 
+std::vector<CameraAt> SceneReader::cameras_between(std::int64_t after,
+                                                   std::int64_t revision) const {
+  auto stmt = store_.db().prepare(
+      "SELECT rev, seq, stamp, camera FROM revisions WHERE kind = 'frame' AND camera IS NOT NULL "
+      "AND rev > ?1 AND rev <= ?2 ORDER BY rev");
+  stmt.bind(1, after).bind(2, revision);
+  std::vector<CameraAt> cameras;
+  while (stmt.step()) {
+    cameras.push_back({stmt.column_int(0), FrameMark{stmt.column_int(1), stmt.column_double(2)},
+                       rows::read_camera_json(stmt.column_text_view(3).value_or(""))});
+  }
+  return cameras;
+}
+
 }  // namespace lost3dsg

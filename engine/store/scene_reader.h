@@ -83,6 +83,13 @@ struct FrameMark {
   double stamp = 0;  //!< Unix seconds
 };
 
+//! The camera of a frame revision, as the frame gave it.
+struct CameraAt {
+  std::int64_t rev = 0;
+  FrameMark frame;
+  Camera camera;
+};
+
 class SceneReader {
  public:
   explicit SceneReader(Store& store) : store_(store) {}
@@ -121,6 +128,10 @@ class SceneReader {
   //! For each node detected in revisions 1 .. `revision`, the frame of its last detection then
   //! (nodes never detected by then, map nodes, are absent), by node id.
   std::map<std::int64_t, FrameMark> last_sightings_at(std::int64_t revision) const;
+  //! The cameras of the frame revisions after `after` up to `revision`, in revision order (the
+  //! robot's path); frames without a camera are absent. Throws std::runtime_error for a stored
+  //! camera it cannot read.
+  std::vector<CameraAt> cameras_between(std::int64_t after, std::int64_t revision) const;
 
  private:
   //! The nodes satisfying `condition` (fixed SQL text, never input), ordered by id.

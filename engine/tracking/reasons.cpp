@@ -26,22 +26,6 @@ json box_json(const Box& box) {
           {"max", {box.max.x(), box.max.y(), box.max.z()}}};
 }
 
-json camera_json(const Camera& camera) {
-  Eigen::Vector3d t = camera.world_T_camera.translation();
-  Eigen::Quaterniond q(camera.world_T_camera.rotation());
-  const Intrinsics& k = camera.intrinsics;
-  return {{"position", {t.x(), t.y(), t.z()}},
-          {"orientation", {q.x(), q.y(), q.z(), q.w()}},
-          {"intrinsics",
-           {{"width", k.width},
-            {"height", k.height},
-            {"fx", k.fx},
-            {"fy", k.fy},
-            {"cx", k.cx},
-            {"cy", k.cy}}},
-          {"range", {camera.near, camera.far}}};
-}
-
 json components_json(const LsfComponents& c) {
   json j = {{"lsf", c.total ? json(*c.total) : json()}};
   for (std::size_t i = 0; i < c.parts.size(); ++i) {

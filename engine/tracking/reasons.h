@@ -24,8 +24,6 @@ std::string fixed(double value, int digits = 2);
 std::string describe(const LsfComponents& c);
 
 nlohmann::json box_json(const Box& box);
-//! The camera of a revision: position, orientation (x, y, z, w), intrinsics and range.
-nlohmann::json camera_json(const Camera& camera);
 //! The LSF and each of its parts (null where unknown).
 nlohmann::json components_json(const LsfComponents& c);
 //! The scores an observation keeps of the node it was compared with.

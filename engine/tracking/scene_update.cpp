@@ -109,7 +109,7 @@ ApplyResult SceneUpdater::State::apply_frame(const Frame& frame) {
                     frame.seq,
                     frame.stamp,
                     state.mode,
-                    frame.camera ? std::optional(camera_json(*frame.camera)) : std::nullopt,
+                    frame.camera,
                     static_cast<std::int64_t>(frame.detections.size())};
   try {
     result.revision = write_frame(frame, state, info);

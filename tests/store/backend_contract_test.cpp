@@ -158,6 +158,35 @@ TEST_P(BackendContract, TheLastFrameAtARevisionGivesItsSeqAndStamp) {
   EXPECT_EQ(reader().last_frame_at(3)->seq, 3) << "the map revision after it";
 }
 
+TEST_P(BackendContract, FramesCamerasReadBackInRevisionOrder) {
+  RevisionInfo seen = frame(1);
+  Camera camera;
+  camera.world_T_camera = Eigen::Translation3d(1.5, -2, 1.25) *
+                          Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized());
+  camera.intrinsics = {320, 240, 300, 310, 160.5, 119.5};
+  camera.near = 0.2;
+  camera.far = 3.5;
+  seen.camera = camera;
+  commit(map_revision());  // rev 1: no camera
+  commit(seen);            // rev 2
+  commit(frame(2));        // rev 3: a frame without a camera
+  seen.seq = 3;
+  commit(seen);  // rev 4
+  const std::vector<CameraAt> cameras = reader().cameras_between(0, 4);
+  ASSERT_EQ(cameras.size(), 2u);
+  EXPECT_EQ(cameras[0].rev, 2);
+  EXPECT_EQ(cameras[0].frame.seq, 1);
+  EXPECT_EQ(cameras[1].rev, 4);
+  EXPECT_EQ(cameras[1].frame.seq, 3);
+  const Camera& back = cameras[0].camera;
+  EXPECT_TRUE(back.world_T_camera.isApprox(camera.world_T_camera, 1e-12));
+  EXPECT_EQ(back.intrinsics, camera.intrinsics);
+  EXPECT_EQ(back.near, 0.2);
+  EXPECT_EQ(back.far, 3.5);
+  EXPECT_EQ(reader().cameras_between(2, 3).size(), 0u) << "after 2, up to 3";
+  EXPECT_EQ(reader().cameras_between(2, 4).size(), 1u);
+}
+
 // ---- nodes at the head
 
 TEST_P(BackendContract, ASpawnedNodeReadsBackAsWrittenWithANewId) {
