@@ -281,39 +281,18 @@ void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budg
 
 //! What differs between two scenes, as the "since" member; `shown` gets every node alive now
 //! that was added, moved or changed.
-json changes_between(const Snapshot& then, const Snapshot& now, const Context& context,
-                     std::set<std::int64_t>& shown) {
-  json added = json::array(), moved = json::array(), changed = json::array();
+json since_entry(const Snapshot& then, const Snapshot& now, const Context& context,
+                 std::set<std::int64_t>& shown) {
+  const SceneChanges changes = changes_between(then, now);
+  for (const auto* ids : {&changes.added, &changes.moved, &changes.changed})
+    shown.insert(ids->begin(), ids->end());
   json removed = json::array();
-  for (const auto& [id, entry] : now.nodes) {
-    auto before = then.nodes.find(id);
-    if (before == then.nodes.end()) {
-      added.push_back(id);
-      shown.insert(id);
-      continue;
-    }
-    const Node &a = before->second.node, &b = entry.node;
-    // Compared to a nanometre, not in the rounded centimetres: a box corrected by a millimetre is
-    // a change the database recorded, and --since lists what the history has.
-    auto differ = [](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
-      return (x - y).cwiseAbs().maxCoeff() > 1e-9;
-    };
-    const bool was_moved =
-        differ(a.box.min + a.box.max, b.box.min + b.box.max) || a.parent_id != b.parent_id;
-    const bool was_changed = a.label != b.label || a.name != b.name || a.color != b.color ||
-                             a.material != b.material || a.description != b.description ||
-                             a.state != b.state ||
-                             differ(a.box.max - a.box.min, b.box.max - b.box.min);
-    if (was_moved) moved.push_back(id);
-    if (was_changed) changed.push_back(id);
-    if (was_moved || was_changed) shown.insert(id);
-  }
-  for (const auto& [id, entry] : then.nodes)
-    if (now.nodes.count(id) == 0) removed.push_back(object_row(entry, context.now));
+  for (std::int64_t id : changes.removed)
+    removed.push_back(object_row(then.nodes.at(id), context.now));
   return {{"revision", then.revision},
-          {"added", std::move(added)},
-          {"moved", std::move(moved)},
-          {"changed", std::move(changed)},
+          {"added", changes.added},
+          {"moved", changes.moved},
+          {"changed", changes.changed},
           {"removed", std::move(removed)}};
 }
 
@@ -373,7 +352,7 @@ json export_planner(Store& store, const PlannerOptions& options) {
       throw ExportError("--since: no revision " + std::to_string(*options.since) +
                         " at or before revision " + std::to_string(options.revision));
     }
-    since = changes_between(snapshot_at(store, *options.since), snapshot, context, shown);
+    since = since_entry(snapshot_at(store, *options.since), snapshot, context, shown);
     context.shown = &shown;
   }
   json doc = frame_of_export(snapshot, options, context);

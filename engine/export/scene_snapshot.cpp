@@ -71,6 +71,30 @@ Snapshot snapshot_at(Store& store, std::int64_t revision) {
   return snapshot;
 }
 
+SceneChanges changes_between(const Snapshot& then, const Snapshot& now) {
+  SceneChanges changes;
+  auto differ = [](const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+    return (x - y).cwiseAbs().maxCoeff() > 1e-9;
+  };
+  for (const auto& [id, entry] : now.nodes) {
+    auto before = then.nodes.find(id);
+    if (before == then.nodes.end()) {
+      changes.added.push_back(id);
+      continue;
+    }
+    const Node &a = before->second.node, &b = entry.node;
+    if (differ(a.box.min + a.box.max, b.box.min + b.box.max) || a.parent_id != b.parent_id)
+      changes.moved.push_back(id);
+    if (a.label != b.label || a.name != b.name || a.color != b.color || a.material != b.material ||
+        a.description != b.description || a.state != b.state ||
+        differ(a.box.max - a.box.min, b.box.max - b.box.min))
+      changes.changed.push_back(id);
+  }
+  for (const auto& [id, entry] : then.nodes)
+    if (now.nodes.count(id) == 0) changes.removed.push_back(id);
+  return changes;
+}
+
 std::set<std::int64_t> rooms_named(const Snapshot& snapshot,
                                    const std::vector<std::string>& names) {
   std::set<std::int64_t> ids;

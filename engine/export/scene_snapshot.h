@@ -63,6 +63,18 @@ struct Snapshot {
 //! parent is a room rests on none of its surfaces, any other is unplaced.
 Snapshot snapshot_at(Store& store, std::int64_t revision);
 
+//! What differs between two scenes, node ids in ascending order. Boxes are compared exactly (to
+//! 1e-9 m), not rounded: a box corrected by a millimetre is a change the database recorded.
+struct SceneChanges {
+  std::vector<std::int64_t> added;    //!< alive in the later scene, not in the earlier
+  std::vector<std::int64_t> moved;    //!< its box centre or its parent differ
+  std::vector<std::int64_t> changed;  //!< label, name, colour, material, description, state, size
+  std::vector<std::int64_t> removed;  //!< alive in the earlier scene, not in the later
+};
+
+//! The changes from `then` to `now`; a node may be both moved and changed.
+SceneChanges changes_between(const Snapshot& then, const Snapshot& now);
+
 //! A request an export cannot honour (an unknown room, a revision out of range, a budget too
 //! small); the message names the option and the value.
 class ExportError : public std::runtime_error {
