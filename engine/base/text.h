@@ -5,6 +5,7 @@
 // Only ASCII letters change case. All functions are pure and thread-safe.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -21,6 +22,11 @@ std::string_view trim(std::string_view s);
 std::vector<std::string_view> words(std::string_view s);
 //! The words of `s`, lower-cased, joined by single spaces: the canonical form of an attribute.
 std::string canonical(std::string_view s);
+
+//! Length of the UTF-8 sequence that starts at s[at]: 1 for ASCII, 2 to 4 for a well-formed
+//! sequence, 0 for a byte that starts none (a continuation byte, an overlong form, a surrogate, a
+//! code point above U+10FFFF, or a sequence cut short by the end of `s`). `at` < s.size().
+std::size_t utf8_length(std::string_view s, std::size_t at);
 
 //! `s` safe to print on a terminal: every control character (C0, DEL, and the C1 range U+0080 to
 //! U+009F as UTF-8 writes it), which could move the cursor, retitle the window or hide text,

@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/base/text.h"
 #include "engine/store/scene_reader.h"
 
 namespace lost3dsg {
@@ -17,21 +18,6 @@ namespace {
 // ---- JSON text. The scene is written as text directly: a tree of 10,000 nlohmann objects cost
 // more than reading them (bench/query_bench.cpp). Members are written in alphabetical order, as
 // nlohmann::json (a std::map) prints them.
-
-//! Length of the UTF-8 sequence starting at text[at], or 0 if it is not a valid one.
-std::size_t utf8_length(std::string_view text, std::size_t at) {
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
-  const unsigned char lead = byte(at);
-  std::size_t length = lead < 0xC2 ? 0 : lead < 0xE0 ? 2 : lead < 0xF0 ? 3 : lead < 0xF5 ? 4 : 0;
-  if (length == 0 || at + length > text.size()) return 0;
-  for (std::size_t i = 1; i < length; ++i)
-    if ((byte(at + i) & 0xC0) != 0x80) return 0;
-  const unsigned char second = byte(at + 1);
-  if ((lead == 0xE0 && second < 0xA0) || (lead == 0xED && second > 0x9F) ||  // overlong, surrogate
-      (lead == 0xF0 && second < 0x90) || (lead == 0xF4 && second > 0x8F))    // overlong, > U+10FFFF
-    return 0;
-  return length;
-}
 
 bool is_plain(unsigned char c) { return c >= 0x20 && c < 0x80 && c != '"' && c != '\\'; }
 
@@ -48,7 +34,7 @@ void append_string(std::string& out, std::string_view text) {
     i = plain;
     const auto c = static_cast<unsigned char>(text[i]);
     if (c >= 0x80) {
-      const std::size_t length = utf8_length(text, i);
+      const std::size_t length = lost3dsg::text::utf8_length(text, i);
       if (length == 0) {
         out += "\xEF\xBF\xBD";
         ++i;

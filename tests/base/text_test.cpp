@@ -22,5 +22,17 @@ TEST(Printable, ControlCharactersBecomeVisibleAndTheRestStays) {
   EXPECT_EQ(printable(printable("\x1b")), printable("\x1b")) << "printing twice changes nothing";
 }
 
+TEST(Utf8Length, CountsWellFormedSequencesAndRefusesTheRest) {
+  EXPECT_EQ(utf8_length("a", 0), 1u);
+  EXPECT_EQ(utf8_length("\xC3\xA9", 0), 2u);          // e acute
+  EXPECT_EQ(utf8_length("\xE2\x82\xAC", 0), 3u);      // euro sign
+  EXPECT_EQ(utf8_length("\xF0\x9F\x98\x80", 0), 4u);  // an emoji
+  EXPECT_EQ(utf8_length("\xA9", 0), 0u) << "a continuation byte starts nothing";
+  EXPECT_EQ(utf8_length("\xC0\xAF", 0), 0u) << "overlong";
+  EXPECT_EQ(utf8_length("\xED\xA0\x80", 0), 0u) << "a surrogate";
+  EXPECT_EQ(utf8_length("\xF4\x90\x80\x80", 0), 0u) << "above U+10FFFF";
+  EXPECT_EQ(utf8_length("ab\xE2\x82", 2), 0u) << "cut short by the end";
+}
+
 }  // namespace
 }  // namespace lost3dsg::text
