@@ -49,8 +49,8 @@ json identity_rotation() { return {{"w", 1.0}, {"x", 0.0}, {"y", 0.0}, {"z", 0.0
 json rgba(const std::optional<std::string>& name) {
   const std::optional<Rgb> rgb = name ? colour_name(*name) : std::nullopt;
   if (!rgb) return {{"r", 0}, {"g", 0}, {"b", 0}, {"a", 0}};
-  auto byte = [](double c) { return static_cast<int>(std::lround(std::clamp(c, 0.0, 1.0) * 255)); };
-  return {{"r", byte(rgb->r)}, {"g", byte(rgb->g)}, {"b", byte(rgb->b)}, {"a", 255}};
+  const std::array<std::uint8_t, 3> bytes = to_bytes(*rgb);
+  return {{"r", bytes[0]}, {"g", bytes[1]}, {"b", bytes[2]}, {"a", 255}};
 }
 
 //! What spark_dsg has no field for, kept in the node's metadata.

@@ -372,4 +372,11 @@ std::optional<double> colour_set_similarity(std::span<const Colour> x, std::span
   return (best_matches(x, y) + best_matches(y, x)) / 2;
 }
 
+std::array<std::uint8_t, 3> to_bytes(const Rgb& rgb) {
+  auto byte = [](double c) {
+    return static_cast<std::uint8_t>(std::lround(std::clamp(c, 0.0, 1.0) * 255));
+  };
+  return {byte(rgb.r), byte(rgb.g), byte(rgb.b)};
+}
+
 }  // namespace lost3dsg

@@ -12,6 +12,7 @@
 // guessed. All functions are pure, thread-safe and never throw for any input.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -27,6 +28,9 @@ struct Rgb {
   double g = 0;
   double b = 0;
 };
+
+//! The colour as 8-bit sRGB components, each rounded from [0, 1] (clamped) to 0..255.
+std::array<std::uint8_t, 3> to_bytes(const Rgb& rgb);
 
 //! CIELAB, D65 white point.
 struct Lab {

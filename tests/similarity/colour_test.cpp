@@ -167,5 +167,10 @@ TEST(LabTest, ConvertsSrgbWithD65) {
   EXPECT_NEAR(red.b, 67.20, 0.01);
 }
 
+TEST(ColourBytesTest, RoundAndClampEachComponent) {
+  EXPECT_THAT(to_bytes(*colour_name("crimson")), ElementsAre(220, 20, 60));
+  EXPECT_THAT(to_bytes({0.5, -0.2, 1.7}), ElementsAre(128, 0, 255));
+}
+
 }  // namespace
 }  // namespace lost3dsg
