@@ -73,12 +73,16 @@ bool read_rows(png_structp png, png_infop info, png_bytepp row_pointers) {
 }
 
 bool write_rows(png_structp png, png_infop info, std::FILE* file, int rows, int cols,
-                png_bytepp row_pointers) {
+                png_bytepp row_pointers, PngCompression compression) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
   png_set_IHDR(png, info, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), 8,
                PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
+  if (compression == PngCompression::kFast) {
+    png_set_compression_level(png, 1);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  }
   png_write_info(png, info);
   png_write_image(png, row_pointers);
   png_write_end(png, info);
@@ -149,8 +153,8 @@ PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels) {
   return image;
 }
 
-void write_png_rgb8(const std::filesystem::path& file, int rows, int cols,
-                    const std::uint8_t* rgb) {
+void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb,
+                    PngCompression compression) {
   if (rows <= 0 || cols <= 0) fail(file, "an image needs at least one pixel");
   const File out(std::fopen(file.c_str(), "wb"));
   if (!out) fail(file, "cannot write");
@@ -167,7 +171,7 @@ void write_png_rgb8(const std::filesystem::path& file, int rows, int cols,
     // libpng's write API takes non-const rows; it does not modify them.
     row_pointers[r] = const_cast<png_bytep>(rgb + static_cast<std::size_t>(r) * cols * 3);
   }
-  const bool ok = write_rows(png, info, out.get(), rows, cols, row_pointers.data());
+  const bool ok = write_rows(png, info, out.get(), rows, cols, row_pointers.data(), compression);
   png_destroy_write_struct(&png, &info);
   if (!ok) fail(file, std::string("cannot write the PNG (") + message.text + ")");
   if (std::fflush(out.get()) != 0) fail(file, "cannot write");

@@ -30,8 +30,15 @@ inline constexpr std::int64_t kMaxPngPixels = 8192LL * 8192;
 //! damaged, or more than `max_pixels` pixels by its header (checked before decoding).
 PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels = kMaxPngPixels);
 
+//! How hard write_png_rgb8 compresses. kSmall: zlib's default level and libpng's choice of filter
+//! per row. kFast: zlib's level 1 and the Sub filter on every row, for pictures made while someone
+//! waits: on the map of a 2,000-object scene (1600 x 1245 pixels, bench/draw_bench.cpp) about
+//! half the time, 12 % more bytes.
+enum class PngCompression { kSmall, kFast };
+
 //! Writes rows x cols 8-bit RGB pixels (row-major, the top row first) as a PNG. Throws
 //! std::runtime_error naming the file when it cannot be written.
-void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb);
+void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb,
+                    PngCompression compression = PngCompression::kSmall);
 
 }  // namespace lost3dsg::image

@@ -47,13 +47,15 @@ TEST(Png, AnRgbImageWrittenReadsBackPixelForPixel) {
   testing::TempDir dir;
   const std::vector<std::uint8_t> rgb = {255, 0, 0,   0, 255, 0, 7,   8,   9,
                                          0,   0, 255, 1, 2,   3, 255, 255, 255};
-  write_png_rgb8(dir / "out.png", 2, 3, rgb.data());
-  const PngImage image = read_png(dir / "out.png");
-  EXPECT_EQ(image.rows, 2);
-  EXPECT_EQ(image.cols, 3);
-  EXPECT_EQ(image.channels, 3);
-  EXPECT_EQ(image.bits, 8);
-  EXPECT_EQ(image.samples8, rgb);
+  for (PngCompression compression : {PngCompression::kSmall, PngCompression::kFast}) {
+    write_png_rgb8(dir / "out.png", 2, 3, rgb.data(), compression);
+    const PngImage image = read_png(dir / "out.png");
+    EXPECT_EQ(image.rows, 2);
+    EXPECT_EQ(image.cols, 3);
+    EXPECT_EQ(image.channels, 3);
+    EXPECT_EQ(image.bits, 8);
+    EXPECT_EQ(image.samples8, rgb);
+  }
 }
 
 TEST(Png, EveryDefectIsAnErrorNamingTheFile) {
