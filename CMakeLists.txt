@@ -63,6 +63,12 @@ lost3dsg_module(store engine_similarity nlohmann_json::nlohmann_json)
 set(LOST3DSG_MODULE_EXTRA_SOURCES)
 lost3dsg_module(tracking engine_store)
 lost3dsg_module(export engine_store engine_similarity)
+# Pictures of the scene (docs/planning.md, "Pictures"): maps drawn with OpenCV's core and imgproc,
+# which load in a millisecond (imgcodecs, which pulls in GDAL and ~140 libraries, is linked by
+# nothing: engine/image writes the PNGs). OpenCV is this room's alone.
+lost3dsg_module(draw engine_export engine_image)
+target_link_libraries(engine_draw PRIVATE opencv_core opencv_imgproc)
+target_include_directories(engine_draw SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # Models live in LOST3DSG_DATA, else in the checkout's data/ folder (filled by setup.sh).
 target_compile_definitions(engine_base PUBLIC LOST3DSG_DEFAULT_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 # The similarity SQL functions as a loadable SQLite extension (build/liblost3dsg.so; in the sqlite3
@@ -93,8 +99,7 @@ foreach(layer ingest query)
 endforeach()
 # eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine
 # links none of it. It scores runs through the real parser (ingest); its charts are drawn with
-# OpenCV's core and imgproc, which load in a millisecond (imgcodecs, which pulls in GDAL and ~140
-# libraries, is linked by nothing: engine/image writes the PNGs).
+# OpenCV's core and imgproc, as engine/draw's maps are, with engine/draw's primitives.
 file(GLOB EVAL_SOURCES CONFIGURE_DEPENDS eval/*.cpp)
 add_library(eval STATIC ${EVAL_SOURCES})
 target_link_libraries(eval PUBLIC engine ingest PRIVATE opencv_core opencv_imgproc)

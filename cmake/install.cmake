@@ -95,6 +95,9 @@ foreach(library IN LISTS LOST3DSG_LIBRARIES)
     endif()
   endforeach()
 endforeach()
+# engine/draw's OpenCV, by library: pkg-config's opencv4 would list all of OpenCV, imgcodecs and
+# its ~140 libraries included.
+string(APPEND LOST3DSG_PC_LIBS " -lopencv_imgproc -lopencv_core")
 # ${pcfiledir}/<this>: the prefix, wherever the files were installed (--prefix, cpack).
 file(RELATIVE_PATH LOST3DSG_PC_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
 string(REGEX REPLACE "/$" "" LOST3DSG_PC_PREFIX "${LOST3DSG_PC_PREFIX}")

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "engine/draw/canvas.h"
 #include "engine/image/png.h"
 
 namespace lost3dsg::sim {
@@ -22,15 +23,6 @@ std::string tick_text(double value) {
   char text[32];
   std::snprintf(text, sizeof text, "%.2g", value);
   return text;
-}
-
-void dashed_line(cv::Mat& image, cv::Point a, cv::Point b, const cv::Scalar& colour) {
-  const double length = std::hypot(b.x - a.x, b.y - a.y);
-  const int dashes = std::max(1, static_cast<int>(length / 8));
-  for (int i = 0; i < dashes; i += 2) {
-    const double t0 = static_cast<double>(i) / dashes, t1 = static_cast<double>(i + 1) / dashes;
-    cv::line(image, a + (b - a) * t0, a + (b - a) * t1, colour, 2, cv::LINE_AA);
-  }
 }
 
 }  // namespace
@@ -95,14 +87,14 @@ void write_line_chart(const Chart& chart, const std::filesystem::path& png, int 
       if (i == 0) continue;
       const cv::Point q = to_pixel(s.points[i - 1].first, s.points[i - 1].second);
       if (s.dashed) {
-        dashed_line(image, q, p, colour);
+        draw::dashed_line(image, q, p, colour, 2, cv::LINE_AA, 8);
       } else {
         cv::line(image, q, p, colour, 2, cv::LINE_AA);
       }
     }
     const cv::Point legend(plot.x + plot.width + 15, plot.y + 10 + static_cast<int>(k) * 24);
     if (s.dashed) {
-      dashed_line(image, legend, legend + cv::Point(30, 0), colour);
+      draw::dashed_line(image, legend, legend + cv::Point(30, 0), colour, 2, cv::LINE_AA, 8);
     } else {
       cv::line(image, legend, legend + cv::Point(30, 0), colour, 2, cv::LINE_AA);
     }

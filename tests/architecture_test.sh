@@ -13,9 +13,10 @@ declare -A allowed=(
   [engine/store]="engine/base engine/embedding engine/similarity"
   [engine/tracking]="engine/base engine/embedding engine/similarity engine/store"
   [engine/export]="engine/base engine/similarity engine/store"
+  [engine/draw]="engine/base engine/image engine/similarity engine/store engine/export"
   [ingest]="engine/base engine/image engine/store engine/tracking"
-  [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking"
-  [eval]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export ingest"
+  [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking engine/draw"
+  [eval]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export engine/draw ingest"
 )
 crossings=0
 for room in "${!allowed[@]}"; do
