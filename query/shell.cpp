@@ -4,6 +4,7 @@
 #include <variant>
 
 #include "engine/base/text.h"
+#include "engine/draw/scene_drawing.h"
 #include "query/format.h"
 #include "query/parser.h"
 #include "query/planner.h"
@@ -24,11 +25,13 @@ constexpr std::string_view kHelp =
     "  .sql SELECT ...       one read-only SQL statement on the database\n"
     "  .schema [TABLE]       the database schema\n"
     "  .explain QUERY        how a query is read and planned, without running it\n"
+    "  .draw FILE            draw the scene queries answer for: FILE.png a map, FILE.dot the\n"
+    "                        graph (.svg, .pdf through Graphviz's dot)\n"
     "  .quit                 leave (also .exit, or end of input)\n"
     "Queries (docs/query-language.md has the grammar):\n";
 
-constexpr std::string_view kDotCommands[] = {".help",   ".mode",    ".revision", ".at",  ".sql",
-                                             ".schema", ".explain", ".quit",     ".exit"};
+constexpr std::string_view kDotCommands[] = {".help",   ".mode",    ".revision", ".at",   ".sql",
+                                             ".schema", ".explain", ".draw",     ".quit", ".exit"};
 constexpr std::string_view kKeywords[] = {
     "where",   "what",      "find",       "list",    "how",     "many",     "history",
     "changes", "changed",   "why",        "since",   "between", "revision", "seq",
@@ -168,6 +171,13 @@ void Shell::run_dot(std::string_view command, std::string_view argument, std::os
     if (statements.empty())
       throw std::runtime_error("no table or index named '" + std::string(argument) + "'");
     for (const std::string& statement : statements) out << statement << ";\n";
+  } else if (command == ".draw") {
+    if (argument.empty())
+      throw std::runtime_error(".draw takes a file: .draw map.png, or .draw graph.dot");
+    DrawOptions options;
+    options.revision = pinned_.value_or(store_.head_revision());
+    write_picture(store_, options, std::string(argument));
+    out << "drew revision " << options.revision << " to " << argument << "\n";
   } else if (command == ".explain") {
     QueryOptions options = options_;
     if (pinned_) options.at = TimeRef{TimeRef::Kind::kRevision, *pinned_, 0, {}, {}};

@@ -1,10 +1,11 @@
 // query/shell.h: the interactive session behind `lost3dsg shell DB`, one input line at a time:
-// queries and dot commands (.help, .mode, .revision, .at, .sql, .schema, .explain, .quit).
+// queries and dot commands (.help, .mode, .revision, .at, .sql, .schema, .explain, .draw, .quit).
 // Terminal handling (readline, prompts) is the caller's (cli/cmd_shell.cpp); this class only
 // turns a line into output, so that it can be tested with strings.
 // Contract: nothing a line can say modifies the database. The Store must be opened with
 // OpenMode::kReadOnly (read-only connection + PRAGMA query_only); on top of that, `.sql` runs
-// through Store::run_read_only_sql, which refuses whatever could write.
+// through Store::run_read_only_sql, which refuses whatever could write. `.draw FILE` writes the
+// picture it names (engine/draw/scene_drawing.h) and nothing else.
 // Thread safety: one thread, like the Store.
 #pragma once
 
