@@ -114,7 +114,8 @@ target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 
 # Benchmarks (Google Benchmark): build/bench/<name>; never run by the tests.
 find_package(benchmark REQUIRED)
-foreach(bench embedding:engine_embedding similarity:engine_similarity scene_update:engine_tracking query:query)
+foreach(bench embedding:engine_embedding similarity:engine_similarity scene_update:engine_tracking query:query
+              draw:engine_draw)
   string(REPLACE ":" ";" parts ${bench})
   list(GET parts 0 name)
   list(GET parts 1 library)
