@@ -449,24 +449,30 @@ void draw_changes(cv::Mat& image, const DrawnScene& scene, const MapProjection& 
   }
 }
 
-MapImage to_map_image(const cv::Mat& image, const MapProjection& projection) {
+//! A map of rows x cols background pixels, and `image`, an OpenCV header over its pixels: what
+//! is drawn on `image` is the map's, without a copy. The map's pixels stay where they are when
+//! it is moved (a vector's buffer moves with it).
+MapImage blank_map(int rows, int cols, const MapProjection& projection, cv::Mat& image) {
   MapImage map;
-  map.rows = image.rows;
-  map.cols = image.cols;
-  map.rgb.assign(image.datastart, image.dataend);  // a new Mat is continuous
+  map.rows = rows;
+  map.cols = cols;
   map.projection = projection;
+  map.rgb.resize(static_cast<std::size_t>(rows) * cols * 3);
+  image = cv::Mat(rows, cols, CV_8UC3, map.rgb.data());
+  image.setTo(scalar(map_colours::kBackground));
   return map;
 }
 
 MapImage empty_map(const DrawnScene& scene) {
-  cv::Mat image(kEmptyRows, kMinCols, CV_8UC3, scalar(map_colours::kBackground));
+  cv::Mat image;
+  MapImage map = blank_map(kEmptyRows, kMinCols, MapProjection{}, image);
   draw_title(image, scene);
   int baseline = 0;
   const cv::Size size = cv::getTextSize("empty scene", kFont, 0.8, 2, &baseline);
   cv::putText(image, "empty scene",
               {(kMinCols - size.width) / 2, (kEmptyRows + size.height) / 2 + 16}, kFont, 0.8,
               scalar(map_colours::kInk), 2, cv::LINE_AA);
-  return to_map_image(image, MapProjection{});
+  return map;
 }
 
 }  // namespace
@@ -495,14 +501,14 @@ MapImage draw_map(Store& store, const DrawOptions& options) {
   const std::vector<LegendEntry> legend = legend_entries(scene, options);
   const int legend_top = projection.top + height + kMargin;
   const int legend_height = draw_legend(nullptr, cols, legend, projection, legend_top);
-  cv::Mat image(legend_top + legend_height + kMargin / 2, cols, CV_8UC3,
-                scalar(map_colours::kBackground));
+  cv::Mat image;
+  MapImage map = blank_map(legend_top + legend_height + kMargin / 2, cols, projection, image);
   draw_title(image, scene);
   Labeller labels(image, cv::Rect(0, kTitleHeight, cols, legend_top - kTitleHeight));
   draw_nodes(image, scene, options, projection, labels);
   draw_changes(image, scene, projection);
   draw_legend(&image, cols, legend, projection, legend_top);
-  return to_map_image(image, projection);
+  return map;
 }
 
 }  // namespace lost3dsg
