@@ -143,7 +143,10 @@ DrawOptions head(Store& store, bool cameras) {
 void BM_DrawMap(benchmark::State& state) {
   Store store = Store::open(scene().db, OpenMode::kReadOnly);
   const DrawOptions options = head(store, state.range(0) != 0);
-  for (auto _ : state) benchmark::DoNotOptimize(draw_map(store, options));
+  MapImage map;
+  for (auto _ : state) benchmark::DoNotOptimize(map = draw_map(store, options));
+  state.counters["cols"] = map.cols;
+  state.counters["rows"] = map.rows;
 }
 BENCHMARK(BM_DrawMap)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

@@ -32,7 +32,7 @@ PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels = k
 
 //! How hard write_png_rgb8 compresses. kSmall: zlib's default level and libpng's choice of filter
 //! per row. kFast: zlib's level 1 and the Sub filter on every row, for pictures made while someone
-//! waits: on the map of a 2,000-object scene (1600 x 1245 pixels, bench/draw_bench.cpp) about
+//! waits: on the map of a 2,000-object scene (1649 x 1368 pixels, bench/draw_bench.cpp) about
 //! half the time, 12 % more bytes.
 enum class PngCompression { kSmall, kFast };
 
