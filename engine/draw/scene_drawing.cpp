@@ -48,6 +48,13 @@ std::string find_on_path(const std::string& program) {
   return "";
 }
 
+//! Writes `text` to `file`; throws std::runtime_error naming the file when it cannot.
+void write_text(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+  if (!out.flush()) throw std::runtime_error(file.string() + ": cannot write");
+}
+
 //! The DOT text in a temporary file, removed with this object.
 class TemporaryDot {
  public:
@@ -58,19 +65,24 @@ class TemporaryDot {
     if (fd < 0) throw std::runtime_error(pattern + ": cannot create a temporary file");
     ::close(fd);
     path_ = pattern;
-    std::ofstream out(path_, std::ios::binary);
-    out << dot;
-    if (!out.flush()) throw std::runtime_error(path_.string() + ": cannot write");
+    try {
+      write_text(path_, dot);
+    } catch (...) {
+      remove();  // a constructor that throws runs no destructor
+      throw;
+    }
   }
   TemporaryDot(const TemporaryDot&) = delete;
   TemporaryDot& operator=(const TemporaryDot&) = delete;
-  ~TemporaryDot() {
-    std::error_code ignored;
-    std::filesystem::remove(path_, ignored);
-  }
+  ~TemporaryDot() { remove(); }
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  void remove() {
+    std::error_code ignored;
+    std::filesystem::remove(path_, ignored);
+  }
+
   std::filesystem::path path_;
 };
 
@@ -131,9 +143,7 @@ void write_graph(Store& store, const DrawOptions& options, const std::filesystem
   const std::string dot = scene_dot(store, options);
   const std::string extension = draw::extension_of(file);
   if (extension != ".dot") return render(find_on_path("dot"), dot, file, extension);
-  std::ofstream out(file, std::ios::binary);
-  out << dot;
-  if (!out.flush()) throw std::runtime_error(file.string() + ": cannot write");
+  write_text(file, dot);
 }
 
 void write_picture(Store& store, const DrawOptions& options, const std::filesystem::path& file) {
