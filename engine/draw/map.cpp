@@ -122,6 +122,11 @@ cv::Rect box_rect(const MapProjection& projection, const Box& box, int min_pixel
   return {top_left, bottom_right + cv::Point(1, 1)};  // the bottom-right pixel included
 }
 
+//! A node's pixels: its box_rect, at least kMinObjectPixels a side for an object.
+cv::Rect node_rect(const MapProjection& projection, const Node& node) {
+  return box_rect(projection, node.box, node.layer == Layer::kObject ? kMinObjectPixels : 1);
+}
+
 // ---- marks, each drawn the same on the map and in the legend
 
 void draw_room(cv::Mat& image, const cv::Rect& rect) {
@@ -398,13 +403,13 @@ void draw_nodes(cv::Mat& image, const DrawnScene& scene, const DrawOptions& opti
   const std::vector<const SnapshotNode*> rooms = nodes_of(scene.now, Layer::kRoom);
   const std::vector<const SnapshotNode*> surfaces = nodes_of(scene.now, Layer::kSupport);
   const std::vector<const SnapshotNode*> objects = nodes_of(scene.now, Layer::kObject);
-  for (const SnapshotNode* room : rooms) draw_room(image, box_rect(projection, room->node.box, 1));
+  for (const SnapshotNode* room : rooms) draw_room(image, node_rect(projection, room->node));
   for (const SnapshotNode* surface : surfaces)
-    draw_surface(image, box_rect(projection, surface->node.box, 1));
+    draw_surface(image, node_rect(projection, surface->node));
   draw_cameras(image, scene, options, projection);
   std::vector<cv::Rect> object_rects;
   for (const SnapshotNode* object : objects) {
-    const cv::Rect rect = box_rect(projection, object->node.box, kMinObjectPixels);
+    const cv::Rect rect = node_rect(projection, object->node);
     object_rects.push_back(rect);
     labels.reserve(rect - cv::Point(1, 1) + cv::Size(2, 2));
     if (object->node.state == NodeState::kUncertain) {
@@ -414,12 +419,11 @@ void draw_nodes(cv::Mat& image, const DrawnScene& scene, const DrawOptions& opti
     }
   }
   for (const SnapshotNode* room : rooms) {
-    labels.place(short_label(room->display(), kRoomNameChars),
-                 box_rect(projection, room->node.box, 1), Side::kInside, kRoomScale,
-                 map_colours::kInk, /*always=*/true);
+    labels.place(short_label(room->display(), kRoomNameChars), node_rect(projection, room->node),
+                 Side::kInside, kRoomScale, map_colours::kInk, /*always=*/true);
   }
   for (const SnapshotNode* surface : surfaces) {
-    labels.place(short_label(surface->display()), box_rect(projection, surface->node.box, 1),
+    labels.place(short_label(surface->display()), node_rect(projection, surface->node),
                  Side::kInside, kLabelScale, map_colours::kInk);
   }
   for (std::size_t i = 0; i < objects.size(); ++i) {
@@ -442,11 +446,8 @@ void draw_changes(cv::Mat& image, const DrawnScene& scene, const MapProjection& 
   }
   for (std::int64_t id : scene.changes.removed)
     draw_cross(image, centre(projection, scene.then->nodes.at(id).node.box));
-  for (std::int64_t id : scene.changes.added) {
-    const Node& node = scene.now.nodes.at(id).node;
-    draw_ring(image,
-              box_rect(projection, node.box, node.layer == Layer::kObject ? kMinObjectPixels : 1));
-  }
+  for (std::int64_t id : scene.changes.added)
+    draw_ring(image, node_rect(projection, scene.now.nodes.at(id).node));
 }
 
 //! A map of rows x cols background pixels, and `image`, an OpenCV header over its pixels: what
