@@ -188,8 +188,23 @@ TEST_F(ShellTest, SqlStatementsAreBoundedInTimeLengthAndRows) {
       << "the bounds are the statement's, restored after a refusal";
 }
 
+TEST_F(ShellTest, DrawWritesThePictureOfThePinnedRevisionAndNothingElse) {
+  run(".at 2");
+  const Output drawn = run(".draw " + (dir_ / "two.dot").string());
+  EXPECT_TRUE(drawn.ok) << drawn.err;
+  EXPECT_EQ(drawn.out, "drew revision 2 to " + (dir_ / "two.dot").string() + "\n");
+  const std::string graph = testing::read_file(dir_ / "two.dot");
+  EXPECT_THAT(graph, HasSubstr("revision 2 (seq 2)"));
+  EXPECT_THAT(graph, HasSubstr("hammer"));
+  EXPECT_THAT(graph, ::testing::Not(HasSubstr("book"))) << "spawned at revision 3";
+  EXPECT_THAT(run(".draw").err, HasSubstr(".draw takes a file"));
+  EXPECT_THAT(run(".draw picture.gif").err, HasSubstr("picture.gif: a picture is a map (.png)"));
+  EXPECT_EQ(store_->head_revision(), 3);
+}
+
 TEST_F(ShellTest, CompletesCommandsAndWords) {
   EXPECT_THAT(shell_->completions(".s"), ::testing::ElementsAre(".sql", ".schema"));
+  EXPECT_THAT(shell_->completions(".d"), ::testing::ElementsAre(".draw"));
   EXPECT_THAT(shell_->completions("hist"), ::testing::ElementsAre("history"));
   EXPECT_TRUE(shell_->completions("zzz").empty());
 }
