@@ -71,9 +71,10 @@ lost3dsg_module(store engine_similarity nlohmann_json::nlohmann_json)
 set(LOST3DSG_MODULE_EXTRA_SOURCES)
 lost3dsg_module(tracking engine_store)
 lost3dsg_module(export engine_store engine_similarity)
-# Pictures of the scene (docs/planning.md, "Pictures"): maps drawn with OpenCV's core and imgproc,
-# which load in a millisecond (imgcodecs, which pulls in GDAL and ~140 libraries, is linked by
-# nothing: engine/image writes the PNGs). OpenCV is this room's alone.
+# Pictures of the scene (docs/planning.md, "Pictures"): maps drawn with OpenCV's core and imgproc
+# (imgcodecs, which pulls in GDAL and ~140 libraries, is linked by nothing: engine/image writes the
+# PNGs). OpenCV is this room's alone; still, loading core and imgproc and their ~20 libraries
+# takes about 10 ms of every start of the CLI (issue #17 wants them out of the main binary).
 lost3dsg_module(draw engine_export engine_image)
 target_link_libraries(engine_draw PRIVATE opencv_core opencv_imgproc)
 target_include_directories(engine_draw SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
