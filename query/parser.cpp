@@ -471,10 +471,15 @@ class Parser {
   bool time_clause_ahead(std::size_t ahead = 0) const {
     if (peek_word("at", ahead) || (peek_word("as", ahead) && peek_word("of", ahead + 1)))
       return true;
-    if (peek_word_in(kDuring, ahead) &&
-        peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, ahead + 1) &&
-        peek(ahead + 2).kind == TokenKind::kNumber)
-      return true;
+    if (peek_word_in(kDuring, ahead)) {
+      // "in the seq 3" is a time as "in seq 3" is: the canonical text drops the filler, so a
+      // place's anchor never starts with a time word (found by the fuzzer).
+      std::size_t next = ahead + 1;
+      while (peek_word_in(kFillers, next)) ++next;
+      if (peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, next) &&
+          peek(next + 1).kind == TokenKind::kNumber)
+        return true;
+    }
     if (peek(ahead).kind == TokenKind::kTimestamp) return true;
     if (peek_word("now", ahead) || peek_word("currently", ahead)) return true;
     return ago_ahead(ahead);
@@ -567,6 +572,7 @@ class Parser {
       time = parse_reference("as of");
     } else if (peek_word_in(kDuring)) {
       advance();
+      while (peek_word_in(kFillers)) advance();
       time = parse_reference("in");
     } else if (accept("now") || accept("currently")) {
       time.kind = TimeRef::Kind::kHead;
@@ -643,6 +649,21 @@ class Parser {
     return *amount * factor;
   }
 
+  //! An anchor of "in" that starts, past the words its canonical text drops or moves back, with
+  //! "seq N" or "revision N" would read back as a time ("in object seq 3" prints as "in seq 3
+  //! object", found by the fuzzer): refused, as no place is named so.
+  void refuse_time_as_anchor(std::string_view relation) {
+    std::size_t ahead = 0;
+    while (dropped_or_moved_back(ahead)) ++ahead;
+    if ((peek_word_in(kRevisionWords, ahead) || peek_word_in(kSeqWords, ahead)) &&
+        peek(ahead + 1).kind == TokenKind::kNumber)
+      fail("'" + peek(ahead).text + " " + peek(ahead + 1).text + "' after '" +
+               std::string(relation) + "' is a time: say 'at " + peek(ahead).text + " " +
+               peek(ahead + 1).text + "'",
+           Span{peek(ahead).span.offset, peek(ahead + 1).span.offset + peek(ahead + 1).span.length -
+                                             peek(ahead).span.offset});
+  }
+
   Place parse_place(Stops stops, int depth) {
     if (depth >= kMaxPlaceDepth)
       fail("too many places in one phrase (at most " + std::to_string(kMaxPlaceDepth) + ")",
@@ -656,6 +677,7 @@ class Parser {
       if (peek_word("top") && peek_word("of", 1)) advance(), advance();
     } else if (one_of(word, {"in", "inside", "into"})) {
       place.relation = Relation::kIn;
+      refuse_time_as_anchor(word);
     } else if (word == "within") {
       // "within 1 m of" is a distance; "within the kitchen" means in it ("within a metre of"
       // needs the unit to tell the article from the number).
@@ -671,6 +693,7 @@ class Parser {
                replace(Span{peek().span.offset, 0}, "of"));
       } else {
         place.relation = Relation::kIn;
+        refuse_time_as_anchor(word);
       }
     } else if (one_of(word, {"near", "nearby", "beside", "by"})) {
       place.relation = Relation::kNear;

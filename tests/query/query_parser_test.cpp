@@ -419,10 +419,25 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
         // ... and a count whose details end in a relation word, printed before "are there".
         "how many ve with on", "how many mugs with a crack inside are there",
         // ... or before a time clause, which the canonical text writes as "at seq 2".
-        "where is the mug in x with in inside seq 2"}) {
+        "where is the mug in x with in inside seq 2",
+        // ... and "in the seq 3", a time as "in seq 3" is: the canonical text drops "the".
+        "where is the mug in the seq 3", "list mugs in the box in a revision 4"}) {
     const std::string canonical = to_string(parse(text));
     EXPECT_EQ(to_string(parse(canonical)), canonical) << text;
   }
+}
+
+// Found by the fuzzer: "in object seq 3" printed as "in seq 3 object", which reads as a time.
+// No place is named "seq 3"; the refusal says how to ask for the time.
+TEST(QueryParser, AnAnchorOfInIsNoTime) {
+  EXPECT_EQ(to_string(parse("where is the mug in the seq 3")), "where is mug at seq 3");
+  try {
+    parse("how many mugs in object seq 3 are there");
+    ADD_FAILURE() << "an anchor 'seq 3' was accepted";
+  } catch (const QueryError& error) {
+    EXPECT_NE(std::string(error.what()).find("say 'at seq 3'"), std::string::npos) << error.what();
+  }
+  EXPECT_EQ(to_string(parse("where is the mug in seq 3d")), "where is mug in seq 3d");
 }
 
 // Found by the fuzzer: "still" read as a word of the place's anchor, which the canonical text
