@@ -87,13 +87,20 @@ json object_row(const SnapshotNode& entry, std::optional<double> now) {
                       seen_seq});
 }
 
-//! How much of a room the export shows, least to most.
-enum class View { kSummary, kCounts, kFocus, kFull };
+//! How much of a room the export shows, least to most. A folded room is a row of "folded"
+//! (folded_columns()), not an entry of "rooms".
+enum class View { kFolded, kCounts, kFocus, kFull };
 constexpr std::size_t kViews = 4;
 
 const char* view_name(View view) {
-  static constexpr const char* kNames[] = {"summary", "counts", "focus", "full"};
+  static constexpr const char* kNames[] = {"folded", "counts", "focus", "full"};
   return kNames[static_cast<std::size_t>(view)];
+}
+
+//! What each row of "folded" holds, in order (docs/planning.md).
+const json& folded_columns() {
+  static const json columns = {"id", "name", "objects", "surfaces"};
+  return columns;
 }
 
 //! What the export shows and keeps expanded, beyond the scene itself.
@@ -140,7 +147,7 @@ void count_label(json& counts, const std::string& label) {
 }
 
 //! The room as shown at `view`: full lists, the focused surfaces and objects with counts per
-//! label of the rest, counts only, or totals only.
+//! label of the rest, counts only, or a row of folded_columns() with totals only.
 json room_entry(const RoomView& room, View view, const Context& context) {
   json entry = {
       {"id", room.room->node.id}, {"name", room.room->display()}, {"view", view_name(view)}};
@@ -171,10 +178,8 @@ json room_entry(const RoomView& room, View view, const Context& context) {
       count_label(object_counts, object->node.label);
     }
   }
-  if (view == View::kSummary) {
-    entry["hidden"] = {{"objects", object_total}, {"surfaces", surface_total}};
-    return entry;
-  }
+  if (view == View::kFolded)
+    return json::array({room.room->node.id, room.room->display(), object_total, surface_total});
   if (view != View::kCounts) {
     entry["objects"] = std::move(objects);
     entry["surfaces"] = std::move(surfaces);
@@ -189,7 +194,7 @@ json room_entry(const RoomView& room, View view, const Context& context) {
 //! A room of the export: how much of it must be shown, how much is, and what each view costs.
 struct RoomPlan {
   const RoomView* room = nullptr;
-  View floor = View::kSummary;  //!< the least it may show (focus, --expand)
+  View floor = View::kFolded;  //!< the least it may show (focus, --expand)
   View view = View::kFull;
   double relevance = 0;  //!< the stamp of its latest sighting; the lowest collapses first
   std::array<std::optional<json>, kViews> entries;
@@ -242,26 +247,37 @@ View floor_of(const RoomView& room, const Context& context, const std::set<std::
         std::any_of(surface.objects.begin(), surface.objects.end(), focused))
       return View::kFocus;
   return std::any_of(room.objects.begin(), room.objects.end(), focused) ? View::kFocus
-                                                                        : View::kSummary;
+                                                                        : View::kFolded;
 }
 
 //! What the number `value` adds to estimate_tokens(): one per started three digits.
 std::size_t number_tokens(std::size_t value) { return (std::to_string(value).size() + 2) / 3; }
 
-//! Lowers the views of the least relevant rooms, first to counts, then to totals, until the
+//! The "folded" member with no rows: what folding the first room adds besides its row.
+json empty_folded() { return {{"columns", folded_columns()}, {"rooms", json::array()}}; }
+
+//! Lowers the views of the least relevant rooms, first to counts, then to folded, until the
 //! export's estimate (`base`: everything but the rooms) fits `budget`; ExportError if it
-//! cannot.
+//! cannot. The commas are counted as if every room were in one list, which is at least as many
+//! as "rooms" and "folded" hold between them.
 void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budget,
                 const Context& context) {
-  std::size_t total = base + (plans.empty() ? 0 : plans.size() - 1);  // the commas between
-  for (RoomPlan& plan : plans) total += plan.cost(plan.view, context);
+  std::size_t total = base + (plans.empty() ? 0 : plans.size() - 1);
+  bool folded = false;
+  for (RoomPlan& plan : plans) {
+    total += plan.cost(plan.view, context);
+    folded = folded || plan.view == View::kFolded;
+  }
+  // ',"folded":' and the member's frame.
+  const std::size_t folded_frame = estimate_tokens(",\"folded\":" + empty_folded().dump());
+  if (folded) total += folded_frame;
   std::vector<RoomPlan*> order;
   order.reserve(plans.size());
   for (RoomPlan& plan : plans) order.push_back(&plan);
   std::stable_sort(order.begin(), order.end(), [](const RoomPlan* a, const RoomPlan* b) {
     return a->relevance < b->relevance;
   });
-  for (View target : {View::kCounts, View::kSummary}) {
+  for (View target : {View::kCounts, View::kFolded}) {
     for (RoomPlan* plan : order) {
       if (total <= budget) return;
       const View lowered = std::max(target, plan->floor);
@@ -269,6 +285,7 @@ void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budg
       total -= plan->cost(plan->view, context);
       plan->view = lowered;
       total += plan->cost(lowered, context);
+      if (lowered == View::kFolded && !folded) total += folded_frame, folded = true;
     }
   }
   if (total > budget) {
@@ -373,10 +390,13 @@ json export_planner(Store& store, const PlannerOptions& options) {
                context);
   }
   json& rooms = doc["rooms"];
+  json folded = empty_folded();
   for (RoomPlan& plan : plans) {
     plan.cost(plan.view, context);
-    rooms.push_back(std::move(*plan.entries[static_cast<std::size_t>(plan.view)]));
+    json& entry = *plan.entries[static_cast<std::size_t>(plan.view)];
+    (plan.view == View::kFolded ? folded["rooms"] : rooms).push_back(std::move(entry));
   }
+  if (!folded["rooms"].empty()) doc["folded"] = std::move(folded);
   count_tokens(doc);
   return doc;
 }

@@ -6,6 +6,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "engine/export/tokens.h"
 #include "tests/support/json_schema.h"
 #include "tests/support/test_support.h"
@@ -51,6 +53,11 @@ TEST_F(PlannerScene, TheExportValidatesAgainstTheSchemaFile) {
     const json doc = planner(options);
     EXPECT_THAT(validator.errors(doc), ElementsAre()) << doc.dump();
   }
+  PlannerOptions folded;
+  folded.max_tokens = 320;
+  const json doc = planner(folded);
+  ASSERT_TRUE(doc.contains("folded"));
+  EXPECT_THAT(validator.errors(doc), ElementsAre()) << doc.dump();
 }
 
 TEST_F(PlannerScene, TheValidatorCatchesWhatTheSchemaForbids) {
@@ -127,11 +134,14 @@ TEST_F(PlannerScene, ABudgetCollapsesTheLeastRecentlySeenRoomFirstAndSaysSo) {
   EXPECT_EQ(kitchen["view"], "counts") << "last seen at seq 1; the office at seq 3";
   EXPECT_EQ(kitchen["counts"], json({{"objects", {{"box", 1}}}, {"surfaces", {{"table", 1}}}}));
   EXPECT_EQ(room_named(doc, "office")["view"], "full");
+  EXPECT_FALSE(doc.contains("folded"));
   options.max_tokens = 320;
   doc = planner(options);
   EXPECT_LE(doc["tokens"].get<std::int64_t>(), 320);
-  EXPECT_EQ(room_named(doc, "kitchen")["view"], "summary");
-  EXPECT_EQ(room_named(doc, "kitchen")["hidden"], json({{"objects", 1}, {"surfaces", 1}}));
+  EXPECT_EQ(doc["tokens"], estimate_tokens(doc.dump()));
+  ASSERT_EQ(doc["rooms"].size(), 1u);
+  EXPECT_EQ(doc["rooms"][0]["name"], "office");
+  EXPECT_EQ(doc["folded"]["rooms"], json::array({json::array({kitchen_.id, "kitchen", 1, 1})}));
 }
 
 TEST_F(PlannerScene, TheFocusKeepsItsSurfaceAndRoomWhateverTheBudget) {
@@ -202,6 +212,113 @@ TEST_F(PlannerScene, SinceShowsOnlyWhatChangedAfterTheRevision) {
   EXPECT_THROW(planner(options), ExportError);
 }
 
+//! #16's large scene: 100 rooms of 3 surfaces and 20 objects, room r seen in frame r + 1 (so
+//! the first rooms are the least relevant), a hammer in the first room.
+class HundredRoomScene : public PlannerScene {
+ protected:
+  static constexpr int kRooms = 100;
+  static constexpr int kObjectsPerRoom = 20;
+
+  void SetUp() override {
+    store_ = std::make_unique<Store>(Store::open(dir_ / "scene.db", OpenMode::kCreate));
+    RevisionInfo map;
+    map.kind = "map";
+    std::vector<Node> surfaces;
+    write(map, [&](RevisionWriter& writer) {
+      for (int r = 0; r < kRooms; ++r) {
+        const double x = 10.0 * r;
+        const Node room = spawn(writer, Layer::kRoom, "room " + std::to_string(r),
+                                testing::box(x, 0, 0, x + 8, 6, 3), std::nullopt);
+        room_ids_.push_back(room.id);
+        for (const std::string label : {"table", "shelf", "counter"}) {
+          Node surface;  // a name of its own: names are unique per layer
+          surface.layer = Layer::kSupport;
+          surface.label = label;
+          surface.name = label + " " + std::to_string(r);
+          surface.box = testing::box(x + 1, 1, 0, x + 3, 2, 0.8);
+          surface.parent_id = room.id;
+          writer.spawn(surface, testing::event(EventKind::kMap));
+          surfaces.push_back(surface);
+        }
+      }
+    });
+    const std::vector<std::string> labels = {"mug",     "plate", "book",     "lamp",   "bottle",
+                                             "bowl",    "phone", "remote",   "cup",    "vase",
+                                             "candle",  "clock", "towel",    "laptop", "pen",
+                                             "stapler", "tape",  "scissors", "box",    "apple"};
+    for (int r = 0; r < kRooms; ++r) {
+      write(testing::frame(r + 1), [&](RevisionWriter& writer) {
+        for (int n = 0; n < kObjectsPerRoom; ++n) {
+          const double x = 10.0 * r + 1 + 0.09 * n;
+          const std::string label = r == 0 && n == 7 ? "hammer" : labels[n];
+          const Node object = seen(writer, label, testing::box(x, 1.2, 0.8, x + 0.08, 1.3, 0.9),
+                                   surfaces[static_cast<std::size_t>(3 * r + n % 3)].id, n);
+          if (label == "hammer") hammer_ = object;
+        }
+      });
+    }
+  }
+
+  //! How many objects the export accounts for: rows, counts per label and folded totals.
+  static std::int64_t objects_accounted(const json& doc) {
+    std::int64_t objects = 0;
+    for (const json& room : doc["rooms"]) {
+      objects += static_cast<std::int64_t>(room.value("objects", json::array()).size());
+      for (const json& surface : room.value("surfaces", json::array()))
+        objects += static_cast<std::int64_t>(surface["objects"].size());
+      if (room.contains("counts"))
+        for (const auto& [label, count] : room["counts"]["objects"].items())
+          objects += count.get<std::int64_t>();
+    }
+    if (doc.contains("folded"))
+      for (const json& row : doc["folded"]["rooms"]) objects += row[2].get<std::int64_t>();
+    return objects;
+  }
+
+  std::vector<std::int64_t> room_ids_;
+  Node hammer_;
+};
+
+TEST_F(HundredRoomScene, BudgetsOfEverySizeAreKeptAndEveryRoomAndObjectIsAccountedFor) {
+  const testing::SchemaValidator validator = schema();
+  const std::int64_t full = planner()["tokens"];
+  ASSERT_GT(full, 40000) << "the budgets below must bind";
+  std::size_t expanded_before = 0;
+  for (std::int64_t budget : {2500, 4000, 8000, 20000}) {
+    PlannerOptions options;
+    options.max_tokens = budget;
+    const json doc = planner(options);
+    EXPECT_THAT(validator.errors(doc), ElementsAre()) << budget;
+    EXPECT_LE(doc["tokens"].get<std::int64_t>(), budget);
+    EXPECT_EQ(doc["tokens"], estimate_tokens(doc.dump()));
+    const std::size_t folded = doc.contains("folded") ? doc["folded"]["rooms"].size() : 0;
+    EXPECT_EQ(doc["rooms"].size() + folded, static_cast<std::size_t>(kRooms)) << budget;
+    EXPECT_EQ(objects_accounted(doc), kRooms * kObjectsPerRoom) << budget;
+    EXPECT_GE(doc["rooms"].size(), expanded_before) << "a larger budget shows more rooms";
+    expanded_before = doc["rooms"].size();
+    if (folded > 0) {
+      EXPECT_EQ(doc["folded"]["rooms"][0][0], room_ids_.front()) << "the least recent first";
+    }
+  }
+}
+
+// #16's target: 100 rooms and 2,000 objects fit 4,000 tokens and still hold what --focus found,
+// though its room is the least recently seen.
+TEST_F(HundredRoomScene, FourThousandTokensHoldTheFocusOfAHundredRooms) {
+  PlannerOptions options;
+  options.max_tokens = 4000;
+  options.focus = {hammer_.id};
+  options.focus_phrase = "the hammer";
+  const json doc = planner(options);
+  EXPECT_LE(doc["tokens"].get<std::int64_t>(), 4000);
+  const json& first = room_named(doc, "room 0");
+  EXPECT_NE(first["view"], "counts");
+  bool found = false;
+  for (const json& surface : first["surfaces"])
+    for (const json& row : surface["objects"]) found = found || row[0] == hammer_.id;
+  EXPECT_TRUE(found) << first.dump();
+}
+
 TEST(Tokens, TheEstimateCountsDigitsPunctuationAndLetterRuns) {
   EXPECT_EQ(estimate_tokens(""), 0u);
   EXPECT_EQ(estimate_tokens("[685,135,75]"), 7u) << "digits in threes";
@@ -220,6 +337,22 @@ TEST(Tokens, PretokensFollowTheTokenizersSplit) {
   EXPECT_EQ(pretoken_count("12345"), 2u) << "digits in threes";
   EXPECT_EQ(pretoken_count("it's a red mug"), 5u);
   EXPECT_EQ(pretoken_count("a  b"), 3u) << "the last space goes with the word";
+}
+
+// tests/data/cl100k: planner outputs and their true cl100k counts (scripts/count-cl100k.sh, the
+// npm package gpt-tokenizer): the estimate is never below the count, the floor never above it.
+TEST(Tokens, TheTrueCountOfOurSamplesLiesBetweenTheFloorAndTheEstimate) {
+  const std::string folder = std::string(LOST3DSG_SOURCE_DIR) + "/tests/data/cl100k/";
+  std::istringstream counts(testing::read_file(folder + "counts.tsv"));
+  int samples = 0;
+  for (std::string file, count; counts >> file >> count; ++samples) {
+    std::string text = testing::read_file(folder + file);
+    if (!text.empty() && text.back() == '\n') text.pop_back();
+    const std::size_t cl100k = std::stoul(count);
+    EXPECT_GE(estimate_tokens(text), cl100k) << file;
+    EXPECT_LE(pretoken_count(text), cl100k) << file;
+  }
+  EXPECT_EQ(samples, 4);
 }
 
 TEST_F(PlannerScene, TheEstimateIsAboveTheTokenizersFloorAndAdditiveOverRooms) {
