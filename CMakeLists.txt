@@ -120,6 +120,11 @@ target_link_libraries(lost3dsg PRIVATE engine ingest query eval CLI11::CLI11)
 # The interactive shell (cli/cmd_shell.cpp) edits lines with GNU readline (libreadline-dev).
 find_library(READLINE_LIBRARY readline REQUIRED)
 target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
+# lost3dsg-images draws the maps and charts for lost3dsg (cli/images.h): the one program that
+# loads OpenCV, whose libraries cost every start about 10 ms. lost3dsg references no OpenCV
+# code, so --as-needed leaves OpenCV out of it (ctest opencv_only_in_lost3dsg_images).
+add_executable(lost3dsg-images cli/images/lost3dsg_images.cpp)
+target_link_libraries(lost3dsg-images PRIVATE engine eval)
 
 if(LOST3DSG_FUZZ)
   add_executable(ingest_fuzz EXCLUDE_FROM_ALL fuzz/ingest_fuzz.cpp)

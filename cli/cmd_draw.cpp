@@ -2,10 +2,12 @@
 //                  [--at-seq N | --at-revision R | --changes REV1 REV2] [--camera-path]
 //                  [--view-cones]
 // Pictures of the scene (engine/draw/scene_drawing.h, docs/planning.md "Pictures"): the files are
-// checked before the database is opened, which is opened read-only.
+// checked before the database is opened, which is opened read-only; maps are drawn by
+// lost3dsg-images (cli/images.h).
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/images.h"
 #include "cli/options.h"
 #include "engine/draw/scene_drawing.h"
 
@@ -52,7 +54,7 @@ int run_draw(const DrawArgs& args) {
   }
   options.camera_path = args.camera_path;
   options.view_cones = args.view_cones;
-  if (args.map) write_map(store, options, *args.map);
+  if (args.map) map_writer()(store, options, *args.map);
   if (args.graph) write_graph(store, options, *args.graph);
   return 0;
 }

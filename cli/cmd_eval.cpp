@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/images.h"
 #include "cli/options.h"
 #include "eval/run.h"
 #include "eval/suites.h"
@@ -32,10 +33,12 @@ void progress(const std::string& what) { std::fprintf(stderr, "eval: %s\n", what
 
 int run_suite(const EvalArgs& args) {
   const sim::ReportOptions report{args.json, args.json_out};
+  sim::SuiteOptions options = args.suite_options;
+  options.write_chart = chart_writer();
   if (args.suite == "paper")
-    sim::report_paper_suite(args.suite_options, report, std::cout, progress);
+    sim::report_paper_suite(options, report, std::cout, progress);
   else
-    sim::report_noise_suite(args.suite_options, report, std::cout, progress);
+    sim::report_noise_suite(options, report, std::cout, progress);
   return 0;
 }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/images.h"
 #include "cli/options.h"
 #include "engine/store/store.h"
 #include "query/phrase_scorer.h"
@@ -155,7 +156,7 @@ void add_shell_command(CLI::App& app, int& exit_status) {
       store.map_into_memory();  // a session of many questions
       query::QueryOptions options;
       options.now = args->now;
-      query::Shell shell(store, *scorer, options, args->sql);
+      query::Shell shell(store, *scorer, options, args->sql, map_writer());
       if (args->json) {
         std::ostringstream ignored;
         shell.handle(".mode json", ignored, std::cerr);

@@ -57,7 +57,7 @@ set_target_properties(lost3dsg_engine PROPERTIES EXPORT_NAME engine)
 set_target_properties(engine PROPERTIES EXPORT_NAME engine_core)
 add_library(lost3dsg::engine ALIAS lost3dsg_engine)
 
-install(TARGETS lost3dsg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS lost3dsg lost3dsg-images RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS lost3dsg_extension LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS ${LOST3DSG_LIBRARIES} lost3dsg_engine EXPORT lost3dsgTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

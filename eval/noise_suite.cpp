@@ -1,9 +1,9 @@
 // The noise suite (eval/suites.h): sweeps of noise rates, as tables, plots and JSON.
 #include <chrono>
 #include <filesystem>
+#include <stdexcept>
 
 #include "eval/format.h"
-#include "eval/plot.h"
 #include "eval/suites.h"
 
 namespace lost3dsg::sim {
@@ -99,6 +99,8 @@ Chart sweep_chart(const SweepResult& sweep, const std::vector<std::string>& prof
 
 NoiseSuite run_noise_suite(const SuiteOptions& options, const Progress& progress,
                            std::ostream* tables) {
+  if (!options.plots.empty() && !options.write_chart)
+    throw std::invalid_argument("the noise suite's plots need SuiteOptions::write_chart");
   const auto start = std::chrono::steady_clock::now();
   NoiseSuite suite;
   suite.options = options;
@@ -110,7 +112,7 @@ NoiseSuite run_noise_suite(const SuiteOptions& options, const Progress& progress
     if (options.plots.empty()) continue;
     fs::create_directories(options.plots);
     result.png = fs::path(options.plots) / ("noise-" + result.name + ".png");
-    write_line_chart(sweep_chart(result, options.profiles), result.png);
+    options.write_chart(sweep_chart(result, options.profiles), result.png);
     if (tables) *tables << "\n![" << result.name << "](" << result.png.filename().string() << ")\n";
   }
   suite.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -1,28 +1,12 @@
-// eval/plot.h: line charts as PNG files (OpenCV drawing), for docs/evaluation.md's plots
-// of metrics against noise levels.
+// eval/plot.h: line charts (eval/chart.h) drawn as PNG files with OpenCV: linked only by
+// lost3dsg-images and the tests, so that `lost3dsg` loads no OpenCV.
 #pragma once
 
 #include <filesystem>
-#include <string>
-#include <utility>
-#include <vector>
+
+#include "eval/chart.h"
 
 namespace lost3dsg::sim {
-
-struct Series {
-  std::string name;                               //!< legend text
-  std::vector<std::pair<double, double>> points;  //!< (x, y), drawn in order
-  bool dashed = false;
-  int colour = -1;  //!< palette index; -1: the series' position
-};
-
-struct Chart {
-  std::string title;
-  std::string x_label;
-  std::string y_label;
-  double y_min = 0, y_max = 1;  //!< the y axis; x spans the points
-  std::vector<Series> series;
-};
 
 //! Draws the chart (axes, grid, one coloured line with markers per series, a legend) and writes
 //! it as PNG. Throws std::runtime_error naming the file when it cannot be written, and

@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "eval/chart.h"
 #include "eval/run.h"
 #include "eval/scenario.h"
 #include "eval/tally.h"
@@ -34,8 +35,9 @@ struct SuiteOptions {
   std::vector<int> levels = {1, 2, 3};
   std::string noise = "default";  //!< a noise_preset() name: the scenarios' (the sweeps' base)
   std::vector<std::string> profiles = {"paper", "default"};  //!< UpdateConfig::builtin names
-  bool ablation = true;  //!< paper: also the LSF ablation (Table 2)
-  std::string plots;     //!< noise: write noise-<sweep>.png into this folder; empty: none
+  bool ablation = true;     //!< paper: also the LSF ablation (Table 2)
+  std::string plots;        //!< noise: write noise-<sweep>.png into this folder; empty: none
+  ChartWriter write_chart;  //!< how the plots are drawn; needed with `plots`
 };
 
 //! Where a suite's report goes besides the output stream.

@@ -79,11 +79,13 @@ std::string cell_text(const SqlValue& cell) {
 
 }  // namespace
 
-Shell::Shell(Store& store, const PhraseScorer& scorer, QueryOptions options, SqlBounds sql_bounds)
+Shell::Shell(Store& store, const PhraseScorer& scorer, QueryOptions options, SqlBounds sql_bounds,
+             MapWriter map_writer)
     : store_(store),
       engine_(store, scorer),
       options_(std::move(options)),
-      sql_bounds_(sql_bounds) {}
+      sql_bounds_(sql_bounds),
+      map_writer_(std::move(map_writer)) {}
 
 std::string Shell::prompt() const {
   return pinned_ ? "lost3dsg@" + std::to_string(*pinned_) + "> " : "lost3dsg> ";
@@ -176,7 +178,7 @@ void Shell::run_dot(std::string_view command, std::string_view argument, std::os
       throw std::runtime_error(".draw takes a file: .draw map.png, or .draw graph.dot");
     DrawOptions options;
     options.revision = pinned_.value_or(store_.head_revision());
-    write_picture(store_, options, std::string(argument));
+    write_picture(store_, options, std::string(argument), map_writer_);
     out << "drew revision " << options.revision << " to " << argument << "\n";
   } else if (command == ".explain") {
     QueryOptions options = options_;

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <vector>
 
+#include "engine/draw/scene_drawing.h"
 #include "engine/store/store.h"
 #include "query/executor.h"
 #include "query/phrase_scorer.h"
@@ -26,9 +27,9 @@ enum class OutputMode { kTable, kJson };
 class Shell {
  public:
   //! `store` and `scorer` must outlive the shell. `sql_bounds`: what one `.sql` statement may
-  //! cost.
+  //! cost. `map_writer`: how `.draw FILE.png` writes its map.
   Shell(Store& store, const PhraseScorer& scorer, QueryOptions options = {},
-        SqlBounds sql_bounds = {});
+        SqlBounds sql_bounds = {}, MapWriter map_writer = write_map);
 
   struct Outcome {
     bool ok = true;     //!< false: the line was refused or failed (the error went to `err`)
@@ -55,6 +56,7 @@ class Shell {
   OutputMode mode_ = OutputMode::kTable;
   std::optional<std::int64_t> pinned_;  //!< .at: the revision queries answer for
   SqlBounds sql_bounds_;
+  MapWriter map_writer_;
 };
 
 }  // namespace lost3dsg::query

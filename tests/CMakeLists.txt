@@ -97,6 +97,10 @@ add_test(NAME architecture COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/architecture_test
 add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 
+# #17: `lost3dsg` loads no OpenCV; lost3dsg-images draws its maps and charts (cli/images.h).
+add_test(NAME opencv_only_in_lost3dsg_images
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linked_libraries_test.sh ${CMAKE_BINARY_DIR})
+
 # Formatting (docs/architecture.md, "Gates"): every C++ file is as clang-format writes it.
 add_test(NAME format COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/format_test.sh ${CMAKE_SOURCE_DIR})
 

@@ -198,5 +198,55 @@ TEST_F(DrawCli, BadInputExitsOneOrTwoNamingTheValueAndLeavesTheDatabase) {
   EXPECT_FALSE(std::filesystem::exists(path("none.db")));
 }
 
+// #17: lost3dsg loads no OpenCV, so its maps and eval's charts are drawn by lost3dsg-images,
+// which must sit beside it; without it, maps are refused in words and graphs still work.
+TEST_F(DrawCli, WithoutLostImagesBesideItAMapIsRefusedInWordsAndAGraphIsDrawn) {
+  const std::filesystem::path alone = dir_ / "bin" / "lost3dsg";
+  std::filesystem::create_directories(alone.parent_path());
+  std::filesystem::copy_file(testing::lost3dsg_binary(), alone);
+  const std::string draw = testing::quoted(alone.string()) + " draw " + testing::quoted(db_);
+  const auto map = testing::run_command(draw + " --map " + testing::quoted(path("m.png")));
+  EXPECT_EQ(map.status, 1);
+  EXPECT_THAT(map.err, HasSubstr("lost3dsg-images, which draws maps and charts, is not beside " +
+                                 alone.string()));
+  EXPECT_FALSE(std::filesystem::exists(path("m.png")));
+  const auto graph = testing::run_command(draw + " --graph " + testing::quoted(path("g.dot")));
+  EXPECT_EQ(graph.status, 0) << graph.err;
+  EXPECT_TRUE(std::filesystem::exists(path("g.dot")));
+}
+
+TEST_F(DrawCli, LostImagesDrawsAChartFromItsJsonAndNamesWhatIsWrong) {
+  const std::string images = testing::quoted(
+      (std::filesystem::path(testing::lost3dsg_binary()).parent_path() / "lost3dsg-images")
+          .string());
+  json chart = {{"title", "miss rate"},
+                {"x_label", "rate"},
+                {"y_label", "F1"},
+                {"y_min", 0},
+                {"y_max", 1},
+                {"series",
+                 {{{"name", "default"},
+                   {"points", {{0, 0.9}, {0.5, 0.7}}},
+                   {"dashed", false},
+                   {"colour", -1}}}}};
+  testing::write_file(path("chart.json"), chart.dump());
+  const auto drawn = testing::run_command(images + " chart " + testing::quoted(path("chart.json")) +
+                                          " " + testing::quoted(path("chart.png")));
+  EXPECT_EQ(drawn.status, 0) << drawn.err;
+  const image::PngImage png = image::read_png(path("chart.png"));
+  EXPECT_EQ(png.cols, 900);
+  EXPECT_EQ(png.rows, 560);
+  chart.erase("series");
+  testing::write_file(path("chart.json"), chart.dump());
+  const auto refused =
+      testing::run_command(images + " chart " + testing::quoted(path("chart.json")) + " " +
+                           testing::quoted(path("x.png")));
+  EXPECT_EQ(refused.status, 1);
+  EXPECT_THAT(refused.err, HasSubstr("lost3dsg-images: error:"));
+  EXPECT_THAT(refused.err, HasSubstr("series"));
+  EXPECT_FALSE(std::filesystem::exists(path("x.png")));
+  EXPECT_EQ(testing::run_command(images + " map").status, 2) << "usage";
+}
+
 }  // namespace
 }  // namespace lost3dsg

@@ -189,6 +189,19 @@ TEST(EvalCli, ThePaperProfileRunsAndPrintsATable) {
   EXPECT_THAT(eval.out, HasSubstr("bytes per object"));
 }
 
+// #17: the plots are drawn by lost3dsg-images (lost3dsg loads no OpenCV), one per sweep.
+TEST(EvalCli, TheNoiseSuitesPlotsAreDrawn) {
+  TempDir dir;
+  auto eval = lost3dsg("eval --suite noise --seeds 1 --levels 1 --profiles default --plots " +
+                       quoted(dir / "plots"));
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  for (const char* sweep : {"miss-rate", "paraphrase-rate", "unknown-rate"}) {
+    const std::filesystem::path png = dir / "plots" / ("noise-" + std::string(sweep) + ".png");
+    EXPECT_GT(std::filesystem::exists(png) ? std::filesystem::file_size(png) : 0, 10000u) << png;
+    EXPECT_THAT(eval.out, HasSubstr("](noise-" + std::string(sweep) + ".png)"));
+  }
+}
+
 TEST(EvalCli, RefusesMalformedTruthNamingLineFieldAndValue) {
   TempDir dir;
   simulate(dir);

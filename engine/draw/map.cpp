@@ -1,6 +1,6 @@
-// engine/draw/map.cpp: the top-down map (scene_drawing.h, draw_map), drawn with OpenCV's core and
-// imgproc. Shapes are drawn without anti-aliasing, so that a mark's pixels have exactly its
-// colour; text is anti-aliased.
+// engine/draw/map.cpp: the top-down map (scene_drawing.h, draw_map, write_map), drawn with
+// OpenCV's core and imgproc: the one file of engine/draw that uses OpenCV. Shapes are drawn without
+// anti-aliasing, so that a mark's pixels have exactly its colour; text is anti-aliased.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "engine/draw/canvas.h"
 #include "engine/draw/drawn_scene.h"
 #include "engine/draw/scene_drawing.h"
+#include "engine/image/png.h"
 
 namespace lost3dsg {
 
@@ -510,6 +511,12 @@ MapImage draw_map(Store& store, const DrawOptions& options) {
   draw_changes(image, scene, projection);
   draw_legend(&image, cols, legend, projection, legend_top);
   return map;
+}
+
+void write_map(Store& store, const DrawOptions& options, const std::filesystem::path& file) {
+  check_map_file(file);
+  const MapImage map = draw_map(store, options);
+  image::write_png_rgb8(file, map.rows, map.cols, map.rgb.data(), image::PngCompression::kFast);
 }
 
 }  // namespace lost3dsg

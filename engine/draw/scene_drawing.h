@@ -15,6 +15,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -99,6 +100,11 @@ std::string scene_dot(Store& store, const DrawOptions& options);
 //! Writes draw_map() as a PNG to `file`, whose extension must be .png (check_map_file).
 void write_map(Store& store, const DrawOptions& options, const std::filesystem::path& file);
 
+//! A way to write a map: write_map() in this process, or another program that draws it (the
+//! `lost3dsg` binary has lost3dsg-images draw its maps, so that it loads no OpenCV).
+using MapWriter =
+    std::function<void(Store& store, const DrawOptions& options, const std::filesystem::path&)>;
+
 //! Writes scene_dot() to `file`: as text for .dot, rendered by Graphviz's `dot` (found on PATH)
 //! for .svg, .png and .pdf (check_graph_file).
 void write_graph(Store& store, const DrawOptions& options, const std::filesystem::path& file);
@@ -109,7 +115,8 @@ void check_map_file(const std::filesystem::path& file);
 //! The same for write_graph(): its extension, and `dot` missing for a graph to render.
 void check_graph_file(const std::filesystem::path& file);
 
-//! The shell's `.draw FILE`: the map for .png, else write_graph().
-void write_picture(Store& store, const DrawOptions& options, const std::filesystem::path& file);
+//! The shell's `.draw FILE`: the map for .png, by `map_writer`, else write_graph().
+void write_picture(Store& store, const DrawOptions& options, const std::filesystem::path& file,
+                   const MapWriter& map_writer = write_map);
 
 }  // namespace lost3dsg

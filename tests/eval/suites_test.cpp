@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "eval/plot.h"
 #include "eval/suites.h"
 #include "eval/temp_dir.h"
 
@@ -69,6 +70,9 @@ TEST(NoiseSuite, SweepsStreamTablesAndDrawPlots) {
   const TempDir dir;
   SuiteOptions options = small({"default"});
   options.plots = (dir.path() / "plots").string();
+  options.write_chart = [](const Chart& chart, const std::filesystem::path& png) {
+    write_line_chart(chart, png);
+  };
   std::ostringstream tables;
   const NoiseSuite suite = run_noise_suite(options, {}, &tables);
   ASSERT_EQ(suite.sweeps.size(), 3u);

@@ -43,6 +43,10 @@ grep -Eq '^[0-9]+ +hammer .* \[4\.[0-9]+, 3\.[0-9]+, ' <<<"$answer" ||
 command_answer=$("$build/lost3dsg" query "$work/scene.db" "where is the hammer")
 [[ ${answer#*$'\n'} == "$command_answer" ]] ||
   fail "the library and the command answer otherwise: $command_answer"
+# The installed command draws its maps with the installed lost3dsg-images beside it.
+"$prefix/bin/lost3dsg" draw "$work/scene.db" --map "$work/map.png" ||
+  fail "the installed lost3dsg drew no map (is lost3dsg-images installed beside it?)"
+[ -s "$work/map.png" ] || fail "the installed lost3dsg wrote an empty map"
 
 # pkg-config: eval, as make does, so that the shell reads the quotes of the -D flags.
 flags=$(PKG_CONFIG_PATH=$libdir/pkgconfig pkg-config --cflags --libs lost3dsg)
