@@ -64,7 +64,10 @@ function(lost3dsg_module name)
 endfunction()
 lost3dsg_module(base Eigen3::Eigen)
 lost3dsg_module(image PNG::PNG)
-lost3dsg_module(embedding engine_base CURL::libcurl Threads::Threads)
+# libcurl is loaded by the HTTP encoder on first use (engine/embedding/curl_library.h), not
+# linked: loading it cost every start of lost3dsg about 13 ms. Its headers are used.
+lost3dsg_module(embedding engine_base Threads::Threads ${CMAKE_DL_LIBS})
+target_include_directories(engine_embedding SYSTEM PRIVATE ${CURL_INCLUDE_DIRS})
 lost3dsg_module(similarity engine_embedding SQLite::SQLite3)
 set(LOST3DSG_MODULE_EXTRA_SOURCES ${LOST3DSG_MIGRATIONS_CPP})
 lost3dsg_module(store engine_similarity nlohmann_json::nlohmann_json)
@@ -122,7 +125,7 @@ find_library(READLINE_LIBRARY readline REQUIRED)
 target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 # lost3dsg-images draws the maps and charts for lost3dsg (cli/images.h): the one program that
 # loads OpenCV, whose libraries cost every start about 10 ms. lost3dsg references no OpenCV
-# code, so --as-needed leaves OpenCV out of it (ctest opencv_only_in_lost3dsg_images).
+# code, so --as-needed leaves OpenCV out of it (ctest linked_libraries).
 add_executable(lost3dsg-images cli/images/lost3dsg_images.cpp)
 target_link_libraries(lost3dsg-images PRIVATE engine eval)
 

@@ -135,11 +135,12 @@ set(CPACK_GENERATOR DEB)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 # Depends: the packages of the shared libraries the command and the extension load, as
-# dpkg-shlibdeps (dpkg-dev, from build-essential) finds them, and WordNet, read at run time
-# from /usr/share/wordnet.
+# dpkg-shlibdeps (dpkg-dev, from build-essential) finds them, WordNet, read at run time from
+# /usr/share/wordnet, and libcurl, loaded by the HTTP encoder when it is first used
+# (engine/embedding/curl_library.h), which dpkg-shlibdeps cannot see.
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS wordnet-base)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "wordnet-base, libcurl4")
 # Building a client of the static libraries needs the headers and libraries they use.
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-    "libsqlite3-dev, libeigen3-dev, nlohmann-json3-dev, libcurl4-openssl-dev, libopencv-dev")
+    "libsqlite3-dev, libeigen3-dev, nlohmann-json3-dev, libpng-dev, libopencv-dev")
 include(CPack)

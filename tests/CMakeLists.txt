@@ -98,7 +98,7 @@ add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.s
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 900 LABELS install)
 
 # #17: `lost3dsg` loads no OpenCV; lost3dsg-images draws its maps and charts (cli/images.h).
-add_test(NAME opencv_only_in_lost3dsg_images
+add_test(NAME linked_libraries
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/linked_libraries_test.sh ${CMAKE_BINARY_DIR})
 
 # Formatting (docs/architecture.md, "Gates"): every C++ file is as clang-format writes it.

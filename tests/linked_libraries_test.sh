@@ -1,13 +1,18 @@
 #!/usr/bin/env bash
-# #17: commands that need no images load no OpenCV. `lost3dsg` must not list an OpenCV library
-# among the shared libraries it needs (readelf's NEEDED entries, which are all the dynamic loader
-# loads for it), and lost3dsg-images, which draws its maps and charts, must (so that this test
-# sees OpenCV where it is). Usage: tests/linked_libraries_test.sh BUILD_DIR
+# #17: what `lost3dsg` loads at every start. It must not list OpenCV among the shared libraries it
+# needs (readelf's NEEDED entries, which are all the dynamic loader loads for it), nor libcurl
+# (loaded by the HTTP encoder on first use); lost3dsg-images, which draws its maps and charts,
+# must list OpenCV (so that this test sees OpenCV where it is).
+# Usage: tests/linked_libraries_test.sh BUILD_DIR
 set -euo pipefail
 needed() { readelf -d "$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'; }
 status=0
 if needed "$1/lost3dsg" | grep -q '^libopencv'; then
   echo "lost3dsg needs OpenCV: $(needed "$1/lost3dsg" | grep '^libopencv' | tr '\n' ' ')"
+  status=1
+fi
+if needed "$1/lost3dsg" | grep -q '^libcurl'; then
+  echo "lost3dsg needs libcurl at its start"
   status=1
 fi
 if ! needed "$1/lost3dsg-images" | grep -q '^libopencv_core'; then

@@ -1,14 +1,14 @@
-// engine/embedding/http_encoder.cpp: POST /v1/embeddings with libcurl, retries, reply checks.
+// engine/embedding/http_encoder.cpp: POST /v1/embeddings with libcurl (loaded on first use,
+// curl_library.h), retries, reply checks.
 #include "engine/embedding/http_encoder.h"
 
-#include <curl/curl.h>
+#include "engine/embedding/curl_library.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
@@ -20,14 +20,9 @@ using nlohmann::json;
 
 constexpr size_t kMaxReplyBytes = size_t{256} << 20;  // far above any sane batch of vectors
 
-void init_curl_once() {
-  static std::once_flag once;
-  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
-}
-
 struct CurlDeleter {
-  void operator()(CURL* handle) const { curl_easy_cleanup(handle); }
-  void operator()(curl_slist* list) const { curl_slist_free_all(list); }
+  void operator()(CURL* handle) const { curl().easy_cleanup(handle); }
+  void operator()(curl_slist* list) const { curl().slist_free_all(list); }
 };
 
 // What one POST gave: a status and body, or a transport error.
@@ -124,30 +119,30 @@ struct Connection {
   Connection(const std::string& endpoint, const HttpEncoderConfig& config,
              const std::string& api_key) {
     if (!handle) throw HttpEmbeddingError("embedding server " + endpoint + ": no curl handle", 0);
-    curl_slist* list = curl_slist_append(nullptr, "Content-Type: application/json");
-    list = curl_slist_append(list, "Accept: application/json");
-    list = curl_slist_append(list, "Expect:");  // no 100-continue round trip
+    curl_slist* list = curl().slist_append(nullptr, "Content-Type: application/json");
+    list = curl().slist_append(list, "Accept: application/json");
+    list = curl().slist_append(list, "Expect:");  // no 100-continue round trip
     if (!api_key.empty())
-      list = curl_slist_append(list, ("Authorization: Bearer " + api_key).c_str());
+      list = curl().slist_append(list, ("Authorization: Bearer " + api_key).c_str());
     headers.reset(list);
     CURL* h = handle.get();
-    curl_easy_setopt(h, CURLOPT_URL, endpoint.c_str());
-    curl_easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
-    curl_easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
-    curl_easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
-    curl_easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
-    curl_easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
-    curl_easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
-                     static_cast<long>(config.connect_timeout.count()));
-    curl_easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config.request_timeout.count()));
-    curl_easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
-    curl_easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
-    curl_easy_setopt(h, CURLOPT_ERRORBUFFER, error);
+    curl().easy_setopt(h, CURLOPT_URL, endpoint.c_str());
+    curl().easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
+    curl().easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
+    curl().easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
+    curl().easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
+    curl().easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
+    curl().easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
+                       static_cast<long>(config.connect_timeout.count()));
+    curl().easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config.request_timeout.count()));
+    curl().easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
+    curl().easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
+    curl().easy_setopt(h, CURLOPT_ERRORBUFFER, error);
   }
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
 
-  std::unique_ptr<CURL, CurlDeleter> handle{curl_easy_init()};
+  std::unique_ptr<CURL, CurlDeleter> handle{curl().easy_init()};
   std::unique_ptr<curl_slist, CurlDeleter> headers;
   char error[CURL_ERROR_SIZE] = {};
 };
@@ -170,15 +165,15 @@ Reply post_with_retries(Connection& connection, const std::string& body,
                         const HttpEncoderConfig& config, const std::string& api_key,
                         const std::string& where) {
   CURL* h = connection.handle.get();
-  curl_easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
-  curl_easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+  curl().easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
+  curl().easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
   for (int attempt = 0;; ++attempt) {
     Reply reply;
     connection.error[0] = '\0';
-    curl_easy_setopt(h, CURLOPT_WRITEDATA, &reply);
-    curl_easy_setopt(h, CURLOPT_HEADERDATA, &reply);
-    reply.transport = curl_easy_perform(h);
-    if (reply.transport == CURLE_OK) curl_easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
+    curl().easy_setopt(h, CURLOPT_WRITEDATA, &reply);
+    curl().easy_setopt(h, CURLOPT_HEADERDATA, &reply);
+    reply.transport = curl().easy_perform(h);
+    if (reply.transport == CURLE_OK) curl().easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
     std::string problem;
     bool retry = false;
     if (reply.too_large) {
@@ -188,7 +183,7 @@ Reply post_with_retries(Connection& connection, const std::string& body,
                 " ms, request timeout " + std::to_string(config.request_timeout.count()) + " ms)";
       retry = true;
     } else if (reply.transport != CURLE_OK) {
-      problem = std::string(curl_easy_strerror(reply.transport)) +
+      problem = std::string(curl().easy_strerror(reply.transport)) +
                 (connection.error[0] != '\0' ? std::string(": ") + connection.error : "");
       retry = retryable_transport(reply.transport);
     } else if (reply.status < 200 || reply.status >= 300) {
@@ -278,14 +273,15 @@ void read_vectors(const Reply& reply, const std::string& where, bool dimension_c
 // `url` as libcurl's parser reads it, freed whatever happens; `parsed` false when it is no URL.
 struct UrlHandle {
   explicit UrlHandle(const std::string& url)
-      : parsed(handle && curl_url_set(handle.get(), CURLUPART_URL, url.c_str(), 0) == CURLUE_OK) {}
-  std::unique_ptr<CURLU, decltype(&curl_url_cleanup)> handle{curl_url(), curl_url_cleanup};
+      : parsed(handle && curl().url_set(handle.get(), CURLUPART_URL, url.c_str(), 0) == CURLUE_OK) {
+  }
+  std::unique_ptr<CURLU, void (*)(CURLU*)> handle{curl().url(), curl().url_cleanup};
   const bool parsed;
   // Whether `part` is present (libcurl answers CURLUE_NO_USER, CURLUE_NO_QUERY, ... when not).
   bool has(CURLUPart part) const {
     char* value = nullptr;
-    const bool present = curl_url_get(handle.get(), part, &value, 0) == CURLUE_OK;
-    curl_free(value);
+    const bool present = curl().url_get(handle.get(), part, &value, 0) == CURLUE_OK;
+    curl().free(value);
     return present;
   }
 };
@@ -297,13 +293,13 @@ std::string url_without_secrets(const std::string& url) {
   if (!u.parsed) return "(a URL that cannot be parsed)";
   for (CURLUPart part :
        {CURLUPART_USER, CURLUPART_PASSWORD, CURLUPART_OPTIONS, CURLUPART_QUERY, CURLUPART_FRAGMENT})
-    curl_url_set(u.handle.get(), part, nullptr, 0);
+    curl().url_set(u.handle.get(), part, nullptr, 0);
   char* text = nullptr;
-  if (curl_url_get(u.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
+  if (curl().url_get(u.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
     return "(a URL that cannot be parsed)";
   }
   std::string shown(text);
-  curl_free(text);
+  curl().free(text);
   return shown;
 }
 
@@ -344,7 +340,7 @@ HttpEncoder::HttpEncoder(HttpEncoderConfig config)
   }
   endpoint_ = base + "/v1/embeddings";
   model_id_ = "http:" + base + "/" + config_.model;
-  init_curl_once();
+  curl();  // loaded now: a missing libcurl is said when the encoder is made, not at its first use
 }
 
 std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> texts) {
