@@ -1,5 +1,6 @@
-// bench/draw_bench.cpp: the cost of the scene's pictures (engine/draw/scene_drawing.h, Google
-// Benchmark) against docs/planning.md's target: the map of a 2,000-object scene in at most 200 ms.
+// bench/draw_bench.cpp: the cost of the scene for people and planners (engine/draw/scene_drawing.h,
+// engine/export/planner_export.h; Google Benchmark) against docs/planning.md's targets: the map of
+// a 2,000-object scene in at most 200 ms, its planner JSON in at most 50 ms.
 // The scene, written once per run through RevisionWriter into a temporary database: 100 rooms of
 // 8 x 6 m on a 10 x 10 grid, each with 3 surfaces and 20 objects (15 on the surfaces, 5 on the
 // floor, 1 in 20 uncertain), colours from a list of names; then 200 frames with a camera walking
@@ -13,6 +14,7 @@
 #include <string>
 
 #include "engine/draw/scene_drawing.h"
+#include "engine/export/planner_export.h"
 #include "engine/store/scene_graph.h"
 #include "engine/store/store.h"
 
@@ -167,6 +169,18 @@ void BM_SceneDot(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(scene_dot(store, options));
 }
 BENCHMARK(BM_SceneDot)->Unit(benchmark::kMillisecond);
+
+//! The planner JSON of the scene, as text (state.range(0): --max-tokens, 0 for none).
+void BM_PlannerExport(benchmark::State& state) {
+  Store store = Store::open(scene().db, OpenMode::kReadOnly);
+  PlannerOptions options;
+  options.revision = store.head_revision();
+  if (state.range(0) > 0) options.max_tokens = state.range(0);
+  std::string text;
+  for (auto _ : state) benchmark::DoNotOptimize(text = export_planner(store, options).dump());
+  state.counters["bytes"] = static_cast<double>(text.size());
+}
+BENCHMARK(BM_PlannerExport)->Arg(0)->Arg(4000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace lost3dsg

@@ -649,19 +649,23 @@ class Parser {
     return *amount * factor;
   }
 
-  //! An anchor of "in" that starts, past the words its canonical text drops or moves back, with
-  //! "seq N" or "revision N" would read back as a time ("in object seq 3" prints as "in seq 3
-  //! object", found by the fuzzer): refused, as no place is named so.
-  void refuse_time_as_anchor(std::string_view relation) {
-    std::size_t ahead = 0;
-    while (dropped_or_moved_back(ahead)) ++ahead;
-    if ((peek_word_in(kRevisionWords, ahead) || peek_word_in(kSeqWords, ahead)) &&
-        peek(ahead + 1).kind == TokenKind::kNumber)
-      fail("'" + peek(ahead).text + " " + peek(ahead + 1).text + "' after '" +
-               std::string(relation) + "' is a time: say 'at " + peek(ahead).text + " " +
-               peek(ahead + 1).text + "'",
-           Span{peek(ahead).span.offset, peek(ahead + 1).span.offset + peek(ahead + 1).span.length -
-                                             peek(ahead).span.offset});
+  //! An anchor of "in" whose canonical text starts with "seq N" or "revision N" would read back
+  //! as a time: "in object seq 3" prints as "in seq 3 object", "inside seq the 2" as "in seq 2"
+  //! (found by the fuzzer). Refused, as no place is named so. The test is on the words the
+  //! canonical text prints (query/ast.cpp: state, words, class, details), lexed again.
+  void refuse_time_as_anchor(const Place& place, std::string_view relation) const {
+    const Phrase& anchor = place.anchor;
+    if (place.relation != Relation::kIn || anchor.state != StateFilter::kAny ||
+        anchor.detail_begin < 2 || anchor.words.size() < 2)
+      return;
+    const Word& time = anchor.words[0];
+    const Word& number = anchor.words[1];
+    const std::vector<Token> relexed = tokenize(number.text);
+    if (!one_of(time.text, kRevisionWords) && !one_of(time.text, kSeqWords)) return;
+    if (relexed.empty() || relexed.front().kind != TokenKind::kNumber) return;
+    const std::string said = time.text + " " + number.text;
+    fail("'" + said + "' after '" + std::string(relation) + "' is a time: say 'at " + said + "'",
+         Span{time.span.offset, number.span.offset + number.span.length - time.span.offset});
   }
 
   Place parse_place(Stops stops, int depth) {
@@ -677,7 +681,6 @@ class Parser {
       if (peek_word("top") && peek_word("of", 1)) advance(), advance();
     } else if (one_of(word, {"in", "inside", "into"})) {
       place.relation = Relation::kIn;
-      refuse_time_as_anchor(word);
     } else if (word == "within") {
       // "within 1 m of" is a distance; "within the kitchen" means in it ("within a metre of"
       // needs the unit to tell the article from the number).
@@ -693,7 +696,6 @@ class Parser {
                replace(Span{peek().span.offset, 0}, "of"));
       } else {
         place.relation = Relation::kIn;
-        refuse_time_as_anchor(word);
       }
     } else if (one_of(word, {"near", "nearby", "beside", "by"})) {
       place.relation = Relation::kNear;
@@ -707,6 +709,7 @@ class Parser {
       place.relation = Relation::kAbove;
     }
     place.anchor = parse_phrase(stops, depth + 1);
+    refuse_time_as_anchor(place, word);
     if (place.anchor.empty())
       fail("expected what it is " + word + " after '" + word + "'", Span{peek().span.offset, 0},
            peek().kind == TokenKind::kEnd ? replace(Span{peek().span.offset, 0}, "the table")

@@ -437,7 +437,11 @@ TEST(QueryParser, AnAnchorOfInIsNoTime) {
   } catch (const QueryError& error) {
     EXPECT_NE(std::string(error.what()).find("say 'at seq 3'"), std::string::npos) << error.what();
   }
+  EXPECT_THROW(parse("where is the mug in x with in inside seq the 2"), QueryError)
+      << "prints 'in seq 2'";
+  EXPECT_THROW(parse("where is the mug in seq thing 3"), QueryError) << "prints 'in seq 3 thing'";
   EXPECT_EQ(to_string(parse("where is the mug in seq 3d")), "where is mug in seq 3d");
+  EXPECT_EQ(to_string(parse("where is the mug in removed seq 3")), "where is mug in removed seq 3");
 }
 
 // Found by the fuzzer: "still" read as a word of the place's anchor, which the canonical text
