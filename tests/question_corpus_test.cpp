@@ -6,8 +6,8 @@
 // A node's truth is the most frequent truth tag of the detections it was given (as eval's
 // metrics read it). The report prints right answers per form, with the semantic scorer
 // (skipped without the offline models). Issue #17's targets are 95 % over all and 90 % on every
-// form; not met yet (94.5 % over all; how many 89 %, where is with a detail 88 %, hand-written
-// synonyms 85 %), the test holds what is reached (kOverall, kPerForm) so that no change loses
+// form; not met yet (94.9 % over all; where is with a detail 88.5 %, hand-written synonyms
+// 84.8 %), the test holds what is reached (kOverall, kPerForm) so that no change loses
 // ground, and is to be raised to the targets as they are met.
 #include <gtest/gtest.h>
 

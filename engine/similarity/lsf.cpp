@@ -24,6 +24,8 @@ double relation_score(LexicalRelation relation) {
       return 0.95;
     case LexicalRelation::hypernym:
       return 0.85;
+    case LexicalRelation::minor_synonym:
+      return 0.8;
     case LexicalRelation::two_steps:
       return 0.7;
     case LexicalRelation::none:

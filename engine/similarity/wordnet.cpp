@@ -108,16 +108,23 @@ struct WordNet::Impl {
     return !find_line(index_adj.bytes(), lemma).empty();
   }
 
+  struct Senses {
+    std::vector<std::uint32_t> offsets;  //!< most frequent first
+    std::size_t tagged = 0;  //!< the first `tagged` were seen in WordNet's sense-tagged corpus
+  };
+
   // index.noun: lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offsets...
-  std::vector<std::uint32_t> senses(std::string_view lemma) const {
+  Senses senses(std::string_view lemma) const {
     const std::vector<std::string_view> f = fields_of(find_line(index_noun.bytes(), lemma));
     if (f.size() < 4) return {};
     const auto synset_count = number<std::size_t>(f[2]);
     const auto pointer_count = number<std::size_t>(f[3]);
     if (!synset_count || !pointer_count || f.size() < 6 + *pointer_count + *synset_count) return {};
-    std::vector<std::uint32_t> out;
+    Senses out;
+    out.tagged = number<std::size_t>(f[5 + *pointer_count]).value_or(0);
     for (std::size_t i = 0; i < *synset_count; ++i) {
-      if (auto offset = number<std::uint32_t>(f[6 + *pointer_count + i])) out.push_back(*offset);
+      if (auto offset = number<std::uint32_t>(f[6 + *pointer_count + i]))
+        out.offsets.push_back(*offset);
     }
     return out;
   }
@@ -193,10 +200,11 @@ struct WordNet::Impl {
 LexicalRelation lexical_relation(const LexicalTerm& x, const LexicalTerm& y) {
   if (!x.known() || !y.known()) return LexicalRelation::none;
   if (x.lemma == y.lemma) return LexicalRelation::same_lemma;
-  if (intersects(x.synsets, y.synsets)) return LexicalRelation::synonym;
+  if (intersects(x.principal, y.principal)) return LexicalRelation::synonym;
   if (intersects(x.synsets, y.parents) || intersects(y.synsets, x.parents)) {
     return LexicalRelation::hypernym;
   }
+  if (intersects(x.synsets, y.synsets)) return LexicalRelation::minor_synonym;
   if (intersects(x.parents, y.parents) || intersects(x.synsets, y.grandparents) ||
       intersects(y.synsets, x.grandparents)) {
     return LexicalRelation::two_steps;
@@ -254,10 +262,13 @@ LexicalTerm WordNet::term(std::string_view text) const {
   if (lemma.empty()) return out;
   out.lemma = impl_->base_noun(lemma);
   if (out.lemma.empty()) return out;
-  for (std::uint32_t offset : impl_->senses(out.lemma)) {
+  const Impl::Senses senses = impl_->senses(out.lemma);
+  for (std::size_t rank = 0; rank < senses.offsets.size(); ++rank) {
+    const std::uint32_t offset = senses.offsets[rank];
     const auto synset = impl_->synset(offset);
     if (!synset || !is_physical(synset->lex_file)) continue;
     out.synsets.push_back(offset);
+    if (rank < senses.tagged || senses.tagged == 0) out.principal.push_back(offset);
     for (std::uint32_t parent : synset->hypernyms) {
       out.parents.push_back(parent);
       if (const auto up = impl_->synset(parent)) {
@@ -266,6 +277,7 @@ LexicalTerm WordNet::term(std::string_view text) const {
     }
   }
   sort_unique(out.synsets);
+  sort_unique(out.principal);
   sort_unique(out.parents);
   sort_unique(out.grandparents);
   return out;

@@ -23,7 +23,13 @@ namespace lost3dsg {
 struct LexicalTerm {
   std::string lemma;                   //!< base noun ("wood" for "wooden"); empty if not a noun
   std::vector<std::uint32_t> synsets;  //!< physical noun senses (data.noun offsets), sorted
-  std::vector<std::uint32_t> parents;  //!< their direct hypernyms, sorted
+  //! Those of `synsets` seen in WordNet's sense-tagged corpus, or all of them when the word was
+  //! never tagged: only these make full synonyms, the other shared senses minor ones. "phone" is an
+  //! earphone only in an untagged third sense, so phones and headphones are no synonyms; hammer and
+  //! mallet share only the percussionist's mallet, so a mallet is a hammer (hypernym), not the same
+  //! thing.
+  std::vector<std::uint32_t> principal;
+  std::vector<std::uint32_t> parents;       //!< their direct hypernyms, sorted
   std::vector<std::uint32_t> grandparents;  //!< hypernyms of `parents`, sorted
   bool known() const { return !lemma.empty(); }
 };
@@ -31,9 +37,12 @@ struct LexicalTerm {
 //! How two terms relate, closest first.
 enum class LexicalRelation {
   same_lemma,  //!< the same noun after morphology (wooden / wood, cups / cup)
-  synonym,     //!< a shared sense (sofa / couch)
+  synonym,     //!< a shared principal sense (sofa / couch)
   hypernym,    //!< one is a direct hypernym of the other (sneaker / shoe)
-  two_steps,   //!< siblings or grandparent (cup / bowl, pen / pencil)
+  //! A shared sense that is principal for one word only: torch / flashlight (the British torch
+  //! is untagged), phone / headphones (the earphone is phone's third sense).
+  minor_synonym,
+  two_steps,  //!< siblings or grandparent (cup / bowl, pen / pencil)
   none,
 };
 

@@ -219,7 +219,13 @@ TEST_F(WordNetTest, MorphologyFindsTheBaseNoun) {
 
 TEST_F(WordNetTest, RelationsOfPhysicalSenses) {
   EXPECT_EQ(relation("sofa", "couch"), LexicalRelation::synonym);
-  EXPECT_EQ(relation("hammer", "mallet"), LexicalRelation::synonym);
+  // Their only shared sense is the drumstick, untagged for "hammer": the carpenter's mallet is
+  // a kind of hammer.
+  EXPECT_EQ(relation("hammer", "mallet"), LexicalRelation::hypernym);
+  // "phone" as an earphone is an untagged third sense (#17: "how many phones" counted headphones).
+  EXPECT_EQ(relation("phone", "headphones"), LexicalRelation::minor_synonym);
+  EXPECT_EQ(relation("torch", "flashlight"), LexicalRelation::minor_synonym);
+  EXPECT_EQ(relation("phone", "telephone"), LexicalRelation::synonym);
   EXPECT_EQ(relation("wooden", "wood"), LexicalRelation::same_lemma);
   EXPECT_EQ(relation("sneaker", "shoe"), LexicalRelation::hypernym);
   EXPECT_EQ(relation("steel", "metal"), LexicalRelation::hypernym);
