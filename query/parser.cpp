@@ -630,7 +630,10 @@ class Parser {
     // A relation word right before another is a detail too: the canonical text writes "inside"
     // as "in", which is no part, so "with in inside the box" must read as "with in in the box"
     // does (found by the fuzzer).
-    if (relation_ahead(ahead)) return true;
+    // So is one before "next" or "close" without their "to": the canonical text drops that "to"
+    // when "next to" is itself a detail ("with in next to" prints "with in next", found by the
+    // fuzzer).
+    if (relation_ahead(ahead) || peek_word_in({"next", "close"}, ahead)) return true;
     return peek_word_in(kParts, ahead) || (next.kind == TokenKind::kWord && colour_word(next.text));
   }
 

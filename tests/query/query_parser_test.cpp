@@ -420,6 +420,8 @@ TEST(QueryParser, CanonicalTextRoundTrips) {
         "how many ve with on", "how many mugs with a crack inside are there",
         // ... or before a time clause, which the canonical text writes as "at seq 2".
         "where is the mug in x with in inside seq 2",
+        // ... and "in" before "next to" that is itself a detail: the canonical text drops "to".
+        "where is x with in next to", "where is the mug with a crack in next to the box",
         // ... and "in the seq 3", a time as "in seq 3" is: the canonical text drops "the".
         "where is the mug in the seq 3", "list mugs in the box in a revision 4"}) {
     const std::string canonical = to_string(parse(text));
