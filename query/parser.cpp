@@ -798,6 +798,13 @@ class Parser {
     Phrase* end = &subject;
     int depth = 0;
     while (end->place) end = &end->place->anchor, ++depth;
+    // The canonical text writes this place right after the phrase's details, where a relation
+    // that names a part ("in it", "on the bottom") reads as one more detail ("what with a dent
+    // is in it", found by the fuzzer): refused, as it names no place.
+    if (end->detail_begin < end->words.size() && part_ahead(stops))
+      fail("'" + peek().text + "' here would read as a detail of the thing; name a place (" +
+               peek().text + " the box)",
+           peek().span);
     end->place = std::make_unique<Place>(parse_place(stops, depth));
   }
 

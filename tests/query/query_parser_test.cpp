@@ -448,6 +448,15 @@ TEST(QueryParser, AnAnchorOfInIsNoTime) {
 
 // Found by the fuzzer: "still" read as a word of the place's anchor, which the canonical text
 // then dropped. It is no word of a phrase in "is ... still ...": a second one is refused.
+// Found by the fuzzer: a place after "is" that the canonical text writes after the details,
+// where "in it" reads as one more detail. It names no place: refused.
+TEST(QueryParser, APlaceAfterTheDetailsMustNotReadAsOne) {
+  EXPECT_THROW(parse("what with a dent is in it"), QueryError);
+  EXPECT_THROW(parse("how many mugs with a crack are there in it"), QueryError);
+  EXPECT_EQ(to_string(parse("what mugs with a crack are in the box")),
+            "where is mugs with crack in box");
+}
+
 TEST(QueryParser, StillIsNoWordOfAPlace) {
   EXPECT_EQ(to_string(parse("is the mug still in the box at seq 2")),
             "is there mug in box at seq 2");
