@@ -997,7 +997,27 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   return at(a.size(), b.size());
 }
 
-Query parse(std::string_view text) { return Parser(text).parse_query(); }
+// The canonical text must read back as the same query: `.explain` and the answers show it, and a
+// planner may send it again. Each way of breaking that found so far has its own rule above, with
+// a test; a query that still reads back otherwise (more of the fuzzer's word salads) is refused
+// rather than answered one way and shown another.
+Query parse(std::string_view text) {
+  Query query = Parser(text).parse_query();
+  const std::string canonical = to_string(query);
+  std::string again;
+  try {
+    again = to_string(Parser(canonical).parse_query());
+  } catch (const QueryError&) {
+    again.clear();
+  }
+  if (again != canonical) {
+    throw QueryError("this query reads two ways: as '" + canonical + "', which reads back as " +
+                         (again.empty() ? std::string("no query") : "'" + again + "'") +
+                         "; reword it",
+                     Span{0, text.size()});
+  }
+  return query;
+}
 
 TimeRef parse_time_reference(std::string_view text) { return Parser(text).parse_bare_time(); }
 

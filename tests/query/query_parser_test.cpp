@@ -457,6 +457,17 @@ TEST(QueryParser, APlaceAfterTheDetailsMustNotReadAsOne) {
             "where is mugs with crack in box");
 }
 
+// The net under the rules: a query whose canonical text reads back as another is refused
+// (found by the fuzzer: the class word "room" moves behind "it", which then reads as a part).
+TEST(QueryParser, AQueryWhoseCanonicalTextReadsOtherwiseIsRefused) {
+  try {
+    parse("is with e in room it with j");
+    ADD_FAILURE() << "accepted";
+  } catch (const QueryError& error) {
+    EXPECT_THAT(std::string(error.what()), HasSubstr("this query reads two ways"));
+  }
+}
+
 TEST(QueryParser, StillIsNoWordOfAPlace) {
   EXPECT_EQ(to_string(parse("is the mug still in the box at seq 2")),
             "is there mug in box at seq 2");
