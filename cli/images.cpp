@@ -17,12 +17,11 @@ namespace fs = std::filesystem;
 
 //! lost3dsg-images beside the running program; throws when it is not there.
 fs::path images_program() {
-  std::error_code error;
-  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  const fs::path self = running_program();
   fs::path program = self.parent_path() / "lost3dsg-images";
-  if (error || ::access(program.c_str(), X_OK) != 0)
+  if (self.empty() || ::access(program.c_str(), X_OK) != 0)
     throw std::runtime_error("lost3dsg-images, which draws maps and charts, is not beside " +
-                             (error ? std::string("lost3dsg") : self.string()) +
+                             (self.empty() ? std::string("lost3dsg") : self.string()) +
                              " (install both programs)");
   return program;
 }

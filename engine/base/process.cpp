@@ -14,6 +14,12 @@ extern char** environ;
 
 namespace lost3dsg {
 
+std::filesystem::path running_program() {
+  std::error_code error;
+  std::filesystem::path program = std::filesystem::read_symlink("/proc/self/exe", error);
+  return error ? std::filesystem::path() : program;
+}
+
 std::string find_on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   std::string_view folders = path != nullptr ? path : "";

@@ -1,5 +1,5 @@
-// engine/base/process.h: other programs run by ours (Graphviz's dot for graphs, lost3dsg-images
-// for maps and charts), without a shell, and the files handed to them.
+// engine/base/process.h: our own program's file, other programs run by ours (Graphviz's dot for
+// graphs, lost3dsg-images for maps and charts) without a shell, and the files handed to them.
 // Contract: a program's standard streams are ours; run_program() waits for it and returns its
 // exit status. Errors: std::runtime_error naming the program or file.
 // Thread safety: any thread; the programs share our standard streams.
@@ -10,6 +10,9 @@
 #include <vector>
 
 namespace lost3dsg {
+
+//! The running program's file (read from /proc/self/exe), or empty when it cannot be read.
+std::filesystem::path running_program();
 
 //! The executable file `program` in a folder of $PATH, or empty when there is none.
 std::string find_on_path(const std::string& program);
