@@ -4,6 +4,7 @@
 //   lost3dsg-images chart CHART.json FILE.png       (CHART.json: eval/chart.h's to_json)
 // Exit status 0 when the file is written, 1 with "lost3dsg-images: error: ..." on standard
 // error when it is not, 2 for arguments it does not take.
+#include <charconv>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -30,9 +31,9 @@ int usage() {
 }
 
 std::int64_t revision_number(std::string_view option, const std::string& text) {
-  std::size_t end = 0;
-  const std::int64_t number = std::stoll(text, &end);
-  if (end != text.size() || number < 0)
+  std::int64_t number = -1;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), number);
+  if (error != std::errc() || end != text.data() + text.size() || number < 0)
     throw std::invalid_argument(std::string(option) + ": not a revision: " + text);
   return number;
 }
