@@ -476,7 +476,7 @@ class Parser {
       // place's anchor never starts with a time word (found by the fuzzer).
       std::size_t next = ahead + 1;
       while (peek_word_in(kFillers, next)) ++next;
-      if (peek_word_in({"revision", "rev", "seq", "sequence", "frame"}, next) &&
+      if ((peek_word_in(kRevisionWords, next) || peek_word_in(kSeqWords, next)) &&
           peek(next + 1).kind == TokenKind::kNumber)
         return true;
     }
@@ -663,8 +663,8 @@ class Parser {
       return;
     const Word& time = anchor.words[0];
     const Word& number = anchor.words[1];
-    const std::vector<Token> relexed = tokenize(number.text);
     if (!one_of(time.text, kRevisionWords) && !one_of(time.text, kSeqWords)) return;
+    const std::vector<Token> relexed = tokenize(number.text);
     if (relexed.empty() || relexed.front().kind != TokenKind::kNumber) return;
     const std::string said = time.text + " " + number.text;
     fail("'" + said + "' after '" + std::string(relation) + "' is a time: say 'at " + said + "'",
@@ -1008,7 +1008,7 @@ Query parse(std::string_view text) {
   try {
     again = to_string(Parser(canonical).parse_query());
   } catch (const QueryError&) {
-    again.clear();
+    // `again` stays empty: the canonical text does not parse.
   }
   if (again != canonical) {
     throw QueryError("this query reads two ways: as '" + canonical + "', which reads back as " +

@@ -149,8 +149,6 @@ void count_label(json& counts, const std::string& label) {
 //! The room as shown at `view`: full lists, the focused surfaces and objects with counts per
 //! label of the rest, counts only, or a row of folded_columns() with totals only.
 json room_entry(const RoomView& room, View view, const Context& context) {
-  json entry = {
-      {"id", room.room->node.id}, {"name", room.room->display()}, {"view", view_name(view)}};
   json surfaces = json::array(), objects = json::array();
   json surface_counts = json::object(), object_counts = json::object();
   std::int64_t surface_total = 0, object_total = 0;
@@ -180,6 +178,8 @@ json room_entry(const RoomView& room, View view, const Context& context) {
   }
   if (view == View::kFolded)
     return json::array({room.room->node.id, room.room->display(), object_total, surface_total});
+  json entry = {
+      {"id", room.room->node.id}, {"name", room.room->display()}, {"view", view_name(view)}};
   if (view != View::kCounts) {
     entry["objects"] = std::move(objects);
     entry["surfaces"] = std::move(surfaces);
@@ -256,21 +256,17 @@ std::size_t number_tokens(std::size_t value) { return (std::to_string(value).siz
 //! The "folded" member with no rows: what folding the first room adds besides its row.
 json empty_folded() { return {{"columns", folded_columns()}, {"rooms", json::array()}}; }
 
-//! Lowers the views of the least relevant rooms, first to counts, then to folded, until the
-//! export's estimate (`base`: everything but the rooms) fits `budget`; ExportError if it
-//! cannot. The commas are counted as if every room were in one list, which is at least as many
-//! as "rooms" and "folded" hold between them.
+//! Lowers the views of the least relevant rooms (none of which starts folded), first to counts,
+//! then to folded, until the export's estimate (`base`: everything but the rooms) fits
+//! `budget`; ExportError if it cannot. The commas are counted as if every room were in one
+//! list, which is at least as many as "rooms" and "folded" hold between them.
 void fit_budget(std::vector<RoomPlan>& plans, std::size_t base, std::size_t budget,
                 const Context& context) {
   std::size_t total = base + (plans.empty() ? 0 : plans.size() - 1);
-  bool folded = false;
-  for (RoomPlan& plan : plans) {
-    total += plan.cost(plan.view, context);
-    folded = folded || plan.view == View::kFolded;
-  }
-  // ',"folded":' and the member's frame.
+  for (RoomPlan& plan : plans) total += plan.cost(plan.view, context);
+  // ',"folded":' and the member's frame, added with the first folded room.
   const std::size_t folded_frame = estimate_tokens(",\"folded\":" + empty_folded().dump());
-  if (folded) total += folded_frame;
+  bool folded = false;
   std::vector<RoomPlan*> order;
   order.reserve(plans.size());
   for (RoomPlan& plan : plans) order.push_back(&plan);
