@@ -408,9 +408,19 @@ class Run {
     candidates = std::move(ranked);
   }
 
-  //! Every candidate of `select`, ranked best first.
+  //! Every candidate of `select`, ranked best first; when none, those of the phrase's looser
+  //! reading, if it has one.
   std::vector<Candidate> select_nodes(const NodeSelect& select,
                                       std::vector<NodeHit>* anchors_out = nullptr) {
+    std::vector<Candidate> candidates = scan_nodes(select, anchors_out);
+    auto slot = slots_.find(&select);
+    if (candidates.empty() && slot != slots_.end() &&
+        state_.phrases[static_cast<std::size_t>(slot->second)]->widen())
+      candidates = scan_nodes(select, anchors_out);
+    return candidates;
+  }
+
+  std::vector<Candidate> scan_nodes(const NodeSelect& select, std::vector<NodeHit>* anchors_out) {
     std::vector<Candidate> candidates;
     Statement stmt = store_.db().prepare(select.sql.text);
     bind_common(stmt, select);

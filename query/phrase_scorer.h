@@ -62,6 +62,11 @@ class PreparedPhrase {
   //! Whether `node` has a known colour or material other than one the phrase states ("the red
   //! mugs" and a blue mug): a list keeps only the nodes that do not.
   virtual bool contradicts(const NodeText& node) = 0;
+  //! Called when a scan of this phrase found no node: loosens the reading once, for a rescan,
+  //! so that "no node fits" is the answer only when nothing does. False when there is no looser
+  //! reading (the semantic scorer has one: a head that fitted no label is read by the sentence
+  //! model, "the sprayer" and a spray bottle).
+  virtual bool widen() { return false; }
 };
 
 class PhraseScorer {

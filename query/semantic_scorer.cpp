@@ -80,6 +80,7 @@ class SemanticPhrase : public PreparedPhrase {
   SemanticPhrase(const Phrase& phrase, const SimilarityModels& models, const LsfOptions& options)
       : words_(assign_roles(phrase)),
         lexicon_(models.lexicon()),
+        encoder_(models.sentences()),
         options_(options),
         head_(encode_term(joined(words_, WordRole::kHead, true), lexicon_)),
         colour_(encode_colour(joined(words_, WordRole::kColour, false), lexicon_)),
@@ -104,15 +105,29 @@ class SemanticPhrase : public PreparedPhrase {
     has_details_ = std::any_of(words_.begin(), words_.end(),
                                [](const RoledWord& w) { return w.role == WordRole::kDetail; });
     // Details are read by the sentence model, as one text with what they qualify.
-    if (has_details_ && models.sentences() != nullptr) {
+    if (has_details_ && encoder_ != nullptr) {
       std::string text;
       for (std::size_t i = 0; i < phrase.words.size(); ++i) {
         if (i == phrase.detail_begin && i > 0) text += " with";
         text += (text.empty() ? "" : " ") + phrase.words[i].text;
       }
       sentence_ = text;
-      vector_ = models.sentences()->embed(std::vector<std::string>{text}).front();
+      vector_ = encoder_->embed(std::vector<std::string>{text}).front();
     }
+  }
+
+  //! The looser reading of a head that fitted no label (word vectors and WordNet know no
+  //! "smartphone" near "phone", no "sprayer" near "spray bottle"): the sentence model compares
+  //! the words before "with" ("notebook computer") to each label and name, which it reads as
+  //! people do (cosines 0.75 to 0.8 where unrelated labels stay under 0.5).
+  bool widen() override {
+    if (widened_ || !has_head_ || fitted_head_ || encoder_ == nullptr) return false;
+    widened_ = true;
+    std::string name;
+    for (const RoledWord& word : words_)
+      if (!word.after_with) name += (name.empty() ? "" : " ") + word.text;
+    name_vector_ = encoder_->embed(std::vector<std::string>{name}).front();
+    return true;
   }
 
   double score(const NodeText& node, double floor) override {
@@ -192,6 +207,10 @@ class SemanticPhrase : public PreparedPhrase {
     if (whole) return 1.0;
     double label = labels_(node.label);
     if (node.name) label = std::max(label, labels_(*node.name));
+    if (widened_) {
+      label = std::max(label, read_label(node.label));
+      if (node.name) label = std::max(label, read_label(*node.name));
+    }
     // A "dinner plate" is a plate; a misspelt head still names its label.
     for (const std::vector<std::string>* words :
          {&words_of(node.label), node.name ? &words_of(*node.name) : nullptr}) {
@@ -206,6 +225,22 @@ class SemanticPhrase : public PreparedPhrase {
         label = std::max(label, kHeadNamedInDescription);
     }
     return label;
+  }
+
+  //! The sentence model's reading of `label` against the name of a widened phrase.
+  double read_label(std::string_view label) {
+    auto it = label_vectors_.find(label);
+    if (it == label_vectors_.end())
+      it = label_vectors_
+               .emplace(std::string(label),
+                        encoder_->embed(std::vector<std::string>{std::string(label)}).front())
+               .first;
+    return related(similarity(compare_descriptions(name_vector_, it->second, options_)));
+  }
+
+  //! A sentence cosine mapped from [kUnrelated, kRelated] to [0, 1].
+  static double related(double cosine) {
+    return std::clamp((cosine - kUnrelated) / (kRelated - kUnrelated), 0.0, 1.0);
   }
 
   //! Whether every detail word of the phrase stands before "with" and in `label_words`.
@@ -231,8 +266,7 @@ class SemanticPhrase : public PreparedPhrase {
     if (!vector_.empty() && node.vectors != nullptr) {
       const std::span<const float> stored = node.vectors->find(node.id);
       if (stored.size() == vector_.size()) {
-        const double cosine = similarity(compare_descriptions(vector_, stored, options_));
-        return std::clamp((cosine - kUnrelated) / (kRelated - kUnrelated), 0.0, 1.0);
+        return related(similarity(compare_descriptions(vector_, stored, options_)));
       }
       if (stored.empty() && !node.description) return kUnknownAttribute;
     }
@@ -254,6 +288,7 @@ class SemanticPhrase : public PreparedPhrase {
 
   std::vector<RoledWord> words_;
   Lexicon lexicon_;
+  SentenceEncoder* encoder_;  //!< null without a sentence model
   LsfOptions options_;
   TermAttribute head_;
   ColourAttribute colour_;
@@ -266,6 +301,9 @@ class SemanticPhrase : public PreparedPhrase {
   bool has_head_ = false, has_colour_ = false, has_material_ = false, has_details_ = false;
   std::string sentence_;
   std::vector<float> vector_;
+  bool widened_ = false;
+  std::vector<float> name_vector_;  //!< the words before "with", once widened
+  std::unordered_map<std::string, std::vector<float>, TextHash, std::equal_to<>> label_vectors_;
   bool fitted_head_ = false, fitted_colour_ = false, fitted_material_ = false;
   std::set<std::size_t> fitted_details_;
 };

@@ -138,6 +138,25 @@ TEST(QueryCliOutput, ControlCharactersInStoredTextAreShownNotSentToTheTerminal) 
   EXPECT_EQ(nlohmann::json::parse(json.out)["results"][0]["label"], "mug\x1b[2J");
 }
 
+// "No node fits" is the answer only when nothing does: a head that fitted no label by word
+// vectors and WordNet ("macbook", "notebook computer") is read again by the sentence model.
+TEST_F(QueryCli, AHeadThatFitsNoLabelIsReadAgainBeforeNothingIsAnswered) {
+  const auto ask = [&](const std::string& text) {
+    const auto result = run_lost3dsg("query " + quoted(db()) + " " + quoted(text) + " --json");
+    EXPECT_EQ(result.status, 0) << result.err;
+    return nlohmann::json::parse(result.out);
+  };
+  if (ask("where is the laptop")["scorer"] != "semantic") GTEST_SKIP() << "no sentence model";
+  for (const char* text : {"where is the macbook", "where is the notebook computer"}) {
+    const nlohmann::json answer = ask(text);
+    ASSERT_FALSE(answer["results"].empty()) << text;
+    EXPECT_EQ(answer["results"][0]["label"], "laptop") << text;
+  }
+  const nlohmann::json none = ask("where is the xylophone");
+  EXPECT_TRUE(none["results"].empty());
+  EXPECT_EQ(none["unmatched"][0]["word"], "xylophone") << none.dump();
+}
+
 TEST_F(QueryCli, NothingFoundIsStillSuccess) {
   const auto result = query("what is on the sofa", "--json");
   EXPECT_EQ(result.status, 0) << result.err;

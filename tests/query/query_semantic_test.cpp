@@ -64,6 +64,34 @@ TEST_F(SemanticScorerTest, LabelsMatchSynonymsNotStrangers) {
             scorer_->match_threshold());
 }
 
+TEST_F(SemanticScorerTest, AHeadThatFitsNoLabelIsReadByTheSentenceModelOnceWidened) {
+  // Word vectors and WordNet put "smartphone" far from "phone" and "sprayer" far from "spray
+  // bottle"; the sentence model reads them as people do, and only after a scan found nothing.
+  const NodeText phone = node("phone", std::nullopt, std::nullopt);
+  const NodeText headphones = node("headphones", std::nullopt, std::nullopt);
+  const Query query = parse("where is the smartphone");
+  const auto phrase = scorer_->prepare(query.subject);
+  EXPECT_LT(phrase->score(phone, 0), scorer_->match_threshold());
+  ASSERT_TRUE(phrase->widen());
+  EXPECT_GE(phrase->score(phone, 0), scorer_->match_threshold());
+  EXPECT_LT(phrase->score(headphones, 0), scorer_->match_threshold());
+  EXPECT_FALSE(phrase->widen()) << "once only";
+
+  const Query sprayer = parse("where is the sprayer");
+  const auto wide = scorer_->prepare(sprayer.subject);
+  ASSERT_TRUE(wide->widen());
+  EXPECT_GE(wide->score(node("spray bottle", std::nullopt, std::nullopt), 0),
+            scorer_->match_threshold());
+  EXPECT_LT(wide->score(node("bottle", std::nullopt, std::nullopt), 0), scorer_->match_threshold());
+
+  // A head that fitted a label has no looser reading: "the hammer" stays a hammer.
+  const Query hammer = parse("where is the hammer");
+  const auto fitted = scorer_->prepare(hammer.subject);
+  EXPECT_GE(fitted->score(node("hammer", std::nullopt, std::nullopt), 0), 0.9);
+  EXPECT_FALSE(fitted->widen());
+  EXPECT_FALSE(LexicalScorer().prepare(query.subject)->widen());
+}
+
 TEST_F(SemanticScorerTest, DetailsAreReadByTheSentenceModel) {
   ASSERT_TRUE(scorer_->description_model());
   const auto embed = [&](const std::string& text) {
