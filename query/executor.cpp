@@ -14,10 +14,44 @@
 
 namespace lost3dsg::query {
 
+namespace {
+
+//! The other labels a node answers to: those of its label votes (node_attribute_votes) with at
+//! least a third of the votes and two of them, beside the label the votes settled on. A detector
+//! that calls one lunch box "tupperware" as often as "lunch box" names one thing by both; word
+//! vectors put the two at 0.14. Head state: a past revision's scan reads today's votes.
+class OtherLabels {
+ public:
+  explicit OtherLabels(Database& db)
+      : stmt_(db.prepare(
+            "SELECT value FROM node_attribute_votes WHERE node_id = ?1 AND attribute = 'label' "
+            "AND value <> ?2 AND votes >= 2 AND votes * 3 >= (SELECT sum(votes) FROM "
+            "node_attribute_votes WHERE node_id = ?1 AND attribute = 'label') ORDER BY value")) {}
+
+  const std::vector<std::string>& of(std::int64_t node_id, std::string_view label) {
+    stmt_.reset();
+    stmt_.bind(1, node_id).bind(2, label);
+    labels_.clear();
+    while (stmt_.step()) labels_.push_back(stmt_.column_text(0));
+    stmt_.reset();
+    return labels_;
+  }
+
+ private:
+  Statement stmt_;
+  std::vector<std::string> labels_;
+};
+
+//! What another label of a node scores against the label itself: it counts, and ranks below it.
+constexpr double kOtherLabel = 0.95;
+
+}  // namespace
+
 struct QueryEngine::State {
   std::vector<std::unique_ptr<PreparedPhrase>> phrases;  //!< by slot (kPhraseSlot)
   double floor = 0;  //!< scores below this may be cut short (the scorer's match threshold)
   std::unique_ptr<DescriptionVectors> vectors;  //!< when the scorer names a model
+  std::unique_ptr<OtherLabels> other_labels;
 };
 
 namespace {
@@ -57,8 +91,16 @@ void phrase_score(sqlite3_context* context, int, sqlite3_value** argv) {
   node.material = text_arg(argv[5]);
   node.description = text_arg(argv[6]);
   try {
-    sqlite3_result_double(
-        context, state->phrases[static_cast<std::size_t>(slot)]->score(node, state->floor));
+    PreparedPhrase& phrase = *state->phrases[static_cast<std::size_t>(slot)];
+    double score = phrase.score(node, state->floor);
+    if (score < kOtherLabel) {
+      for (const std::string& label : state->other_labels->of(node.id, node.label)) {
+        NodeText other = node;
+        other.label = label;
+        score = std::max(score, kOtherLabel * phrase.score(other, state->floor / kOtherLabel));
+      }
+    }
+    sqlite3_result_double(context, score);
   } catch (const std::exception& error) {
     sqlite3_result_error(context, error.what(), -1);
   }
@@ -740,6 +782,7 @@ QueryEngine::QueryEngine(Store& store, const PhraseScorer& scorer)
     : store_(store), scorer_(scorer), state_(std::make_unique<State>()) {
   if (const std::optional<std::string> model = scorer_.description_model())
     state_->vectors = std::make_unique<StoredVectors>(store_.db(), *model);
+  state_->other_labels = std::make_unique<OtherLabels>(store_.db());
   store_.db().define_function(kPhraseScore, kPhraseScoreArity, phrase_score, state_.get());
 }
 

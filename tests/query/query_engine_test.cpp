@@ -430,6 +430,35 @@ TEST_F(ScriptedScene, ExplainShowsTheReadingAndParameterisedSql) {
   EXPECT_THAT(plan, ::testing::Not(HasSubstr("hammer'")));  // no word of the text is in the SQL
 }
 
+// A detector that calls one thing by two names as often ("mug", "cup") leaves a node labelled by
+// one of them; a question may use the other. A label with a third of the votes (and two of them)
+// is a name of the node, ranked below the label itself; a label seen once is none.
+TEST(OtherLabels, ALabelWithAThirdOfTheVotesNamesTheNodeToo) {
+  testing::TempDir dir;
+  Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
+  Node mug;
+  mug.label = "mug";
+  mug.color = "blue";
+  mug.box = box(1, 1, 0.75, 1.1, 1.1, 0.85);
+  {
+    RevisionWriter writer(store, frame(1));
+    writer.spawn(mug, event(lost3dsg::EventKind::kSpawn, "no live node like it"));
+    for (const char* label : {"mug", "cup", "mug", "cup", "beaker"})
+      writer.vote(mug.id, label, std::nullopt, std::nullopt);
+    writer.commit();
+  }
+  LexicalScorer scorer;
+  QueryEngine engine(store, scorer);
+  const Answer cup = engine.ask("where is the cup");
+  ASSERT_EQ(cup.results.size(), 1u);
+  EXPECT_EQ(cup.results[0].id, mug.id);
+  EXPECT_DOUBLE_EQ(cup.results[0].score, 0.95);
+  EXPECT_TRUE(cup.unmatched.empty());
+  EXPECT_EQ(engine.ask("how many blue cups are there").count, 1);
+  EXPECT_DOUBLE_EQ(engine.ask("where is the mug").results.at(0).score, 1.0);
+  EXPECT_TRUE(engine.ask("where is the beaker").results.empty()) << "one vote of five";
+}
+
 TEST(QueryPlanner, ChoosesThePrimaryKeyForOldRevisionsAndTheAliveIndexForRecentOnes) {
   testing::TempDir dir;
   Store store = Store::open(dir / "many.db", OpenMode::kCreate);
