@@ -36,9 +36,9 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 const fs::path kCorpus = fs::path(LOST3DSG_SOURCE_DIR) / "tests" / "questions";
-//! Right answers reached so far, over all and on every form (issue #17's targets: 0.95, 0.90).
-constexpr double kOverall = 0.94;
-constexpr double kPerForm = 0.80;
+//! Issue #17's targets: right answers over all and on every form.
+constexpr double kOverall = 0.95;
+constexpr double kPerForm = 0.90;
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);
