@@ -35,8 +35,12 @@ constexpr std::string_view kFromHeadPlace =
     "CROSS JOIN nodes n ON n.id = c.id WHERE n.state IN ('persistent', 'uncertain')";
 constexpr std::string_view kFromAllNodes = "FROM nodes n WHERE n.created_rev <= ?6";
 
-// A node removed by the revision and not back since (a node recovered after a removal is live).
-constexpr std::string_view kRemovedFilter = " AND n.state = 'removed' AND n.updated_rev <= ?6";
+// A node gone at the revision: no version of it alive there (removed by then and not back by
+// then; a node removed for one frame and recovered in the next is gone at that frame only). The
+// first term only skips the lookup: a node live now and unchanged since the revision was live.
+constexpr std::string_view kRemovedFilter =
+    " AND (n.state = 'removed' OR n.updated_rev > ?6) AND NOT EXISTS (SELECT 1 FROM "
+    "node_versions w WHERE w.node_id = n.id AND w.rev_from <= ?6 AND w.rev_to > ?6)";
 constexpr std::string_view kLayerFilter = " AND (n.layer = ?2 OR n.layer = ?3 OR n.layer = ?4)";
 constexpr std::string_view kStateFilter = " AND (?5 IS NULL OR P.state = ?5)";
 constexpr std::string_view kEventFilter =

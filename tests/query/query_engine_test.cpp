@@ -459,6 +459,45 @@ TEST(OtherLabels, ALabelWithAThirdOfTheVotesNamesTheNodeToo) {
   EXPECT_TRUE(engine.ask("where is the beaker").results.empty()) << "one vote of five";
 }
 
+// A node pruned in one frame and recovered in the next was gone at that frame: "where was the
+// mug" then answers with the removal, though the node is live now (and was live before).
+TEST(RemovedMatches, ANodeGoneForOneFrameIsAnsweredAsRemovedAtThatFrame) {
+  testing::TempDir dir;
+  Store store = Store::open(dir / "scene.db", OpenMode::kCreate);
+  Node mug;
+  mug.label = "mug";
+  mug.box = box(1, 1, 0.75, 1.1, 1.1, 0.85);
+  {
+    RevisionWriter writer(store, frame(1));
+    writer.spawn(mug, event(lost3dsg::EventKind::kSpawn, "no live node like it"));
+    writer.commit();
+  }
+  {
+    RevisionWriter writer(store, frame(2));
+    writer.remove(mug.id, event(lost3dsg::EventKind::kRemove, "in view and not detected"));
+    writer.commit();
+  }
+  {
+    RevisionWriter writer(store, frame(3));
+    mug.state = NodeState::kPersistent;
+    writer.update(mug, event(lost3dsg::EventKind::kRecover, "seen again where it was"));
+    writer.commit();
+  }
+  LexicalScorer scorer;
+  QueryEngine engine(store, scorer);
+  const Answer gone = engine.ask("where was the mug at revision 2");
+  ASSERT_EQ(gone.results.size(), 1u);
+  EXPECT_EQ(gone.results[0].state, "removed");
+  ASSERT_TRUE(gone.results[0].removal);
+  EXPECT_EQ(gone.results[0].removal->revision, 2);
+  EXPECT_DOUBLE_EQ(gone.results[0].box.min.x(), 1.0) << "where it was last seen";
+  for (const char* text : {"where was the mug at revision 1", "where is the mug"}) {
+    const Answer live = engine.ask(text);
+    ASSERT_EQ(live.results.size(), 1u) << text;
+    EXPECT_EQ(live.results[0].state, "persistent") << text;
+  }
+}
+
 TEST(QueryPlanner, ChoosesThePrimaryKeyForOldRevisionsAndTheAliveIndexForRecentOnes) {
   testing::TempDir dir;
   Store store = Store::open(dir / "many.db", OpenMode::kCreate);
