@@ -60,6 +60,14 @@ std::vector<float> random_unit(std::size_t dim, unsigned seed) {
   return v;
 }
 
+//! Opening the default word vectors through their index (issue #17: at most 5 ms): two mappings
+//! and the header checks, no table built.
+void BM_OpenWordVectors(benchmark::State& state) {
+  if (vectors_or_skip(state) == nullptr) return;
+  for (auto _ : state) benchmark::DoNotOptimize(WordVectors::load_default());
+}
+BENCHMARK(BM_OpenWordVectors)->Unit(benchmark::kMillisecond);
+
 void BM_FindWord(benchmark::State& state) {
   const WordVectors* vectors = vectors_or_skip(state);
   if (vectors == nullptr) return;
