@@ -12,6 +12,7 @@ namespace lost3dsg::cli {
 
 //! Each adds one subcommand to `app`; its callback stores its exit status in `exit_status`.
 //! A new command: its file, a line here and a line in main.cpp's list.
+void add_bench_command(CLI::App& app, int& exit_status);
 void add_check_command(CLI::App& app, int& exit_status);
 void add_daemon_command(CLI::App& app, int& exit_status);
 void add_draw_command(CLI::App& app, int& exit_status);

@@ -178,6 +178,43 @@ TEST(EvalCli, JsonReportOfALevelOneScenario) {
   EXPECT_EQ(files, 2u);
 }
 
+// #19: `bench` runs its three passes and reports them (figures are never asserted: CI only
+// checks that it runs and says what it measured).
+TEST(BenchCli, ThreePassesOfOneStreamAreReportedAsJsonAndForPeople) {
+  TempDir dir;
+  simulate(dir);
+  auto bench = lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") + " --json");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  const json report = json::parse(bench.out);
+  EXPECT_EQ(report["format"], "lost3dsg.bench/1");
+  const int lines = report["lines"].get<int>();
+  EXPECT_GT(lines, 10);
+  for (const char* pass : {"uncached", "cached"}) {
+    EXPECT_EQ(report[pass]["frames"], lines) << pass << ": every line applied";
+    EXPECT_GT(report[pass]["frames_per_second"].get<double>(), 0) << pass;
+    EXPECT_LE(report[pass]["latency_ms"]["p50"].get<double>(),
+              report[pass]["latency_ms"]["p99"].get<double>())
+        << pass;
+  }
+  EXPECT_EQ(report["baseline"]["frames"], lines);
+  EXPECT_GE(report["rows_per_frame"].get<double>(), 1.0);
+  EXPECT_GT(report["cached_over_baseline"].get<double>(), 0);
+  EXPECT_GT(report["table_bytes"]["observations"].get<int>(), 0);
+  EXPECT_GT(report["peak_rss_kb"].get<int>(), 0);
+  // Its databases were temporary: nothing is left beside the scenario.
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path()))
+    ++files;
+  EXPECT_EQ(files, 2u);
+
+  auto text = lost3dsg("bench --level 1 --seed 2");
+  ASSERT_EQ(text.status, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("cached / baseline:"));
+  EXPECT_THAT(text.out, HasSubstr("level1-seed2"));
+  EXPECT_NE(lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") + " --level 2").status, 0)
+      << "a file or a level, not both";
+}
+
 TEST(EvalCli, ThePaperProfileRunsAndPrintsATable) {
   TempDir dir;
   simulate(dir, "--noise low");
