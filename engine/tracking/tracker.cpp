@@ -37,6 +37,7 @@ Tracker::Tracker(Store& store, const UpdateConfig& config, const SimilarityModel
 
 void Tracker::reload() {
   nodes_.clear();
+  parents_.clear();
   pending_.clear();
   for (NodeIndex& i : index_) i.clear();
   load();
@@ -73,7 +74,7 @@ void Tracker::load() {
         }
       }
     }
-    nodes_.push_back(std::move(tracked));
+    append(std::move(tracked));
   }
   for (std::size_t n = 0; n < nodes_.size(); ++n) {
     nodes_[n].encode(attribute_memo_);
@@ -226,8 +227,13 @@ void Tracker::file(std::size_t n) {
 }
 
 void Tracker::add(Tracked tracked) {
-  nodes_.push_back(std::move(tracked));
+  append(std::move(tracked));
   file(nodes_.size() - 1);
+}
+
+void Tracker::append(Tracked tracked) {
+  if (tracked.node.layer != Layer::kObject) parents_.push_back(nodes_.size());
+  nodes_.push_back(std::move(tracked));
 }
 
 void Tracker::put_map_node(const Node& node, bool is_new) {
@@ -357,8 +363,8 @@ void Tracker::write_aggregates(RevisionWriter& writer, Tracked& tracked, const E
 
 std::vector<Node> Tracker::live_parents() const {
   std::vector<Node> result;
-  for (const Tracked& t : nodes_) {
-    if (live(t) && t.node.layer != Layer::kObject) result.push_back(t.node);
+  for (std::size_t n : parents_) {
+    if (live(nodes_[n])) result.push_back(nodes_[n].node);
   }
   return result;
 }

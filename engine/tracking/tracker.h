@@ -102,6 +102,8 @@ class Tracker {
 
  private:
   void load();
+  //! Appends to nodes_, noting rooms and surfaces in parents_.
+  void append(Tracked tracked);
   Layer layer_of(const Detection& detection) const;
   //! Adds a detection's box to the node's mean box (started again at a new place: a move, or a
   //! centre beyond half a box diagonal from the mean's) and moves the node's box to the mean when
@@ -118,6 +120,7 @@ class Tracker {
   std::unique_ptr<CachedEncoder> encoder_;  // null without a sentence model
   AttributeMemo attribute_memo_;            // labels, colours and materials, encoded
   std::vector<Tracked> nodes_;              // live nodes, and removed ones that may come back
+  std::vector<std::size_t> parents_;        // indices in nodes_ of rooms and surfaces, in order
   std::vector<Pending> pending_;            // detections waiting for confirmation
   NodeIndex index_[3];                      // `nodes_` by place and label, per Layer
 };
