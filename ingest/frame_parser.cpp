@@ -290,12 +290,16 @@ DepthGrid parse_depth(const json& value, const ParseContext& context, std::int64
   DepthGrid grid{static_cast<int>(rows), static_cast<int>(cols), {}};
   grid.data.reserve(data.size());
   for (std::size_t i = 0; i < data.size(); ++i) {
-    if (data[i].is_null()) {
+    const json& value = data[i];
+    if (value.is_null()) {
       grid.data.push_back(0.0f);
       continue;
     }
-    double d = depth.number("data[" + std::to_string(i) + "]", data[i]);
-    if (d < 0) reject(depth.field("data[" + std::to_string(i) + "]"), data[i], "must be >= 0");
+    const double d = value.is_number() ? value.get<double>() : -1;
+    if (!(d >= 0 && std::isfinite(d))) {  // the element's name is made only for its message
+      const std::string name = "data[" + std::to_string(i) + "]";
+      if (depth.number(name, value) < 0) reject(depth.field(name), value, "must be >= 0");
+    }
     grid.data.push_back(static_cast<float>(d));
   }
   return grid;

@@ -217,6 +217,7 @@ INSTANTIATE_TEST_SUITE_P(
         RejectionCase{"DepthWithoutCamera", frame_with(R"(, "depth": {"cols": 1, "rows": 1, "data": [1]})"), "depth", "camera"},
         RejectionCase{"DepthWrongSize", frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]}, "depth": {"cols": 2, "rows": 2, "data": [1]})"), "depth.data", "rows x cols"},
         RejectionCase{"DepthNegative", frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]}, "depth": {"cols": 1, "rows": 1, "data": [-1]})"), "depth.data[0]", ">= 0"},
+        RejectionCase{"DepthNotANumber", frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]}, "depth": {"cols": 3, "rows": 1, "data": [1, null, "2"]})"), "depth.data[2]", "a number"},
         RejectionCase{"DetectionsNotArray", frame_with(R"(, "detections": {})"), "detections", "array"},
         RejectionCase{"DetectionNotObject", frame_with(R"(, "detections": [3])"), "detections[0]", "object"},
         RejectionCase{"NoLabel", frame_with(R"(, "detections": [{"min": [0,0,0], "max": [1,1,1]}])"), "detections[0].label", "required"},
