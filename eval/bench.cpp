@@ -24,30 +24,37 @@ double cpu_seconds() {
   return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
-//! Times one pass: wall and CPU in total, and each line's wall time.
+//! Times one pass line by line: wall and CPU time of each line's processing, in windows.
 class PassClock {
  public:
-  PassClock() : wall_start_(Clock::now()), cpu_start_(cpu_seconds()) {}
+  explicit PassClock(std::int64_t window) : window_(std::max<std::int64_t>(1, window)) {}
 
   template <typename Body>
   void time_line(Body&& body) {
+    const double cpu_start = cpu_seconds();
     const auto start = Clock::now();
     body();
-    latencies_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    cpu_ += cpu_seconds() - cpu_start;
+    latencies_.push_back(1e3 * seconds);
+    window_seconds_ += seconds;
+    if (static_cast<std::int64_t>(latencies_.size()) % window_ == 0) close_window();
   }
 
   IngestPass finish(std::int64_t frames) {
+    if (static_cast<std::int64_t>(latencies_.size()) % window_ != 0) close_window();
     IngestPass pass;
     pass.frames = frames;
-    pass.wall_seconds = std::chrono::duration<double>(Clock::now() - wall_start_).count();
-    pass.cpu_seconds = cpu_seconds() - cpu_start_;
+    pass.windows = std::move(windows_);
+    for (double ms : latencies_) pass.wall_seconds += ms / 1e3;
+    pass.cpu_seconds = cpu_;
     pass.frames_per_second =
         pass.wall_seconds > 0 ? static_cast<double>(frames) / pass.wall_seconds : 0;
     if (!latencies_.empty()) {
       std::sort(latencies_.begin(), latencies_.end());
       const auto at = [&](double share) {
-        const auto index = static_cast<std::size_t>(share * static_cast<double>(latencies_.size() - 1));
-        return latencies_[index];
+        return latencies_[static_cast<std::size_t>(share *
+                                                   static_cast<double>(latencies_.size() - 1))];
       };
       pass.latency_p50_ms = at(0.50);
       pass.latency_p99_ms = at(0.99);
@@ -57,21 +64,90 @@ class PassClock {
   }
 
  private:
+  void close_window() {
+    const auto lines = static_cast<std::int64_t>(latencies_.size());
+    const std::int64_t first = windows_.empty() ? 1 : windows_.back().first_line + window_;
+    const std::int64_t count = lines - first + 1;
+    windows_.push_back(
+        {first, count, window_seconds_ > 0 ? static_cast<double>(count) / window_seconds_ : 0});
+    window_seconds_ = 0;
+  }
+
   using Clock = std::chrono::steady_clock;
-  Clock::time_point wall_start_;
-  double cpu_start_;
+  std::int64_t window_;
+  double cpu_ = 0, window_seconds_ = 0;
   std::vector<double> latencies_;
+  std::vector<Window> windows_;
 };
 
-//! Ingests every line into `store`, as `lost3dsg ingest` does.
-IngestPass ingest_pass(Store& store, const BenchOptions& options) {
+//! The stream's lines as the `replay`th replay (0: as they are): frame seqs and stamps shifted
+//! past those of the replay before. Lines that are no frame stay as they are.
+class Replays {
+ public:
+  explicit Replays(const std::vector<std::string>& lines) : lines_(lines) {
+    double first_stamp = 0, last_stamp = 0;
+    std::int64_t first_seq = 0, last_seq = 0, frames = 0;
+    for (const std::string& line : lines) {
+      const nlohmann::json frame = as_frame(line);
+      if (frame.is_null()) continue;
+      const std::int64_t seq = frame["seq"].get<std::int64_t>();
+      const double stamp = frame["stamp"].get<double>();
+      first_seq = frames == 0 ? seq : std::min(first_seq, seq);
+      last_seq = frames == 0 ? seq : std::max(last_seq, seq);
+      first_stamp = frames == 0 ? stamp : std::min(first_stamp, stamp);
+      last_stamp = frames == 0 ? stamp : std::max(last_stamp, stamp);
+      ++frames;
+    }
+    seq_span_ = last_seq - first_seq + 1;
+    stamp_span_ = frames > 1 ? (last_stamp - first_stamp) * static_cast<double>(frames) /
+                                   static_cast<double>(frames - 1)
+                             : 1.0;
+  }
+
+  std::vector<std::string> replay(int k) const {
+    if (k == 0) return lines_;
+    std::vector<std::string> out;
+    out.reserve(lines_.size());
+    for (const std::string& line : lines_) {
+      nlohmann::json frame = as_frame(line);
+      if (frame.is_null()) {
+        out.push_back(line);
+        continue;
+      }
+      frame["seq"] = frame["seq"].get<std::int64_t>() + k * seq_span_;
+      frame["stamp"] = frame["stamp"].get<double>() + k * stamp_span_;
+      out.push_back(frame.dump());
+    }
+    return out;
+  }
+
+ private:
+  //! The line as JSON when it is a frame with a numeric seq and stamp; null otherwise.
+  static nlohmann::json as_frame(const std::string& line) {
+    nlohmann::json value = nlohmann::json::parse(line, nullptr, false);
+    const bool frame = value.is_object() && value.value("type", "") == "frame" &&
+                       value.contains("seq") && value["seq"].is_number_integer() &&
+                       value.contains("stamp") && value["stamp"].is_number();
+    return frame ? value : nlohmann::json();
+  }
+
+  const std::vector<std::string>& lines_;
+  std::int64_t seq_span_ = 1;
+  double stamp_span_ = 1;
+};
+
+//! Ingests the stream's `replays` into `store`, as `lost3dsg ingest` does.
+IngestPass ingest_pass(Store& store, const BenchOptions& options, const Replays& replays,
+                       int count) {
   SceneUpdater updater(store, options.config);
   StreamIngester ingester(store, updater, IngestOptions{options.name, options.base_dir, false, 0},
                           IngestCallbacks{});
-  PassClock clock;
+  PassClock clock(options.window);
   std::int64_t line_no = 0;
-  for (const std::string& line : options.lines)
-    clock.time_line([&] { ingester.consume(line, line.size(), ++line_no); });
+  for (int k = 0; k < count; ++k) {
+    for (const std::string& line : replays.replay(k))
+      clock.time_line([&] { ingester.consume(line, line.size(), ++line_no); });
+  }
   return clock.finish(ingester.summary().applied);
 }
 
@@ -84,9 +160,8 @@ std::vector<std::string> scene_tables(Database& db) {
       "NOT LIKE 'sqlite_%' AND name <> 'embeddings' ORDER BY name");
   while (stmt.step()) (stmt.column_int(1) ? virtual_tables : tables).push_back(stmt.column_text(0));
   std::erase_if(tables, [&](const std::string& table) {
-    return std::any_of(virtual_tables.begin(), virtual_tables.end(), [&](const std::string& v) {
-      return table.rfind(v + "_", 0) == 0;
-    });
+    return std::any_of(virtual_tables.begin(), virtual_tables.end(),
+                       [&](const std::string& v) { return table.rfind(v + "_", 0) == 0; });
   });
   tables.insert(tables.end(), virtual_tables.begin(), virtual_tables.end());
   return tables;
@@ -141,7 +216,7 @@ double coordinate(const nlohmann::json& object, const char* key, int axis) {
 //! The baseline: the same lines parsed by the same parser, `rows_per_frame` rows of their
 //! detections inserted per line by one prepared statement, one transaction per line.
 IngestPass baseline_pass(const std::filesystem::path& path, const BenchOptions& options,
-                         std::int64_t rows_per_frame) {
+                         const Replays& replays, int count, std::int64_t rows_per_frame) {
   Database db = Database::open(path, Database::Mode::kReadWriteCreate);
   db.exec("PRAGMA journal_mode = WAL");
   db.exec("PRAGMA synchronous = NORMAL");
@@ -152,33 +227,35 @@ IngestPass baseline_pass(const std::filesystem::path& path, const BenchOptions& 
   Statement insert = db.prepare(
       "INSERT INTO rows (line, k, label, description, min_x, min_y, min_z, max_x, max_y, max_z) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
-  PassClock clock;
+  PassClock clock(options.window);
   std::int64_t line_no = 0;
-  for (const std::string& line : options.lines) {
-    ++line_no;
-    clock.time_line([&] {
-      const nlohmann::json parsed = nlohmann::json::parse(line, nullptr, false);
-      static const nlohmann::json kNone = nlohmann::json::array();
-      const nlohmann::json& detections =
-          parsed.is_object() && parsed.contains("detections") ? parsed["detections"] : kNone;
-      Transaction transaction(db);
-      for (std::int64_t k = 0; k < rows_per_frame; ++k) {
-        insert.bind(1, line_no).bind(2, k);
-        if (detections.is_array() && !detections.empty()) {
-          const nlohmann::json& d = detections[static_cast<std::size_t>(k) % detections.size()];
-          insert.bind(3, text_member(d, "label")).bind(4, text_member(d, "description"));
-          for (int axis = 0; axis < 3; ++axis) {
-            insert.bind(5 + axis, coordinate(d, "min", axis));
-            insert.bind(8 + axis, coordinate(d, "max", axis));
+  for (int k = 0; k < count; ++k) {
+    for (const std::string& line : replays.replay(k)) {
+      ++line_no;
+      clock.time_line([&] {
+        const nlohmann::json parsed = nlohmann::json::parse(line, nullptr, false);
+        static const nlohmann::json kNone = nlohmann::json::array();
+        const nlohmann::json& detections =
+            parsed.is_object() && parsed.contains("detections") ? parsed["detections"] : kNone;
+        Transaction transaction(db);
+        for (std::int64_t k = 0; k < rows_per_frame; ++k) {
+          insert.bind(1, line_no).bind(2, k);
+          if (detections.is_array() && !detections.empty()) {
+            const nlohmann::json& d = detections[static_cast<std::size_t>(k) % detections.size()];
+            insert.bind(3, text_member(d, "label")).bind(4, text_member(d, "description"));
+            for (int axis = 0; axis < 3; ++axis) {
+              insert.bind(5 + axis, coordinate(d, "min", axis));
+              insert.bind(8 + axis, coordinate(d, "max", axis));
+            }
+          } else {
+            for (int column = 3; column <= 10; ++column) insert.bind_null(column);
           }
-        } else {
-          for (int column = 3; column <= 10; ++column) insert.bind_null(column);
+          insert.run();
+          insert.reset();
         }
-        insert.run();
-        insert.reset();
-      }
-      transaction.commit();
-    });
+        transaction.commit();
+      });
+    }
   }
   return clock.finish(line_no);
 }
@@ -190,12 +267,19 @@ std::int64_t peak_rss_kb() {
 }
 
 nlohmann::json pass_json(const IngestPass& pass) {
-  return {{"frames", pass.frames},
-          {"wall_seconds", pass.wall_seconds},
-          {"cpu_seconds", pass.cpu_seconds},
-          {"frames_per_second", pass.frames_per_second},
-          {"latency_ms", {{"p50", pass.latency_p50_ms}, {"p99", pass.latency_p99_ms},
-                          {"max", pass.latency_max_ms}}}};
+  nlohmann::json windows = nlohmann::json::array();
+  for (const Window& w : pass.windows)
+    windows.push_back({{"first_line", w.first_line},
+                       {"lines", w.lines},
+                       {"frames_per_second", w.frames_per_second}});
+  return {
+      {"frames", pass.frames},
+      {"windows", windows},
+      {"wall_seconds", pass.wall_seconds},
+      {"cpu_seconds", pass.cpu_seconds},
+      {"frames_per_second", pass.frames_per_second},
+      {"latency_ms",
+       {{"p50", pass.latency_p50_ms}, {"p99", pass.latency_p99_ms}, {"max", pass.latency_max_ms}}}};
 }
 
 }  // namespace
@@ -204,12 +288,14 @@ BenchReport run_bench(const BenchOptions& options) {
   BenchReport report;
   report.name = options.name;
   report.lines = static_cast<std::int64_t>(options.lines.size());
+  report.repeat = std::max(1, options.repeat);
+  const Replays replays(options.lines);
   TempDir dir;
   const std::filesystem::path uncached_db = dir.path() / "uncached.db";
   const std::filesystem::path cached_db = dir.path() / "cached.db";
   {
     Store store = Store::open(uncached_db, OpenMode::kCreate);
-    report.uncached = ingest_pass(store, options);
+    report.uncached = ingest_pass(store, options, replays, 1);
   }
   {
     Store store = Store::open(cached_db, OpenMode::kCreate);
@@ -217,7 +303,7 @@ BenchReport run_bench(const BenchOptions& options) {
     attach.bind(1, uncached_db.string()).run();
     store.db().exec("INSERT INTO embeddings SELECT * FROM filled.embeddings");
     store.db().exec("DETACH filled");
-    report.cached = ingest_pass(store, options);
+    report.cached = ingest_pass(store, options, replays, report.repeat);
     Database& db = store.db();
     db.exec("PRAGMA wal_checkpoint(TRUNCATE)");
     const std::int64_t frames = std::max<std::int64_t>(report.cached.frames, 1);
@@ -238,9 +324,8 @@ BenchReport run_bench(const BenchOptions& options) {
     }
     report.bytes_per_frame = static_cast<double>(scene_bytes) / static_cast<double>(frames);
   }
-  report.baseline =
-      baseline_pass(dir.path() / "baseline.db", options,
-                    std::max<std::int64_t>(1, std::llround(report.rows_per_frame)));
+  report.baseline = baseline_pass(dir.path() / "baseline.db", options, replays, report.repeat,
+                                  std::max<std::int64_t>(1, std::llround(report.rows_per_frame)));
   report.cached_over_baseline =
       report.baseline.frames_per_second > 0
           ? report.cached.frames_per_second / report.baseline.frames_per_second
@@ -253,6 +338,7 @@ nlohmann::json to_json(const BenchReport& report) {
   return {{"format", "lost3dsg.bench/1"},
           {"stream", report.name},
           {"lines", report.lines},
+          {"repeat", report.repeat},
           {"uncached", pass_json(report.uncached)},
           {"cached", pass_json(report.cached)},
           {"baseline", pass_json(report.baseline)},
@@ -268,31 +354,50 @@ nlohmann::json to_json(const BenchReport& report) {
 std::string to_text(const BenchReport& report) {
   std::string out;
   char line[256];
-  std::snprintf(line, sizeof line, "bench: %s, %lld lines, %lld live objects at the end\n",
-                report.name.c_str(), static_cast<long long>(report.lines),
+  std::snprintf(line, sizeof line, "bench: %s, %lld lines x %d, %lld live objects at the end\n",
+                report.name.c_str(), static_cast<long long>(report.lines), report.repeat,
                 static_cast<long long>(report.live_objects));
   out += line;
   out += "pass      frames   wall s    cpu s  frames/s   p50 ms   p99 ms   max ms\n";
-  for (const auto& [name, pass] : {std::pair<const char*, const IngestPass&>{"uncached", report.uncached},
-                                  {"cached", report.cached},
-                                  {"baseline", report.baseline}}) {
+  for (const auto& [name, pass] :
+       {std::pair<const char*, const IngestPass&>{"uncached", report.uncached},
+        {"cached", report.cached},
+        {"baseline", report.baseline}}) {
     std::snprintf(line, sizeof line, "%-8s %7lld %8.2f %8.2f %9.0f %8.3f %8.3f %8.3f\n", name,
                   static_cast<long long>(pass.frames), pass.wall_seconds, pass.cpu_seconds,
                   pass.frames_per_second, pass.latency_p50_ms, pass.latency_p99_ms,
                   pass.latency_max_ms);
     out += line;
   }
-  std::snprintf(line, sizeof line,
-                "cached / baseline: %.2f (the baseline parses each line and inserts %lld rows, "
-                "one transaction per line)\n",
-                report.cached_over_baseline,
-                static_cast<long long>(std::max<std::int64_t>(1, std::llround(report.rows_per_frame))));
+  std::snprintf(
+      line, sizeof line,
+      "cached / baseline: %.2f (the baseline parses each line and inserts %lld rows, "
+      "one transaction per line)\n",
+      report.cached_over_baseline,
+      static_cast<long long>(std::max<std::int64_t>(1, std::llround(report.rows_per_frame))));
   out += line;
-  std::snprintf(line, sizeof line,
-                "database: %.1f MB, %.0f B per frame without the embedding cache; peak RSS %.0f MB\n",
-                static_cast<double>(report.database_bytes) / 1e6, report.bytes_per_frame,
-                static_cast<double>(report.peak_rss_kb) / 1024.0);
+  std::snprintf(
+      line, sizeof line,
+      "database: %.1f MB, %.0f B per frame without the embedding cache; peak RSS %.0f MB\n",
+      static_cast<double>(report.database_bytes) / 1e6, report.bytes_per_frame,
+      static_cast<double>(report.peak_rss_kb) / 1024.0);
   out += line;
+  const std::vector<Window>& windows = report.cached.windows;
+  if (windows.size() > 1) {
+    // The last window may be short; the flatness reading compares full ones.
+    const Window& first = windows.front();
+    const Window& last = windows.back().lines == first.lines || windows.size() < 3
+                             ? windows.back()
+                             : windows[windows.size() - 2];
+    std::snprintf(
+        line, sizeof line,
+        "cached over the run: %zu windows of %lld lines; first %.0f frames/s, last full "
+        "%.0f frames/s (%.2f of the first)\n",
+        windows.size(), static_cast<long long>(first.lines), first.frames_per_second,
+        last.frames_per_second,
+        first.frames_per_second > 0 ? last.frames_per_second / first.frames_per_second : 0);
+    out += line;
+  }
   std::vector<std::pair<std::int64_t, std::string>> largest;
   for (const auto& [name, bytes] : report.table_bytes) largest.emplace_back(bytes, name);
   std::sort(largest.rbegin(), largest.rend());
@@ -306,6 +411,23 @@ std::string to_text(const BenchReport& report) {
     out += "\n";
   }
   return out;
+}
+
+Chart throughput_chart(const BenchReport& report) {
+  Chart chart;
+  chart.title = report.name + " x " + std::to_string(report.repeat) + ": cached ingest";
+  chart.x_label = "line";
+  chart.y_label = "frames per second";
+  Series series;
+  series.name = "cached, per window of lines";
+  double top = 0;
+  for (const Window& w : report.cached.windows) {
+    series.points.emplace_back(static_cast<double>(w.first_line), w.frames_per_second);
+    top = std::max(top, w.frames_per_second);
+  }
+  chart.y_max = top > 0 ? 1.25 * top : 1;
+  chart.series.push_back(std::move(series));
+  return chart;
 }
 
 }  // namespace lost3dsg::sim

@@ -183,20 +183,29 @@ TEST(EvalCli, JsonReportOfALevelOneScenario) {
 TEST(BenchCli, ThreePassesOfOneStreamAreReportedAsJsonAndForPeople) {
   TempDir dir;
   simulate(dir);
-  auto bench = lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") + " --json");
+  auto bench = lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") +
+                        " --json --repeat 2 --window 20");
   ASSERT_EQ(bench.status, 0) << bench.err;
   const json report = json::parse(bench.out);
   EXPECT_EQ(report["format"], "lost3dsg.bench/1");
   const int lines = report["lines"].get<int>();
   EXPECT_GT(lines, 10);
+  EXPECT_EQ(report["uncached"]["frames"], lines) << "every line applied, once";
+  // The replay's frames are new frames (seqs shifted), its map line the same map: unchanged.
+  EXPECT_EQ(report["cached"]["frames"], 2 * lines - 1);
+  int windowed = 0;
+  for (const json& window : report["cached"]["windows"]) {
+    EXPECT_LE(window["lines"].get<int>(), 20);
+    windowed += window["lines"].get<int>();
+  }
+  EXPECT_EQ(windowed, 2 * lines) << "the windows cover every line once";
   for (const char* pass : {"uncached", "cached"}) {
-    EXPECT_EQ(report[pass]["frames"], lines) << pass << ": every line applied";
     EXPECT_GT(report[pass]["frames_per_second"].get<double>(), 0) << pass;
     EXPECT_LE(report[pass]["latency_ms"]["p50"].get<double>(),
               report[pass]["latency_ms"]["p99"].get<double>())
         << pass;
   }
-  EXPECT_EQ(report["baseline"]["frames"], lines);
+  EXPECT_EQ(report["baseline"]["frames"], 2 * lines);
   EXPECT_GE(report["rows_per_frame"].get<double>(), 1.0);
   EXPECT_GT(report["cached_over_baseline"].get<double>(), 0);
   EXPECT_GT(report["table_bytes"]["observations"].get<int>(), 0);
