@@ -183,8 +183,8 @@ TEST(EvalCli, JsonReportOfALevelOneScenario) {
 TEST(BenchCli, ThreePassesOfOneStreamAreReportedAsJsonAndForPeople) {
   TempDir dir;
   simulate(dir);
-  auto bench = lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") +
-                        " --json --repeat 2 --window 20");
+  auto bench =
+      lost3dsg("bench --frames " + quoted(dir / "frames.jsonl") + " --json --repeat 2 --window 20");
   ASSERT_EQ(bench.status, 0) << bench.err;
   const json report = json::parse(bench.out);
   EXPECT_EQ(report["format"], "lost3dsg.bench/1");
