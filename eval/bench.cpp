@@ -185,18 +185,6 @@ std::vector<std::string> cache_objects(Database& db) {
   return out;
 }
 
-//! Bytes per table and index; empty when this SQLite has no dbstat table.
-std::map<std::string, std::int64_t> table_bytes(Database& db) {
-  std::map<std::string, std::int64_t> out;
-  try {
-    auto stmt = db.prepare("SELECT name, sum(pgsize) FROM dbstat GROUP BY name");
-    while (stmt.step()) out[stmt.column_text(0)] = stmt.column_int(1);
-  } catch (const SqliteError&) {
-    out.clear();
-  }
-  return out;
-}
-
 // The baseline reads what it inserts leniently: it measures SQLite, not validation.
 std::string text_member(const nlohmann::json& object, const char* key) {
   if (!object.is_object()) return {};
@@ -314,7 +302,7 @@ BenchReport run_bench(const BenchOptions& options) {
     live.step();
     report.live_objects = live.column_int(0);
     report.database_bytes = store.file_bytes();
-    report.table_bytes = table_bytes(db);
+    for (const auto& [name, space] : store.space_by_table()) report.table_bytes[name] = space.pages;
     std::int64_t scene_bytes = report.database_bytes;
     if (!report.table_bytes.empty()) {
       const std::vector<std::string> cache = cache_objects(db);
