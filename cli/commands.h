@@ -14,6 +14,7 @@ namespace lost3dsg::cli {
 //! A new command: its file, a line here and a line in main.cpp's list.
 void add_bench_command(CLI::App& app, int& exit_status);
 void add_check_command(CLI::App& app, int& exit_status);
+void add_compact_command(CLI::App& app, int& exit_status);
 void add_daemon_command(CLI::App& app, int& exit_status);
 void add_draw_command(CLI::App& app, int& exit_status);
 void add_embed_command(CLI::App& app, int& exit_status);

@@ -44,6 +44,34 @@ class ExportCli : public ::testing::Test {
   std::string db_ = (dir_ / "scene.db").string();
 };
 
+// #19: `compact` strips the texts of old detections and changes no revision's scene: every
+// revision exports the same, provenance included, and the file stays sound.
+TEST_F(ExportCli, CompactionLeavesTheSceneOfEveryRevisionAsItWas) {
+  const std::int64_t head = exported("--format json")["revision"].get<std::int64_t>();
+  ASSERT_GT(head, 3);
+  const auto every_revision = [&] {
+    std::vector<std::string> out;
+    for (std::int64_t r = 1; r <= head; ++r)
+      out.push_back(
+          exported("--format json --provenance --at-revision " + std::to_string(r)).dump());
+    return out;
+  };
+  const std::vector<std::string> before = every_revision();
+  const auto compact = run_lost3dsg("compact " + testing::quoted(db_) + " --keep-observations 4s");
+  ASSERT_EQ(compact.status, 0) << compact.err;
+  EXPECT_THAT(compact.err, HasSubstr("stripped of their texts"));
+  EXPECT_EQ(every_revision(), before);
+  const auto check = run_lost3dsg("check " + testing::quoted(db_));
+  EXPECT_EQ(check.status, 0) << check.out << check.err;
+
+  const auto nothing = run_lost3dsg("compact " + testing::quoted(db_) + " --keep-observations 2w");
+  EXPECT_EQ(nothing.status, 0);
+  EXPECT_THAT(nothing.err, HasSubstr("nothing to compact"));
+  const auto typo = run_lost3dsg("compact " + testing::quoted(db_) + " --keep-observations 30x");
+  EXPECT_EQ(typo.status, 1);
+  EXPECT_THAT(typo.err, HasSubstr("'30x' is no duration"));
+}
+
 TEST_F(ExportCli, ThePlannerJsonOfTheExampleValidatesAndHoldsEveryObject) {
   const testing::SchemaValidator schema(json::parse(
       testing::read_file(std::string(LOST3DSG_SOURCE_DIR) + "/docs/planner.schema.json")));

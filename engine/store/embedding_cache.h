@@ -1,6 +1,7 @@
 // engine/store/embedding_cache.h: sentence embeddings cached in the database by (model, text).
-// Contract: a text is embedded by the model once, ever (per database); vectors of different
-// models never mix (the model id is part of the key). Writes join the caller's transaction.
+// Contract: a text is embedded by the model once per database, until `lost3dsg compact` drops it
+// from the cache (engine/store/compaction.h); vectors of different models never mix (the model id
+// is part of the key). Writes join the caller's transaction.
 #pragma once
 
 #include <cstdint>
