@@ -3,14 +3,18 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <stdexcept>
+#include <thread>
 #include <unsupported/Eigen/SpecialFunctions>
 
 #include "engine/base/data_dir.h"
@@ -668,19 +672,59 @@ std::vector<std::vector<float>> MiniLm::embed(std::span<const std::string> texts
   // no padding, tiles widened once per pass; the bound keeps a pass's activations at a few MiB.
   // (Measured: a frame of 10 descriptions takes as long this way as one call per text, since the
   // time is in the per-token multiply-adds; padding to the longest text would only add tokens.)
+  // A batch of several texts is cut into at least two passes, which run at once on two cores when
+  // there are: a frame's descriptions are one batch. The passes depend on the batch alone, never
+  // on the machine or on timing, so a batch always gives the same vectors.
   constexpr size_t kRowsPerPass = 256;
   const auto max_tokens = static_cast<size_t>(model_->max_positions);
   std::vector<std::vector<int32_t>> ids;
   ids.reserve(texts.size());
-  for (const std::string& text : texts) ids.push_back(model_->tokenizer.encode(text, max_tokens));
-  std::vector<std::vector<float>> vectors(texts.size());
+  size_t total = 0;
+  for (const std::string& text : texts) {
+    ids.push_back(model_->tokenizer.encode(text, max_tokens));
+    total += ids.back().size();
+  }
+  const size_t bound = std::min(kRowsPerPass, std::max<size_t>(1, (total + 1) / 2));
+  std::vector<std::pair<size_t, size_t>> passes;  // [first, last) of `ids`
   for (size_t first = 0; first < ids.size();) {
     size_t last = first + 1, rows = ids[first].size();
-    while (last < ids.size() && rows + ids[last].size() <= kRowsPerPass) rows += ids[last++].size();
-    model_->forward(std::span(ids).subspan(first, last - first),
-                    std::span(vectors).subspan(first, last - first));
+    while (last < ids.size() && rows + ids[last].size() <= bound) rows += ids[last++].size();
+    passes.emplace_back(first, last);
     first = last;
   }
+  std::vector<std::vector<float>> vectors(texts.size());
+  const auto run = [&](const std::pair<size_t, size_t>& pass) {
+    model_->forward(std::span(ids).subspan(pass.first, pass.second - pass.first),
+                    std::span(vectors).subspan(pass.first, pass.second - pass.first));
+  };
+  const size_t threads =
+      std::min<size_t>(passes.size(), std::max(1u, std::thread::hardware_concurrency()));
+  if (threads <= 1) {
+    for (const auto& pass : passes) run(pass);
+    return vectors;
+  }
+  // Each worker takes the next pass; the first error stops the others' next passes and is thrown.
+  std::atomic<size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    while (true) {
+      const size_t i = next.fetch_add(1);
+      if (i >= passes.size()) return;
+      try {
+        run(passes[i]);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = passes.size();
+      }
+    }
+  };
+  std::vector<std::thread> workers;
+  for (size_t t = 1; t < threads; ++t) workers.emplace_back(work);
+  work();
+  for (std::thread& worker : workers) worker.join();
+  if (error) std::rethrow_exception(error);
   return vectors;
 }
 

@@ -33,8 +33,9 @@ void convert_minilm_onnx(const std::filesystem::path& onnx_model_dir,
 //! tokenisation, 6 post-LayerNorm transformer layers, mean pooling over the tokens, L2
 //! normalisation. Texts longer than 512 tokens are truncated (their first 510 pieces count).
 //! The weights stay 4-bit in the memory-mapped file and are dequantised per call, tile by tile.
-//! embed() is const in effect and safe to call from several threads at once; each call runs on
-//! the calling thread only.
+//! embed() is const in effect and safe to call from several threads at once; a call of several
+//! texts runs its passes on up to as many threads as the machine has cores (and joins them before
+//! it returns); a call of one text runs on the calling thread only.
 class MiniLm final : public SentenceEncoder {
  public:
   //! Memory-maps a file written by convert_minilm_onnx. Checks the magic, version, size, tensor

@@ -390,6 +390,26 @@ TEST_F(MiniLmTest, BatchGivesTheSameVectorsAsOneByOne) {
   EXPECT_TRUE(model_->embed(std::vector<std::string>{}).empty());
 }
 
+// A batch runs its passes on several threads when there are cores for them: the passes depend
+// on the batch alone, so the vectors are the same bit for bit, call after call, and in order.
+TEST_F(MiniLmTest, ABatchOnSeveralThreadsGivesTheSameVectorsEveryTime) {
+  std::vector<std::string> texts;
+  for (int i = 0; i < 40; ++i)
+    texts.push_back("a " + std::to_string(i) + " cm long wooden ruler with a chipped end");
+  const auto first = model_->embed(texts);
+  for (int call = 0; call < 3; ++call) {
+    const auto again = model_->embed(texts);
+    ASSERT_EQ(again.size(), first.size());
+    for (size_t i = 0; i < texts.size(); ++i)
+      EXPECT_EQ(first_bit_difference(again[i], first[i]), -1) << i;
+  }
+  // Every vector is its own text's: near what it embeds to alone.
+  for (size_t i : {size_t{0}, size_t{17}, size_t{39}}) {
+    const auto single = embed_one(texts[i]);
+    for (size_t d = 0; d < single.size(); ++d) EXPECT_NEAR(first[i][d], single[d], 1e-5) << i;
+  }
+}
+
 TEST_F(MiniLmTest, LongTextIsTruncatedTo512Tokens) {
   std::string kept, longer;
   for (int i = 0; i < 510; ++i) kept += "apple ";
