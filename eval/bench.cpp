@@ -226,10 +226,10 @@ IngestPass baseline_pass(const std::filesystem::path& path, const BenchOptions& 
         const nlohmann::json& detections =
             parsed.is_object() && parsed.contains("detections") ? parsed["detections"] : kNone;
         Transaction transaction(db);
-        for (std::int64_t k = 0; k < rows_per_frame; ++k) {
-          insert.bind(1, line_no).bind(2, k);
+        for (std::int64_t row = 0; row < rows_per_frame; ++row) {
+          insert.bind(1, line_no).bind(2, row);
           if (detections.is_array() && !detections.empty()) {
-            const nlohmann::json& d = detections[static_cast<std::size_t>(k) % detections.size()];
+            const nlohmann::json& d = detections[static_cast<std::size_t>(row) % detections.size()];
             insert.bind(3, text_member(d, "label")).bind(4, text_member(d, "description"));
             for (int axis = 0; axis < 3; ++axis) {
               insert.bind(5 + axis, coordinate(d, "min", axis));
