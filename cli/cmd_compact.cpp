@@ -1,8 +1,6 @@
 // lost3dsg compact DB --keep-observations DURATION: strips the detections' texts of sightings
 // older than the retention and gives the space back (engine/store/compaction.h).
-#include <cmath>
 #include <cstdio>
-#include <stdexcept>
 
 #include "cli/commands.h"
 #include "cli/options.h"
@@ -19,33 +17,8 @@ struct CompactArgs {
   WaitOptions wait;
 };
 
-//! "30d", "12h", "90m", "45s", "2w", "1.5h": a non-negative number and its unit.
-double parse_duration(const std::string& text) {
-  static constexpr std::pair<char, double> kUnits[] = {
-      {'s', 1}, {'m', 60}, {'h', 3600}, {'d', 86400}, {'w', 604800}};
-  const auto refuse = [&] {
-    return std::runtime_error("--keep-observations: '" + text +
-                              "' is no duration (a number and s, m, h, d or w: 30d)");
-  };
-  if (text.size() < 2) throw refuse();
-  for (const auto& [unit, seconds] : kUnits) {
-    if (text.back() != unit) continue;
-    const std::string number = text.substr(0, text.size() - 1);
-    std::size_t used = 0;
-    double value = 0;
-    try {
-      value = std::stod(number, &used);
-    } catch (const std::exception&) {
-      throw refuse();
-    }
-    if (used != number.size() || !std::isfinite(value) || value < 0) throw refuse();
-    return value * seconds;
-  }
-  throw refuse();
-}
-
 int run_compact(const CompactArgs& args) {
-  const double keep = parse_duration(args.keep);
+  const double keep = parse_duration(args.keep, "--keep-observations");
   Store store =
       Store::open(args.db, OpenMode::kExisting, args.wait.writer_wait("compact", args.db));
   const std::int64_t before = store.file_bytes();

@@ -19,6 +19,8 @@ struct DaemonArgs {
   std::string base_dir;
   std::string sync = "normal";
   double progress = 10;
+  std::string keep_observations;
+  std::string compact_every = "1h";
   WaitOptions wait;
   ProfileOptions profile;
 };
@@ -44,6 +46,10 @@ int run_daemon_command(const DaemonArgs& args) {
                          ? std::filesystem::current_path()
                          : std::filesystem::path(args.input).parent_path();
   options.progress_interval = args.progress;
+  if (!args.keep_observations.empty()) {
+    options.keep_observations = parse_duration(args.keep_observations, "--keep-observations");
+    options.compact_interval = parse_duration(args.compact_every, "--compact-every");
+  }
 
   UpdateConfig config = args.profile.load();
   Store store = Store::open(args.db, OpenMode::kCreate, args.wait.writer_wait("daemon", args.db));
@@ -88,6 +94,13 @@ void add_daemon_command(CLI::App& app, int& exit_status) {
                    "seconds between progress lines on standard error (0: on SIGUSR1 only)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  auto* keep = command->add_option(
+      "--keep-observations", args->keep_observations,
+      "compact observations older than this (30d, 12h) at the start, every --compact-every and "
+      "at the end, as `lost3dsg compact` does without its VACUUM");
+  command
+      ->add_option("--compact-every", args->compact_every, "time between compactions (default 1h)")
+      ->needs(keep);
   args->wait.add_to(*command);
   args->profile.add_to(*command);
   command->callback([args, command, &exit_status] {

@@ -1,5 +1,9 @@
 #include "cli/options.h"
 
+#include <cmath>
+#include <stdexcept>
+#include <utility>
+
 #include <cstdio>
 #include <stdexcept>
 
@@ -13,6 +17,30 @@ void ProfileOptions::add_to(CLI::App& command) {
 }
 
 UpdateConfig ProfileOptions::load() const { return UpdateConfig::load(profile, config_file); }
+
+double parse_duration(const std::string& text, const std::string& option) {
+  static constexpr std::pair<char, double> kUnits[] = {
+      {'s', 1}, {'m', 60}, {'h', 3600}, {'d', 86400}, {'w', 604800}};
+  const auto refuse = [&] {
+    return std::runtime_error(option + ": '" + text +
+                              "' is no duration (a number and s, m, h, d or w: 30d)");
+  };
+  if (text.size() < 2) throw refuse();
+  for (const auto& [unit, seconds] : kUnits) {
+    if (text.back() != unit) continue;
+    const std::string number = text.substr(0, text.size() - 1);
+    std::size_t used = 0;
+    double value = 0;
+    try {
+      value = std::stod(number, &used);
+    } catch (const std::exception&) {
+      throw refuse();
+    }
+    if (used != number.size() || !std::isfinite(value) || value < 0) throw refuse();
+    return value * seconds;
+  }
+  throw refuse();
+}
 
 void WaitOptions::add_to(CLI::App& command) {
   command

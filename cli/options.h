@@ -12,6 +12,10 @@
 
 namespace lost3dsg::cli {
 
+//! "30d", "12h", "90m", "45s", "2w", "1.5h" (a non-negative number and its unit) in seconds.
+//! Throws std::runtime_error naming `option` and the text otherwise.
+double parse_duration(const std::string& text, const std::string& option);
+
 //! --profile NAME and --config FILE.
 struct ProfileOptions {
   std::string profile = "default";

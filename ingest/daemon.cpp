@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "engine/store/compaction.h"
 #include "ingest/line_splitter.h"
 
 namespace lost3dsg {
@@ -371,6 +372,17 @@ IngestSummary run_daemon(Store& store, SceneUpdater& updater, const DaemonOption
     last_report = now;
     applied_at_last_report = ingester.summary().applied;
   };
+  auto last_compaction = start;
+  const auto compact = [&] {
+    if (!options.keep_observations) return;
+    const Compaction done = compact_observations(store, *options.keep_observations);
+    last_compaction = Clock::now();
+    if (done.observations > 0 || done.cached_texts > 0)
+      log("compact: " + std::to_string(done.observations) + " observations through revision " +
+          std::to_string(done.through_revision.value_or(0)) + " stripped of their texts, " +
+          std::to_string(done.cached_texts) + " texts dropped from the embedding cache");
+  };
+  compact();
   bool stop = false, more = true;
   while (!stop) {
     std::vector<pollfd> fds{{signals.fd(), POLLIN, 0}};
@@ -387,8 +399,12 @@ IngestSummary run_daemon(Store& store, SceneUpdater& updater, const DaemonOption
          Clock::now() - last_report >= std::chrono::duration<double>(options.progress_interval))) {
       report();
     }
+    if (options.keep_observations &&
+        Clock::now() - last_compaction >= std::chrono::duration<double>(options.compact_interval))
+      compact();
     if (result == ReadResult::kEnded) break;
   }
+  compact();
   report();
   IngestSummary summary = ingester.summary();
   summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();

@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "ingest/ingest.h"
@@ -26,6 +27,11 @@ struct DaemonOptions {
   std::filesystem::path base_dir;  //!< depth image paths are relative to it
   double progress_interval = 10;   //!< seconds between progress lines; 0: on SIGUSR1 only
   double poll_interval = 0.2;      //!< how often a followed file is checked for growth
+  //! Compacts the observations older than this many seconds (engine/store/compaction.h) at the
+  //! start, every `compact_interval` seconds and at the end, between two lines; none: never.
+  //! `lost3dsg compact` cannot run beside a daemon, which holds the writer lock for months.
+  std::optional<double> keep_observations;
+  double compact_interval = 3600;
 };
 
 struct DaemonCallbacks {

@@ -178,6 +178,32 @@ TEST(Daemon, ReportsProgressOnSigusr1AndEndsWithStandardInput) {
   EXPECT_EQ(export_text(piped), s.uninterrupted);
 }
 
+// #19: a daemon runs for months holding the writer lock, so it compacts by itself: the old
+// observations lose their texts (here at its end), and the scene is the same as without.
+TEST(Daemon, CompactsOldObservationsItselfAndTheSceneStaysTheSame) {
+  Stream s;
+  const auto db = s.dir / "scene.db";
+  const auto result = run_lost3dsg("daemon " + quoted(db) + " --input - --keep-observations 5s < " +
+                                   quoted(s.dir / "frames.jsonl"));
+  ASSERT_EQ(result.status, 0) << result.err;
+  EXPECT_THAT(result.err, HasSubstr("stripped of their texts"));
+  EXPECT_GT(query_int(db,
+                      "SELECT count(*) FROM observations WHERE description IS NULL AND "
+                      "decision <> 'pending'"),
+            0);
+  EXPECT_EQ(query_int(db,
+                      "SELECT count(*) FROM observations o JOIN revisions r ON r.rev = o.rev "
+                      "WHERE o.description IS NULL AND r.stamp >= (SELECT max(stamp) - 5 "
+                      "FROM revisions)"),
+            0)
+      << "the last 5 s are kept whole";
+  EXPECT_EQ(export_text(db), s.uninterrupted);
+  const auto typo = run_lost3dsg("daemon " + quoted(s.dir / "other.db") +
+                                 " --input - --keep-observations 5 < /dev/null");
+  EXPECT_EQ(typo.status, 1);
+  EXPECT_THAT(typo.err, HasSubstr("--keep-observations: '5' is no duration"));
+}
+
 TEST(Daemon, ReadsANamedPipeWhoseWritersComeAndGo) {
   Stream s;
   const auto db = s.dir / "scene.db", fifo = s.dir / "frames.fifo";
