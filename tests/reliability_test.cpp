@@ -103,8 +103,12 @@ TEST(Reliability, KilledAtRandomAndRestartedTheDaemonEndsInTheUninterruptedScene
     kills_mid_stream += applied < frames;
     if (applied == frames) break;  // the rest of the kills would hit an idle daemon
   }
-  // The last run, to the end of the stream.
+  // The last run, to the end of the stream. It is stopped only once it runs: a SIGTERM before its
+  // main() (the kills may have left nothing to apply) ends any program by the signal.
   const pid_t pid = start_daemon(args, "/dev/null", dir / "err");
+  ASSERT_TRUE(testing::eventually([&] {
+    return testing::read_file(dir / "err").find("(pid " + std::to_string(pid)) != std::string::npos;
+  }));
   for (int i = 0; i < 6000 && query_int(db, kFrameRevisions) < frames; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
