@@ -150,19 +150,23 @@ void RevisionWriter::set_moved_to(std::int64_t node_id, std::optional<std::int64
   stmt.bind(1, moved_to).bind(2, node_id).run();
 }
 
-void RevisionWriter::set_box_mean(std::int64_t node_id, const Box& mean, int samples) {
+void RevisionWriter::set_sightings(std::int64_t node_id, std::int64_t first, std::int64_t last,
+                                   const Box& mean, int samples) {
+  if (samples <= 0) {  // no mean: none is read back either
+    auto stmt = store_.db().prepare_cached(
+        "UPDATE nodes SET first_seen_rev = ?1, last_seen_rev = ?2, mean_min_x = NULL, mean_min_y "
+        "= NULL, mean_min_z = NULL, mean_max_x = NULL, mean_max_y = NULL, mean_max_z = NULL, "
+        "mean_samples = 0 WHERE id = ?3");
+    stmt.bind(1, first).bind(2, last).bind(3, node_id).run();
+    return;
+  }
   auto stmt = store_.db().prepare_cached(
-      "UPDATE nodes SET mean_min_x = ?1, mean_min_y = ?2, mean_min_z = ?3, mean_max_x = ?4, "
-      "mean_max_y = ?5, mean_max_z = ?6, mean_samples = ?7 WHERE id = ?8");
-  bind_box(stmt, 1, mean);
-  stmt.bind(7, samples).bind(8, node_id).run();
-}
-
-void RevisionWriter::set_seen_revisions(std::int64_t node_id, std::int64_t first,
-                                        std::int64_t last) {
-  auto stmt = store_.db().prepare_cached(
-      "UPDATE nodes SET first_seen_rev = ?1, last_seen_rev = ?2 WHERE id = ?3");
-  stmt.bind(1, first).bind(2, last).bind(3, node_id).run();
+      "UPDATE nodes SET first_seen_rev = ?1, last_seen_rev = ?2, mean_min_x = ?3, mean_min_y = ?4, "
+      "mean_min_z = ?5, mean_max_x = ?6, mean_max_y = ?7, mean_max_z = ?8, mean_samples = ?9 "
+      "WHERE id = ?10");
+  stmt.bind(1, first).bind(2, last);
+  bind_box(stmt, 3, mean);
+  stmt.bind(9, samples).bind(10, node_id).run();
 }
 
 void RevisionWriter::set_embedding(std::int64_t node_id, const std::string& model,

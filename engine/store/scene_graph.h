@@ -108,10 +108,11 @@ class RevisionWriter {
   void set_misses(std::int64_t node_id, int misses);
   //! Stores the live node that may be this node moved, or none (no new version).
   void set_moved_to(std::int64_t node_id, std::optional<std::int64_t> moved_to);
-  //! Stores the node's running mean box and its number of detections (no new version).
-  void set_box_mean(std::int64_t node_id, const Box& mean, int samples);
-  //! Stores the revisions of the node's first and last detections (no new version).
-  void set_seen_revisions(std::int64_t node_id, std::int64_t first, std::int64_t last);
+  //! Stores the revisions of the node's first and last detections and its running mean box of
+  //! `samples` detections, none when `samples` is 0 (no new version). One statement: it follows
+  //! every detection.
+  void set_sightings(std::int64_t node_id, std::int64_t first, std::int64_t last, const Box& mean,
+                     int samples);
   //! Stores the node's aggregated description embedding (no new version).
   void set_embedding(std::int64_t node_id, const std::string& model, std::int64_t count,
                      std::span<const float> unit_vector);

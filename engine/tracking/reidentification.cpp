@@ -101,11 +101,11 @@ void Reidentification::merge_moved(RevisionWriter& writer, std::size_t index, st
   old.node.box = twin.node.box;
   old.box_mean = twin.box_mean;
   old.box_samples = twin.box_samples;
-  writer.set_box_mean(old.node.id, old.box_mean, old.box_samples);
   old.node.state = NodeState::kPersistent;
   old.node.last_seen_seq = twin.node.last_seen_seq;
   old.last_seen_rev = twin.last_seen_rev;
-  writer.set_seen_revisions(old.node.id, old.first_seen_rev, old.last_seen_rev);
+  writer.set_sightings(old.node.id, old.first_seen_rev, old.last_seen_rev, old.box_mean,
+                       old.box_samples);
   old.node.observations += twin.node.observations;
   if (!twin.description.empty() && old.description.size() == twin.description.size()) {
     const auto n = static_cast<float>(old.description_count),

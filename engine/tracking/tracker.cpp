@@ -351,10 +351,8 @@ void Tracker::write_aggregates(RevisionWriter& writer, Tracked& tracked, const E
                                const Decision* decision) {
   const Detection& d = e.detection;
   writer.vote(tracked.node.id, voted_label(e, decision), d.color, d.material);
-  writer.set_seen_revisions(tracked.node.id, tracked.first_seen_rev, tracked.last_seen_rev);
-  if (tracked.box_samples > 0) {
-    writer.set_box_mean(tracked.node.id, tracked.box_mean, tracked.box_samples);
-  }
+  writer.set_sightings(tracked.node.id, tracked.first_seen_rev, tracked.last_seen_rev,
+                       tracked.box_mean, tracked.box_samples);
   if (!e.description.empty() && encoder_) {
     writer.set_embedding(tracked.node.id, encoder_->model_id(), tracked.description_count,
                          tracked.description);

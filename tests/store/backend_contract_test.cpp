@@ -380,8 +380,7 @@ TEST_P(BackendContract, NodeEvidenceRoundTrips) {
   commit(frame(2), [&](RevisionWriter& writer) {
     writer.set_misses(a.id, 3);
     writer.set_moved_to(a.id, b.id);
-    writer.set_box_mean(a.id, box(1, 2, 3, 4, 5, 6), 7);
-    writer.set_seen_revisions(a.id, 1, 2);
+    writer.set_sightings(a.id, 1, 2, box(1, 2, 3, 4, 5, 6), 7);
     writer.set_embedding(a.id, "model-x", 4, unit);
     writer.vote(a.id, "mug", "red", std::nullopt);
     writer.vote(a.id, "mug", std::nullopt, "ceramic");
