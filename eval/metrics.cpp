@@ -4,6 +4,7 @@
 #include <optional>
 #include <set>
 #include <stdexcept>
+#include <tuple>
 
 namespace lost3dsg::sim {
 
@@ -104,8 +105,15 @@ class Judge {
     return best;
   }
 
-  //! The node's truth object index, -1 for a phantom.
-  int truth_of(const NodeSnapshot& node) const { return majority_of(node).truth; }
+  //! The node's truth object index, -1 for a phantom. Remembered per node and provenance: a
+  //! node's provenance grows a little per frame and every metric asks about every frame.
+  int truth_of(const NodeSnapshot& node) const {
+    if (node.provenance.empty()) return -1;
+    const auto key = std::make_tuple(node.id, node.provenance.size(), node.provenance.back());
+    auto it = truths_.find(key);
+    if (it == truths_.end()) it = truths_.emplace(key, majority_of(node).truth).first;
+    return it->second;
+  }
 
   //! The first detection's seq of `object`, if it was ever detected.
   std::optional<std::int64_t> first_detection(int object) const {
@@ -197,6 +205,8 @@ class Judge {
   const Truth& truth_;
   const RunRecord& run_;
   std::map<int, std::int64_t> first_detected_;  // truth index -> first seq with a detection
+  mutable std::map<std::tuple<std::int64_t, std::size_t, std::pair<std::int64_t, int>>, int>
+      truths_;
 };
 
 // The live snapshot right after the last frame with seq < `seq` (nullptr when none).
@@ -383,6 +393,13 @@ Purity measure_purity(const RunRecord& run, const Judge& judge) {
   return purity;
 }
 
+// Whether a live node of `object`'s truth is within kPositionTolerance of `place` in `scene`.
+bool noded_at(const Judge& judge, const SceneSnapshot& scene, int object, const Box& place) {
+  for (const NodeSnapshot* node : judge.nodes_of(scene, object))
+    if ((node->box.center() - place.center()).norm() <= kPositionTolerance) return true;
+  return false;
+}
+
 // Whether a live node of `object`'s truth is at its place right after its first detection's
 // frame or one of the next kFoundWithinFrames - 1 frames.
 bool found_in_time(const RunRecord& run, const Judge& judge, int object, std::int64_t first) {
@@ -392,10 +409,27 @@ bool found_in_time(const RunRecord& run, const Judge& judge, int object, std::in
     const std::map<int, Box> present = judge.present_at(it->first);
     auto place = present.find(object);
     if (place == present.end()) return false;
-    for (const NodeSnapshot* node : judge.nodes_of(it->second, object))
-      if ((node->box.center() - place->second.center()).norm() <= kPositionTolerance) return true;
+    if (noded_at(judge, it->second, object, place->second)) return true;
   }
   return false;
+}
+
+Count count_kept_while_occluded(const Truth& truth, const RunRecord& run, const Judge& judge) {
+  Count kept;
+  for (const TruthEvent& event : truth.events) {
+    if (!event.occluded_seqs) continue;
+    const int object = truth.find(event.id);
+    for (std::int64_t seq : *event.occluded_seqs) {
+      auto after = run.live.find(seq);
+      const SceneSnapshot* before = scene_before(run, seq);
+      if (seq <= event.seq || after == run.live.end() || !before ||
+          !noded_at(judge, *before, object, event.box))
+        continue;
+      ++kept.total;
+      kept.hit += noded_at(judge, after->second, object, event.box);
+    }
+  }
+  return kept;
 }
 
 Count count_found_in_time(const Truth& truth, const RunRecord& run, const Judge& judge) {
@@ -428,6 +462,7 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
   report.false_deletions += count_false_deletions(truth, run, judge);
   report.identity_purity = measure_purity(run, judge);
   report.found_within_3_frames = count_found_in_time(truth, run, judge);
+  report.kept_while_occluded = count_kept_while_occluded(truth, run, judge);
 
   report.final = judge.score(end, end_seq, Judge::Layers::kAll);
   report.final_objects = judge.score(end, end_seq, Judge::Layers::kObjects);
@@ -455,6 +490,7 @@ json to_json(const Report& report, const Truth& truth) {
               {"false_deletions", report.false_deletions},
               {"identity_purity", purity_json(report.identity_purity)},
               {"found_within_3_frames", count_json(report.found_within_3_frames)},
+              {"kept_while_occluded", count_json(report.kept_while_occluded)},
               {"final", score_json(report.final)},
               {"final_objects", score_json(report.final_objects)}};
   json history = json::array();

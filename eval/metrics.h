@@ -22,6 +22,9 @@
 //   is the node's truth; phantoms are left out. Reported over the nodes with at least
 //   kPurityMinObservations observations: the minimum, the pooled share and the count below
 //   kPurityTarget. A node that flip-flops between two look-alikes is right by F1 and impure here.
+// - kept_while_occluded (beyond the contract, issue #19): of the frames at which an object stood
+//   where it was, inside the frustum but hidden (TruthEvent::occluded_seqs) and had a live node
+//   of its truth at its place just before, how many still have one right after.
 // - found_within_3_frames (beyond the contract, issue #19): of the object-layer truths ever
 //   detected, how many have a live node of their truth at their place in one of the scenes
 //   after their first detection's frame and the two frames after it.
@@ -108,6 +111,7 @@ struct Report {
   int false_deletions = 0;
   Purity identity_purity;
   Count found_within_3_frames;
+  Count kept_while_occluded;
   Score final, final_objects;
   std::vector<std::pair<std::int64_t, Score>> history;  //!< by sampled seq
   double history_f1 = 1;                                //!< mean of history's f1

@@ -687,6 +687,7 @@ class Generator {
       e.present = true;
     }
     event.in_view_seqs.emplace();
+    if (event.kind != EventKind::kRemove) event.occluded_seqs.emplace();
     // The entity's previous event stops collecting views: its place is no longer current.
     std::erase_if(open_, [&](const Open& open) { return open.entity == change.entity; });
     truth_.events.push_back(std::move(event));
@@ -719,8 +720,12 @@ class Generator {
     for (const Open& open : open_) {
       TruthEvent& event = truth_.events[open.event];
       const int self = event.kind == EventKind::kRemove ? -1 : open.entity;
-      if (visible_fraction(world_, cam.camera, event.box, self) >= min_visible)
+      const Sighting place = sighting(world_, cam.camera, event.box, self);
+      if (place.visible >= min_visible) {
         event.in_view_seqs->push_back(seq);
+      } else if (event.occluded_seqs && place.in_frustum >= min_visible) {
+        event.occluded_seqs->push_back(seq);  // in the picture, hidden: not detected
+      }
     }
 
     ordered_json line = {{"type", "frame"},

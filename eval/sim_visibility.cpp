@@ -117,7 +117,7 @@ std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector
   return project_from(camera, camera.world_T_camera.inverse(), world_P);
 }
 
-double visible_fraction(const World& world, const Camera& camera, const Box& target, int self) {
+Sighting sighting(const World& world, const Camera& camera, const Box& target, int self) {
   static constexpr double kFractions[] = {0.15, 0.5, 0.85};
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
   const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
@@ -130,7 +130,7 @@ double visible_fraction(const World& world, const Camera& camera, const Box& tar
         if (project_from(camera, camera_T_world, point)) in_frustum.push_back(point);
       }
   constexpr int kSamples = 27;
-  if (in_frustum.empty()) return 0;
+  if (in_frustum.empty()) return {};
   const std::vector<const Box*> occluders = occluders_between(world, eye, target, self);
   int seen = 0;
   for (const Eigen::Vector3d& point : in_frustum) {
@@ -141,7 +141,7 @@ double visible_fraction(const World& world, const Camera& camera, const Box& tar
     });
     seen += hidden ? 0 : 1;
   }
-  return static_cast<double>(seen) / kSamples;
+  return {static_cast<double>(in_frustum.size()) / kSamples, static_cast<double>(seen) / kSamples};
 }
 
 DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,

@@ -23,10 +23,21 @@ Camera look_at(const Eigen::Vector3d& world_P_eye, const Eigen::Vector3d& world_
 //! the camera, inside the image and within [near, far].
 std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector3d& world_P);
 
-//! Fraction (0..1) of sample points spread through `target` that the camera sees: inside the
-//! frustum and range and not hidden behind a wall, surface or present object. Entity `self`
-//! (the target's own entity, -1 for none) never hides its own points.
-double visible_fraction(const World& world, const Camera& camera, const Box& target, int self);
+//! How much of a box a camera takes in, as fractions (0..1) of sample points spread through it.
+struct Sighting {
+  double in_frustum = 0;  //!< inside the frustum and range
+  double visible = 0;     //!< of those, not hidden behind a wall, surface or present object
+};
+
+//! The sighting of `target`. Entity `self` (the target's own entity, -1 for none) never hides
+//! its own points.
+Sighting sighting(const World& world, const Camera& camera, const Box& target, int self);
+
+//! sighting(...).visible: the fraction the simulator's detector needs (min_visible).
+inline double visible_fraction(const World& world, const Camera& camera, const Box& target,
+                               int self) {
+  return sighting(world, camera, target, self).visible;
+}
 
 //! Renders a rows x cols depth grid by casting one ray through each cell's centre against the
 //! walls, entities and room shell; cells farther than `max_depth` read 0 (nothing measured).

@@ -158,6 +158,20 @@ std::int64_t seq_value(const LocatedJson& doc, const json& value, const std::str
   return value.get<std::int64_t>();
 }
 
+// The optional array of seqs `key` of `item`, ascending.
+std::optional<std::vector<std::int64_t>> seqs_field(const LocatedJson& doc, const json& item,
+                                                    const std::string& where, const char* key) {
+  if (!item.contains(key)) return std::nullopt;
+  const json& seqs = item[key];
+  const std::string path = where + "." + key;
+  if (!seqs.is_array()) doc.fail(path, "expected an array", &seqs);
+  std::vector<std::int64_t> values;
+  for (std::size_t k = 0; k < seqs.size(); ++k)
+    values.push_back(seq_value(doc, seqs[k], path + "[" + std::to_string(k) + "]"));
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
 nlohmann::ordered_json box_json(const Box& box) {
   return {{"min", {box.min.x(), box.min.y(), box.min.z()}},
           {"max", {box.max.x(), box.max.y(), box.max.z()}}};
@@ -229,15 +243,8 @@ TruthEvent truth_event(const LocatedJson& doc, const json& item, const std::stri
     if ((event.box.max.array() < event.box.min.array()).any())
       doc.fail(where + ".max", "must be >= min in every component", &item["max"]);
   }
-  if (item.contains("in_view_seqs")) {
-    const json& seqs = item["in_view_seqs"];
-    if (!seqs.is_array()) doc.fail(where + ".in_view_seqs", "expected an array", &seqs);
-    std::vector<std::int64_t> values;
-    for (std::size_t k = 0; k < seqs.size(); ++k)
-      values.push_back(seq_value(doc, seqs[k], where + ".in_view_seqs[" + std::to_string(k) + "]"));
-    std::sort(values.begin(), values.end());
-    event.in_view_seqs = std::move(values);
-  }
+  event.in_view_seqs = seqs_field(doc, item, where, "in_view_seqs");
+  event.occluded_seqs = seqs_field(doc, item, where, "occluded_seqs");
   if (item.contains("witnessed")) {
     if (!item["witnessed"].is_boolean())
       doc.fail(where + ".witnessed", "expected true or false", &item["witnessed"]);
@@ -352,6 +359,7 @@ std::string format_truth(const Truth& truth) {
     }
     if (e.witnessed) item["witnessed"] = *e.witnessed;
     if (e.in_view_seqs) item["in_view_seqs"] = *e.in_view_seqs;
+    if (e.occluded_seqs) item["occluded_seqs"] = *e.occluded_seqs;
     out += (i ? ",\n  " : "\n  ") + item.dump();
   }
   out += "]}\n";

@@ -5,7 +5,10 @@
 // (the new box of a place or move, the last box of a remove) was in view: inside the camera's
 // frustum and range and not occluded (docs/evaluation.md's "in view at least once after the
 // event"). A truth file without it is still valid; eval then judges visibility from the frames'
-// cameras and depth grids (visibility.h, place_in_view). Also optional, for people:
+// cameras and depth grids (visibility.h, place_in_view). Places and moves also get
+// "occluded_seqs": the frames of the same span at which the object was inside the frustum and
+// range but hidden, so not detected (the "kept while occluded" metric; without it that metric
+// counts nothing). Also optional, for people:
 // objects' "color", "material", "description" and events' "witnessed" (the change itself
 // happened in view). Unknown fields are ignored.
 #pragma once
@@ -42,6 +45,7 @@ struct TruthEvent {
   Box box;  //!< place and move: the new box; remove: the object's last box (filled on reading)
   std::optional<std::vector<std::int64_t>> in_view_seqs;  //!< ascending; see the file comment
   std::optional<bool> witnessed;
+  std::optional<std::vector<std::int64_t>> occluded_seqs;  //!< ascending; see the file comment
 };
 
 struct Truth {

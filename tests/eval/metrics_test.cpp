@@ -24,10 +24,10 @@ Truth two_cups() {
   Truth t;
   t.scenario = "hand";
   t.objects = {{"cup-1", "cup", false, "", "", ""}, {"cup-2", "cup", false, "", "", ""}};
-  t.events = {{0, EventKind::kPlace, "cup-1", at(1, 1), std::vector<std::int64_t>{0}, {}},
-              {0, EventKind::kPlace, "cup-2", at(3, 1), std::vector<std::int64_t>{0}, {}},
-              {2, EventKind::kMove, "cup-1", at(2, 2), std::vector<std::int64_t>{2, 3}, {}},
-              {4, EventKind::kRemove, "cup-2", at(3, 1), std::vector<std::int64_t>{4}, {}}};
+  t.events = {{0, EventKind::kPlace, "cup-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}},
+              {0, EventKind::kPlace, "cup-2", at(3, 1), std::vector<std::int64_t>{0}, {}, {}},
+              {2, EventKind::kMove, "cup-1", at(2, 2), std::vector<std::int64_t>{2, 3}, {}, {}},
+              {4, EventKind::kRemove, "cup-2", at(3, 1), std::vector<std::int64_t>{4}, {}, {}}};
   return t;
 }
 
@@ -155,8 +155,8 @@ Truth two_apples() {
   t.scenario = "apples";
   t.objects = {{"apple-1", "apple", false, "red", "organic", "a red apple with a leaf on the stem"},
                {"apple-2", "apple", false, "red", "organic", "a red apple with a bite taken out"}};
-  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}},
-              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}}};
+  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}},
+              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}, {}}};
   return t;
 }
 
@@ -212,6 +212,18 @@ TEST(Metrics, ObjectsAreFoundWhenANodeIsAtTheirPlaceWithinThreeFrames) {
   const Count found = evaluate(two_cups(), late).found_within_3_frames;
   EXPECT_EQ(found.hit, 1);
   EXPECT_EQ(found.total, 2);
+}
+
+TEST(Metrics, AnObjectHiddenWhereItStandsIsKeptWhenItsNodeSurvivesTheFrame) {
+  Truth truth = two_cups();
+  truth.events[1].occluded_seqs = std::vector<std::int64_t>{1, 2, 3};  // cup-2, hidden
+  EXPECT_EQ(evaluate(truth, ideal()).kept_while_occluded.hit, 3);
+  EXPECT_EQ(evaluate(truth, ideal()).kept_while_occluded.total, 3);
+  RunRecord pruned = ideal();
+  pruned.live[2].nodes.pop_back();  // cup-2's node is gone at seq 2, back at seq 3
+  const Count kept = evaluate(truth, pruned).kept_while_occluded;
+  EXPECT_EQ(kept.hit, 1);    // seq 1; seq 3 had no node just before, so it is not judged
+  EXPECT_EQ(kept.total, 2);  // seqs 1 and 2
 }
 
 TEST(Metrics, SampleSeqsAreEvenAndEndAtTheLast) {

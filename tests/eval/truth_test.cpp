@@ -2,6 +2,8 @@
 // and the value.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "eval/scenario.h"
 #include "eval/truth.h"
 
@@ -51,7 +53,12 @@ TEST(Truth, RoundTripsThroughTheWriter) {
   for (std::size_t i = 0; i < read.events.size(); ++i) {
     EXPECT_EQ(read.events[i].box, written.events[i].box);
     EXPECT_EQ(read.events[i].in_view_seqs, written.events[i].in_view_seqs);
+    EXPECT_EQ(read.events[i].occluded_seqs, written.events[i].occluded_seqs);
   }
+  // A level-2 day hides objects behind others: the simulator records it.
+  EXPECT_TRUE(std::any_of(read.events.begin(), read.events.end(), [](const TruthEvent& e) {
+    return e.occluded_seqs && !e.occluded_seqs->empty();
+  }));
 }
 
 TEST(Truth, ErrorsNameLineFieldAndValue) {
