@@ -14,7 +14,7 @@ AbsenceRule frustum_absence(Tracker& tracker, Reidentification& reidentification
     for (std::size_t n : tracker.in_camera_range(*frame.camera)) {
       Tracked& t = tracker.nodes()[n];
       if (!Tracker::live(t) || seen[n] || t.node.name) continue;
-      const Visibility visibility = tracker.visibility_in(t.node.box, frame);
+      const Visibility visibility = tracker.visibility_in(tracker.resting_box(t), frame);
       if (!in_view(visibility)) continue;  // out of view or hidden: no evidence either way
       // Depth that passes through its place says more than a missed detection alone.
       t.misses += visibility == Visibility::kSeenThrough ? rule.seen_through_misses : 1;

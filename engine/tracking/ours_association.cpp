@@ -11,6 +11,11 @@ namespace lost3dsg {
 
 namespace {
 
+// A node whose place was seen without it (removed, or uncertain: its place is doubtful) is the
+// better explanation of a far sighting of its look: a look-alike believed at its place would
+// have to have moved unobserved.
+bool seen_gone(const Tracked& t) { return t.node.state != NodeState::kPersistent; }
+
 struct Candidate {
   std::size_t node;
   LsfComponents components;
@@ -169,10 +174,11 @@ void FrameAssociation::pair_up(bool near_only) {
     for (const Candidate& c : candidates_[d]) {
       if ((near_only && !c.near) || taken_[c.node]) continue;
       const double semantic = c.components.total.value_or(0.0);
+      const double far_lead = seen_gone(nodes_[c.node]) ? match_.move_ambiguity_margin : 0.0;
       utility[d][column_of_[c.node]] =
           c.node == yielded_[d] ? semantic + match_.move_ambiguity_margin
           : c.near              ? 1.0 + semantic + rule_.spatial_weight * c.closeness
-                                : semantic;
+                                : semantic + far_lead;
     }
   }
   const std::vector<std::optional<std::size_t>> assigned = assign_one_to_one(utility);
@@ -222,12 +228,15 @@ void FrameAssociation::decide(std::size_t d) {
     decision.kind = was_lost ? Decision::Kind::kRecover : Decision::Kind::kUpdate;
     return;
   }
-  // A far match moves the node only when no other free node is about as similar: with a
-  // look-alike around, the detection is a new node and the matched node's place is doubtful.
+  // A far match moves the node only when no other free node of the same standing (seen gone
+  // or believed in place) is about as similar: with a look-alike around, the detection is a
+  // new node and the matched node's place is doubtful.
   const double bar =
       std::max(rule_.tau_move, *chosen.components.total - match_.move_ambiguity_margin);
   for (const Candidate& other : candidates_[d]) {
-    if (other.node != n && !taken_[other.node] && other.components.total.value_or(0.0) >= bar) {
+    const bool outranked = seen_gone(nodes_[n]) && !seen_gone(nodes_[other.node]);
+    if (other.node != n && !taken_[other.node] && !outranked &&
+        other.components.total.value_or(0.0) >= bar) {
       decision.ambiguous_move = true;
       decision.best_other = nodes_[other.node].node.id;
     }

@@ -177,6 +177,19 @@ Visibility Tracker::visibility_in(const Box& box, const Frame& frame) const {
   return visibility_of(box, *frame.camera, depth, visibility_rule(config_.view));
 }
 
+Box Tracker::resting_box(const Tracked& tracked) const {
+  const Node& node = tracked.node;
+  if (node.layer != Layer::kObject || !node.parent_id) return node.box;
+  for (std::size_t p : parents_) {
+    const Node& parent = nodes_[p].node;
+    if (parent.id != *node.parent_id) continue;
+    if (parent.layer != Layer::kSupport) return node.box;
+    const Eigen::Vector3d lift(0, 0, parent.box.max.z() - node.box.min.z());
+    return Box{node.box.min + lift, node.box.max + lift};
+  }
+  return node.box;
+}
+
 bool Tracker::needs_confirmation(const Detection& detection) const {
   return detection.confidence && *detection.confidence < config_.confirmation.below_confidence;
 }

@@ -62,6 +62,11 @@ class Tracker {
   std::vector<std::size_t> in_camera_range(const Camera& camera) const;
   //! The box's visibility in a frame with a camera, by the config's view options.
   Visibility visibility_in(const Box& box, const Frame& frame) const;
+  //! The box of an object as it rests on its parent surface: moved up or down so that its
+  //! bottom is the surface's top (the hierarchy put it there within
+  //! support_height_tolerance); other nodes' boxes as they are. A detector's box floats
+  //! centimetres off; depth meeting a thin object under a floating box must not read as empty.
+  Box resting_box(const Tracked& tracked) const;
 
   //! Whether an unmatched detection waits for a second sighting before it becomes a node.
   bool needs_confirmation(const Detection& detection) const;

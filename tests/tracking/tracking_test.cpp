@@ -112,6 +112,13 @@ class Scenario {
     }
     return ids;
   }
+  //! The live node labelled `label` whose box centre is within 0.1 m of `at`; -1 if none.
+  std::int64_t node_at(const std::string& label, const Eigen::Vector3d& at) {
+    for (const Node& node : SceneReader(store_).live_nodes()) {
+      if (node.label == label && (node.box.center() - at).norm() < 0.1) return node.id;
+    }
+    return -1;
+  }
   Store& store() { return store_; }
 
  private:
@@ -278,6 +285,26 @@ TEST_F(TrackingTest, AnObjectMovedAfterItsPlaceWasSeenEmptyKeepsItsId) {
   auto [paper_id, paper_away, paper_found] = run("paper");
   ASSERT_EQ(paper_found.size(), 1u);
   EXPECT_NE(paper_found[0], paper_id) << "the paper never recovers a node";
+}
+
+TEST_F(TrackingTest, AnObjectSeenGoneExplainsAFarSightingBeforeALookAlikeThatNeverLeft) {
+  auto run = [](const std::string& profile) {
+    Scenario s(profile);
+    const Eigen::Vector3d aside(0, 3, 0.5);  // out of both cameras' view
+    s.frame(Mode::kExploration, camera_looking(1), {mug(kHere), mug(aside)});
+    const std::vector<std::int64_t> both = s.live("mug");
+    const std::int64_t moved = s.node_at("mug", kHere);
+    for (int i = 0; i < 3; ++i) s.frame(Mode::kTracking, camera_looking(1), {});
+    // The same look far away: the mug whose place was seen empty, not its twin that never left.
+    s.frame(Mode::kTracking, camera_looking(-1), {mug(kThere)});
+    return std::tuple(both, moved, s.live("mug"), s.node_at("mug", kThere));
+  };
+  auto [both, moved, after, at_there] = run("default");
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(after, both) << "no new node";
+  EXPECT_EQ(at_there, moved) << "the removed mug is back, with its id";
+  auto [paper_both, paper_moved, paper_after, paper_there] = run("paper");
+  EXPECT_NE(paper_there, paper_moved) << "the paper never recovers a node";
 }
 
 TEST_F(TrackingTest, AMovedObjectFirstSeenByAFailedVlmCallGetsItsIdBackWhenDescribed) {
