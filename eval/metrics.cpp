@@ -400,8 +400,8 @@ bool noded_at(const Judge& judge, const SceneSnapshot& scene, int object, const 
   return false;
 }
 
-// Whether a live node of `object`'s truth is at its place right after its first detection's
-// frame or one of the next kFoundWithinFrames - 1 frames.
+// Whether a live node of `object`'s truth is at its place right after frame `first` (its first
+// detection's, or its first clear view's) or one of the next kFoundWithinFrames - 1 frames.
 bool found_in_time(const RunRecord& run, const Judge& judge, int object, std::int64_t first) {
   int frames = 0;
   for (auto it = run.live.lower_bound(first); it != run.live.end() && frames < kFoundWithinFrames;
@@ -444,6 +444,17 @@ Count count_found_in_time(const Truth& truth, const RunRecord& run, const Judge&
   return found;
 }
 
+Count count_found_from_clear_view(const Truth& truth, const RunRecord& run, const Judge& judge) {
+  Count found;
+  for (const TruthEvent& event : truth.events) {
+    const int object = truth.find(event.id);
+    if (!event.clear_seq || truth.objects[object].support) continue;
+    ++found.total;
+    found.hit += found_in_time(run, judge, object, *event.clear_seq);
+  }
+  return found;
+}
+
 }  // namespace
 
 Report evaluate(const Truth& truth, const RunRecord& run) {
@@ -462,6 +473,7 @@ Report evaluate(const Truth& truth, const RunRecord& run) {
   report.false_deletions += count_false_deletions(truth, run, judge);
   report.identity_purity = measure_purity(run, judge);
   report.found_within_3_frames = count_found_in_time(truth, run, judge);
+  report.found_within_3_clear = count_found_from_clear_view(truth, run, judge);
   report.kept_while_occluded = count_kept_while_occluded(truth, run, judge);
 
   report.final = judge.score(end, end_seq, Judge::Layers::kAll);
@@ -490,6 +502,7 @@ json to_json(const Report& report, const Truth& truth) {
               {"false_deletions", report.false_deletions},
               {"identity_purity", purity_json(report.identity_purity)},
               {"found_within_3_frames", count_json(report.found_within_3_frames)},
+              {"found_within_3_clear", count_json(report.found_within_3_clear)},
               {"kept_while_occluded", count_json(report.kept_while_occluded)},
               {"final", score_json(report.final)},
               {"final_objects", score_json(report.final_objects)}};

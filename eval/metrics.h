@@ -27,7 +27,9 @@
 //   of its truth at its place just before, how many still have one right after.
 // - found_within_3_frames (beyond the contract, issue #19): of the object-layer truths ever
 //   detected, how many have a live node of their truth at their place in one of the scenes
-//   after their first detection's frame and the two frames after it.
+//   after their first detection's frame and the two frames after it. found_within_3_clear: the
+//   same from the first clear view of each placed object (TruthEvent::clear_seq), the issue's
+//   wording; a detection from a glimpse waits for its confirmation, a clear view need not.
 #pragma once
 
 #include <cstdint>
@@ -110,7 +112,7 @@ struct Report {
   Count detections, support_detections, deletions, updates, updates_same_id;
   int false_deletions = 0;
   Purity identity_purity;
-  Count found_within_3_frames;
+  Count found_within_3_frames, found_within_3_clear;
   Count kept_while_occluded;
   Score final, final_objects;
   std::vector<std::pair<std::int64_t, Score>> history;  //!< by sampled seq

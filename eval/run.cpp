@@ -170,6 +170,7 @@ void print_run(std::ostream& out, const RunOutput& run, const std::string& profi
   out << "  " << std::setw(20) << "false deletions" << r.false_deletions
       << " (an unmoved object lost its last node)\n";
   row("found in 3 frames", r.found_within_3_frames);
+  row("found in 3 (clear)", r.found_within_3_clear);
   row("kept while occluded", r.kept_while_occluded);
   const Purity& purity = r.identity_purity;
   out << "  " << std::setw(20) << "identity purity"

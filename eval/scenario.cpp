@@ -721,6 +721,8 @@ class Generator {
       TruthEvent& event = truth_.events[open.event];
       const int self = event.kind == EventKind::kRemove ? -1 : open.entity;
       const Sighting place = sighting(world_, cam.camera, event.box, self);
+      if (event.kind == EventKind::kPlace && !event.clear_seq && place.visible >= kClearView)
+        event.clear_seq = seq;
       if (place.visible >= min_visible) {
         event.in_view_seqs->push_back(seq);
       } else if (event.occluded_seqs && place.in_frustum >= min_visible) {

@@ -245,6 +245,8 @@ TruthEvent truth_event(const LocatedJson& doc, const json& item, const std::stri
   }
   event.in_view_seqs = seqs_field(doc, item, where, "in_view_seqs");
   event.occluded_seqs = seqs_field(doc, item, where, "occluded_seqs");
+  if (item.contains("clear_seq"))
+    event.clear_seq = seq_value(doc, item["clear_seq"], where + ".clear_seq");
   if (item.contains("witnessed")) {
     if (!item["witnessed"].is_boolean())
       doc.fail(where + ".witnessed", "expected true or false", &item["witnessed"]);
@@ -360,6 +362,7 @@ std::string format_truth(const Truth& truth) {
     if (e.witnessed) item["witnessed"] = *e.witnessed;
     if (e.in_view_seqs) item["in_view_seqs"] = *e.in_view_seqs;
     if (e.occluded_seqs) item["occluded_seqs"] = *e.occluded_seqs;
+    if (e.clear_seq) item["clear_seq"] = *e.clear_seq;
     out += (i ? ",\n  " : "\n  ") + item.dump();
   }
   out += "]}\n";

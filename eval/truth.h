@@ -8,7 +8,9 @@
 // cameras and depth grids (visibility.h, place_in_view). Places and moves also get
 // "occluded_seqs": the frames of the same span at which the object was inside the frustum and
 // range but hidden, so not detected (the "kept while occluded" metric; without it that metric
-// counts nothing). Also optional, for people:
+// counts nothing). Places get "clear_seq": the first frame of that span at which the object was
+// in clear view (kClearView of its sample points seen), when it was ever. Also optional, for
+// people:
 // objects' "color", "material", "description" and events' "witnessed" (the change itself
 // happened in view). Unknown fields are ignored.
 #pragma once
@@ -27,6 +29,7 @@
 namespace lost3dsg::sim {
 
 inline constexpr const char* kTruthFormat = "lost3dsg.truth/1";
+inline constexpr double kClearView = 0.9;  //!< visible fraction of a clear view (clear_seq)
 
 struct TruthObject {
   std::string id;
@@ -46,6 +49,7 @@ struct TruthEvent {
   std::optional<std::vector<std::int64_t>> in_view_seqs;  //!< ascending; see the file comment
   std::optional<bool> witnessed;
   std::optional<std::vector<std::int64_t>> occluded_seqs;  //!< ascending; see the file comment
+  std::optional<std::int64_t> clear_seq;                   //!< places only; see the file comment
 };
 
 struct Truth {

@@ -24,10 +24,10 @@ Truth two_cups() {
   Truth t;
   t.scenario = "hand";
   t.objects = {{"cup-1", "cup", false, "", "", ""}, {"cup-2", "cup", false, "", "", ""}};
-  t.events = {{0, EventKind::kPlace, "cup-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}},
-              {0, EventKind::kPlace, "cup-2", at(3, 1), std::vector<std::int64_t>{0}, {}, {}},
-              {2, EventKind::kMove, "cup-1", at(2, 2), std::vector<std::int64_t>{2, 3}, {}, {}},
-              {4, EventKind::kRemove, "cup-2", at(3, 1), std::vector<std::int64_t>{4}, {}, {}}};
+  t.events = {{0, EventKind::kPlace, "cup-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}, {}},
+              {0, EventKind::kPlace, "cup-2", at(3, 1), std::vector<std::int64_t>{0}, {}, {}, {}},
+              {2, EventKind::kMove, "cup-1", at(2, 2), std::vector<std::int64_t>{2, 3}, {}, {}, {}},
+              {4, EventKind::kRemove, "cup-2", at(3, 1), std::vector<std::int64_t>{4}, {}, {}, {}}};
   return t;
 }
 
@@ -155,8 +155,8 @@ Truth two_apples() {
   t.scenario = "apples";
   t.objects = {{"apple-1", "apple", false, "red", "organic", "a red apple with a leaf on the stem"},
                {"apple-2", "apple", false, "red", "organic", "a red apple with a bite taken out"}};
-  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}},
-              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}, {}}};
+  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}, {}},
+              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}, {}, {}}};
   return t;
 }
 
@@ -212,6 +212,21 @@ TEST(Metrics, ObjectsAreFoundWhenANodeIsAtTheirPlaceWithinThreeFrames) {
   const Count found = evaluate(two_cups(), late).found_within_3_frames;
   EXPECT_EQ(found.hit, 1);
   EXPECT_EQ(found.total, 2);
+}
+
+TEST(Metrics, FromAClearViewAnObjectIsJudgedFromThatFrameNotFromAGlimpse) {
+  Truth truth = two_cups();
+  RunRecord late = ideal();
+  // cup-2 was glimpsed at seq 0 and got its node at seq 3; it was in clear view from seq 2.
+  for (std::int64_t seq = 0; seq <= 2; ++seq) late.live[seq].nodes.pop_back();
+  EXPECT_EQ(evaluate(truth, late).found_within_3_clear.total, 0) << "no clear_seq: not judged";
+  truth.events[1].clear_seq = 2;
+  const Report r = evaluate(truth, late);
+  EXPECT_EQ(r.found_within_3_frames.hit, 1) << "from the glimpse: late";
+  EXPECT_EQ(r.found_within_3_clear.hit, 1) << "from the clear view: in time";
+  EXPECT_EQ(r.found_within_3_clear.total, 1);
+  truth.events[1].clear_seq = 0;
+  EXPECT_EQ(evaluate(truth, late).found_within_3_clear.hit, 0);
 }
 
 TEST(Metrics, AnObjectHiddenWhereItStandsIsKeptWhenItsNodeSurvivesTheFrame) {

@@ -54,7 +54,10 @@ TEST(Truth, RoundTripsThroughTheWriter) {
     EXPECT_EQ(read.events[i].box, written.events[i].box);
     EXPECT_EQ(read.events[i].in_view_seqs, written.events[i].in_view_seqs);
     EXPECT_EQ(read.events[i].occluded_seqs, written.events[i].occluded_seqs);
+    EXPECT_EQ(read.events[i].clear_seq, written.events[i].clear_seq);
   }
+  EXPECT_TRUE(std::any_of(read.events.begin(), read.events.end(),
+                          [](const TruthEvent& e) { return e.clear_seq.has_value(); }));
   // A level-2 day hides objects behind others: the simulator records it.
   EXPECT_TRUE(std::any_of(read.events.begin(), read.events.end(), [](const TruthEvent& e) {
     return e.occluded_seqs && !e.occluded_seqs->empty();

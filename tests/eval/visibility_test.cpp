@@ -112,9 +112,9 @@ TEST(FillInViewSeqs, OnlyUntilTheObjectsNextEvent) {
   truth.objects.push_back({"cup-1", "cup", false, "", "", ""});
   const Box a = box({3.5, 3, 1.5}, 0.1), b = box({3.5, 3.5, 1.5}, 0.1);
   truth.events.push_back(
-      {0, EventKind::kPlace, "cup-1", a, std::nullopt, std::nullopt, std::nullopt});
+      {0, EventKind::kPlace, "cup-1", a, std::nullopt, std::nullopt, std::nullopt, std::nullopt});
   truth.events.push_back(
-      {2, EventKind::kMove, "cup-1", b, std::nullopt, std::nullopt, std::nullopt});
+      {2, EventKind::kMove, "cup-1", b, std::nullopt, std::nullopt, std::nullopt, std::nullopt});
   std::vector<FrameView> frames;
   for (std::int64_t seq = 0; seq < 4; ++seq) frames.push_back({seq, camera(), std::nullopt});
   frames[3].camera.reset();
