@@ -96,6 +96,9 @@ void add_eval_command(CLI::App& app, int& exit_status) {
       command->add_option("--suite", args->suite, "run generated scenarios instead: paper or noise")
           ->check(CLI::IsMember({"paper", "noise"}));
   suite->excludes(frames)->excludes(truth);
+  // A suite compares built-in profiles (--profiles): a profile or thresholds of one run would
+  // be ignored there, so they are refused.
+  suite->excludes(command->get_option("--profile"))->excludes(command->get_option("--config"));
   command
       ->add_option("--seeds", args->suite_options.seeds,
                    "suite: seeds per level (paper 5, noise 3)")

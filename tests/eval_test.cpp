@@ -292,6 +292,11 @@ TEST(EvalCli, RefusesMalformedFramesNamingTheLine) {
 TEST(EvalCli, UsageErrorsExitTwo) {
   EXPECT_EQ(lost3dsg("sim --level 5 --seed 1 --out /tmp/x").status, 2);
   EXPECT_EQ(lost3dsg("eval --frames /nonexistent --truth /nonexistent").status, 2);
+  // A suite compares built-in profiles: thresholds it would ignore are refused in words.
+  const auto with_config = lost3dsg("eval --suite noise --config /dev/null");
+  EXPECT_EQ(with_config.status, 2);
+  EXPECT_THAT(with_config.err, ::testing::HasSubstr("--config"));
+  EXPECT_EQ(lost3dsg("eval --suite paper --profile paper").status, 2);
 }
 
 }  // namespace
