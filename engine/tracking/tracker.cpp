@@ -133,15 +133,17 @@ std::vector<std::size_t> Tracker::near_candidates(const Encoded& e) const {
 }
 
 std::vector<std::size_t> Tracker::far_candidates(Layer layer, const LsfAttributes& attributes) {
-  // A move, or a link to one: when both sides have a description it must agree
-  // (tau_move_description), and the embedding index finds exactly those nodes. Nodes without a
-  // description, or a detection without one, fall back to the label.
+  // A move, a link to one or a re-identification: when both sides have a description it must
+  // agree (tau_move_description, reidentify.description), and the embedding index finds exactly
+  // the nodes that pass the lower bar. Nodes without a description, or a detection without one,
+  // fall back to the label.
   const NodeIndex& same_layer = index_[static_cast<int>(layer)];
   const bool by_description = !attributes.description.empty();
   std::vector<std::size_t> pool;
   if (by_description) {
-    pool = same_layer.described_like(attributes.description,
-                                     static_cast<float>(config_.match.tau_move_description));
+    const double bar =
+        std::min(config_.match.tau_move_description, config_.reidentify.description);
+    pool = same_layer.described_like(attributes.description, static_cast<float>(bar));
   }
   auto label_alike = [&](const std::string& label) {
     const auto similarity =

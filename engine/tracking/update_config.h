@@ -52,7 +52,7 @@ struct MatchConfig {
   double tau_recover = 0.70;
   //! Description similarity a move, a link to one or a re-identification needs (where both sides
   //! are described): what tells look-alikes apart must agree before a node leaves its place.
-  double tau_move_description = 0.70;
+  double tau_move_description = 0.80;
   //! Label similarity far candidates (moves, re-identifications) need: what an object is does
   //! not change when it moves, and the label index keeps the search off every other node.
   double move_min_label_similarity = 0.15;
@@ -175,7 +175,7 @@ using AbsenceConfig = std::variant<FrustumAbsence, PaperVolumeAbsence>;
 //! described alike (its object seen elsewhere by a detection too noisy to claim a move).
 struct ReidentifyConfig {
   bool enabled = true;        //!< false: every node seen anew stays a new node
-  double description = 0.75;  //!< description similarity a re-identification needs
+  double description = 0.80;  //!< description similarity a re-identification needs
   //! A node in its first this many revisions takes the id of the one removed node last seen at
   //! most this many revisions before it and described alike (an object moved in sight: its old
   //! place seen empty before its new one, where a noisy detection spawned a node). Revisions, not

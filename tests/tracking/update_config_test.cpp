@@ -210,7 +210,8 @@ TEST(UpdateConfig, EveryOptionHasOneFlatAlias) {
 }
 
 // The flat JSON of the default profile before the options were nested (to_json() then, with the
-// input bounds added since), and where the paper profile's differed.
+// input bounds added since, and the description bars 0.8 since issue #19), and where the paper
+// profile's differed.
 const char* const kFlatDefault = R"({"aggregate_attributes": true, "association": "assignment",
     "box_tolerance": 0.01, "box_window": 8, "colour_metric": "rgb", "confirm_below_confidence": 0.75,
     "confirm_within": 50, "depth_noise": 0.01, "embedding_api_key_env": "LOST3DSG_EMBEDDING_API_KEY",
@@ -222,12 +223,12 @@ const char* const kFlatDefault = R"({"aggregate_attributes": true, "association"
     "near_min_agreement": 0.5, "occlusion": true, "occlusion_margin": 0.15,
     "paper_exploration_iou": 0.18, "paper_tracking_iou": 0.3, "paper_uncertain_distance": 0.8,
     "paper_volume_far": 1.8, "paper_volume_near": 0.1, "profile": "default", "recover_removed": true,
-    "reidentify": true, "reidentify_description": 0.75, "reidentify_within": 5,
+    "reidentify": true, "reidentify_description": 0.8, "reidentify_within": 5,
     "remove_after_misses": 3, "seen_through_evidence": 4.6, "seen_through_misses": 3,
     "spatial_weight": 0.25, "spawn_min_confidence": 0.3, "support_height_tolerance": 0.1,
     "support_labels": ["table", "desk", "shelf", "counter", "countertop", "cabinet", "dresser",
     "nightstand", "bench", "sideboard", "workbench", "coffee table"], "tau": 0.75, "tau_move": 0.8,
-    "tau_move_description": 0.7, "tau_near": 0.55, "tau_recover": 0.7,
+    "tau_move_description": 0.8, "tau_near": 0.55, "tau_recover": 0.7,
     "uncertain_remove_after_misses": 2, "visibility": "frustum", "weak_near_yields": true,
     "weight_colour": 0.3, "weight_description": 0.4, "weight_label": 0.15, "weight_material": 0.15})";
 const char* const kFlatPaperDifferences = R"({"aggregate_attributes": false,
