@@ -141,8 +141,7 @@ std::vector<std::size_t> Tracker::far_candidates(Layer layer, const LsfAttribute
   const bool by_description = !attributes.description.empty();
   std::vector<std::size_t> pool;
   if (by_description) {
-    const double bar =
-        std::min(config_.match.tau_move_description, config_.reidentify.description);
+    const double bar = std::min(config_.match.tau_move_description, config_.reidentify.description);
     pool = same_layer.described_like(attributes.description, static_cast<float>(bar));
   }
   auto label_alike = [&](const std::string& label) {

@@ -155,8 +155,9 @@ Truth two_apples() {
   t.scenario = "apples";
   t.objects = {{"apple-1", "apple", false, "red", "organic", "a red apple with a leaf on the stem"},
                {"apple-2", "apple", false, "red", "organic", "a red apple with a bite taken out"}};
-  t.events = {{0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}, {}},
-              {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}, {}, {}}};
+  t.events = {
+      {0, EventKind::kPlace, "apple-1", at(1, 1), std::vector<std::int64_t>{0}, {}, {}, {}},
+      {0, EventKind::kPlace, "apple-2", at(1.2, 1), std::vector<std::int64_t>{0}, {}, {}, {}}};
   return t;
 }
 
