@@ -26,6 +26,10 @@ std::optional<double> footprint_overlap(const Box& object, const Box& surface) {
 
 }  // namespace
 
+bool at_resting_height(const Box& object, const Box& surface, const HierarchyConfig& config) {
+  return std::abs(object.min.z() - surface.max.z()) <= config.support_height_tolerance;
+}
+
 std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>& live,
                                        const HierarchyConfig& config) {
   if (node.layer == Layer::kRoom) return std::nullopt;
@@ -35,8 +39,7 @@ std::optional<std::int64_t> parent_for(const Node& node, const std::vector<Node>
     for (const Node& surface : live) {
       if (surface.layer != Layer::kSupport || surface.id == node.id) continue;
       if (surface.state != NodeState::kPersistent) continue;
-      if (std::abs(node.box.min.z() - surface.box.max.z()) > config.support_height_tolerance)
-        continue;
+      if (!at_resting_height(node.box, surface.box, config)) continue;
       const std::optional<double> overlap = footprint_overlap(node.box, surface.box);
       if (overlap && *overlap > best_overlap) {
         best_overlap = *overlap;

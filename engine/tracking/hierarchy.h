@@ -10,6 +10,10 @@
 
 namespace lost3dsg {
 
+//! Whether an object's bottom is within support_height_tolerance of a surface's top: the height
+//! at which it can rest on that surface.
+bool at_resting_height(const Box& object, const Box& surface, const HierarchyConfig& config);
+
 //! The parent a node should have among `live` nodes: for an object, the supporting surface it
 //! rests on (its bottom within support_height_tolerance of the surface's top, footprints
 //! overlapping, or a footprint of no area within the surface's; the largest overlap wins), else the

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 
 #include "engine/store/scene_reader.h"
 #include "engine/tracking/hierarchy.h"
@@ -185,11 +184,11 @@ Box Tracker::resting_box(const Tracked& tracked) const {
   for (std::size_t p : parents_) {
     const Node& parent = nodes_[p].node;
     if (parent.id != *node.parent_id) continue;
-    const Eigen::Vector3d lift(0, 0, parent.box.max.z() - node.box.min.z());
     // A parent the object no longer rests on (its surface's box moved since) changes nothing.
     if (parent.layer != Layer::kSupport ||
-        std::abs(lift.z()) > config_.hierarchy.support_height_tolerance)
+        !at_resting_height(node.box, parent.box, config_.hierarchy))
       return node.box;
+    const Eigen::Vector3d lift(0, 0, parent.box.max.z() - node.box.min.z());
     return Box{node.box.min + lift, node.box.max + lift};
   }
   return node.box;
