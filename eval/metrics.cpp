@@ -447,8 +447,9 @@ Count count_found_in_time(const Truth& truth, const RunRecord& run, const Judge&
 Count count_found_from_clear_view(const Truth& truth, const RunRecord& run, const Judge& judge) {
   Count found;
   for (const TruthEvent& event : truth.events) {
+    if (!event.clear_seq) continue;
     const int object = truth.find(event.id);
-    if (!event.clear_seq || truth.objects[object].support) continue;
+    if (truth.objects[object].support) continue;
     ++found.total;
     found.hit += found_in_time(run, judge, object, *event.clear_seq);
   }
