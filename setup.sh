@@ -3,7 +3,8 @@
 # Idempotent: a second run installs nothing, fetches nothing and rebuilds only what changed.
 #   ./setup.sh                 install packages (if missing), fetch models, build into ./build
 # Environment: LOST3DSG_DATA (model folder, default ./data), BUILD_DIR (default ./build),
-#              BUILD_TYPE (default RelWithDebInfo), SKIP_MODELS=1 (no model fetch),
+#              BUILD_TYPE (default RelWithDebInfo, with line tables only: -g1), SKIP_MODELS=1 (no
+#              model fetch),
 #              LOST3DSG_EXTRA_PACKAGES (more Debian packages, e.g. clang-tidy for its gate),
 #              LOST3DSG_FUZZ_BUILD=1 (also the ingest fuzzer's sanitizer build, BUILD_DIR/fuzz-ingest:
 #              about 10 CPU-minutes more; ctest fuzz_ingest runs it, CI does).
@@ -13,7 +14,7 @@ cd "$(dirname "$0")"
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libsqlite3-dev sqlite3 libeigen3-dev nlohmann-json3-dev libcurl4-openssl-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpng-dev libreadline-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libopencv-dev libpcl-dev libpng-dev libreadline-dev
   wordnet-base nodejs npm
   # clang with its libFuzzer and sanitizer runtime (only a recommendation of clang): the fuzz test
   clang libclang-rt-dev
@@ -45,7 +46,10 @@ fi
 
 build_dir=${BUILD_DIR:-build}
 if [ ! -f "$build_dir/CMakeCache.txt" ]; then
-  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}"
+  # -g1: full debug info made a third of the compile time and most of the 1.4 GB of the tests'
+  # binaries; line tables still name the function and line of every frame of a backtrace.
+  cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-RelWithDebInfo}" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
 fi
 cmake --build "$build_dir" -j"$(nproc)"
 if [ "${LOST3DSG_FUZZ_BUILD:-0}" = 1 ]; then
