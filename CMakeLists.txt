@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(lost3dsg VERSION 0.1.0 LANGUAGES CXX)
+# C only for find_package(MPI), which PCL's configuration needs (see "Perception" below).
+project(lost3dsg VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -27,6 +28,7 @@ endif()
 # loading alone took 0.25 s at every start of the CLI.
 add_link_options(-Wl,--as-needed)
 
+include(GNUInstallDirs)
 find_package(SQLite3 REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -94,6 +96,27 @@ target_link_options(lost3dsg_extension PRIVATE -Wl,--as-needed -Wl,--exclude-lib
 set_target_properties(lost3dsg_extension PROPERTIES OUTPUT_NAME lost3dsg
                                                     CXX_VISIBILITY_PRESET hidden)
 
+# Perception (docs/perception.md): a detection's pixels to its box, with PCL and OpenCV's core and
+# imgproc, this room's alone. Not part of `engine`: programs reach it through the module that
+# ingest loads on the first frame that carries a mask (ingest/perception_module.h), so that no
+# other start of lost3dsg loads PCL, OpenCV and the ~40 libraries they need.
+# Debian's PCL configuration finds VTK, whose targets name MPI::MPI_C: MPI's C part first.
+find_package(MPI REQUIRED COMPONENTS C)
+find_package(PCL 1.13 REQUIRED COMPONENTS common filters segmentation features)
+file(GLOB PERCEPTION_SOURCES CONFIGURE_DEPENDS engine/perception/*.cpp)
+add_library(engine_perception STATIC ${PERCEPTION_SOURCES})
+target_include_directories(engine_perception PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(engine_perception PUBLIC engine_base
+                      PRIVATE pcl_common pcl_filters pcl_segmentation pcl_features opencv_core
+                              opencv_imgproc)
+target_include_directories(engine_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS}
+                                                            ${OpenCV_INCLUDE_DIRS})
+add_library(lost3dsg_perception MODULE engine/perception/module/perception_module.cpp)
+target_link_libraries(lost3dsg_perception PRIVATE engine_perception pcl_common)
+target_include_directories(lost3dsg_perception SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_options(lost3dsg_perception PRIVATE -Wl,--exclude-libs,ALL)
+set_target_properties(lost3dsg_perception PROPERTIES CXX_VISIBILITY_PRESET hidden)
+
 get_property(modules GLOBAL PROPERTY LOST3DSG_MODULES)
 add_library(engine INTERFACE)
 target_link_libraries(engine INTERFACE ${modules})
@@ -109,6 +132,12 @@ foreach(layer ingest query)
     target_link_libraries(${layer} INTERFACE engine)
   endif()
 endforeach()
+# The perception module's paths (ingest/perception_module.h): the build folder's, the installed.
+target_compile_definitions(ingest PRIVATE
+  LOST3DSG_PERCEPTION_BUILD_PATH="$<TARGET_FILE:lost3dsg_perception>"
+  LOST3DSG_PERCEPTION_INSTALL_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/lost3dsg/$<TARGET_FILE_NAME:lost3dsg_perception>")
+target_link_libraries(ingest PUBLIC ${CMAKE_DL_LIBS})
+
 # eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine
 # links none of it. It scores runs through the real parser (ingest); its charts are drawn with
 # OpenCV's core and imgproc, as engine/draw's maps are, with engine/draw's primitives.
@@ -128,6 +157,7 @@ target_link_libraries(lost3dsg PRIVATE ${READLINE_LIBRARY})
 # code, so --as-needed leaves OpenCV out of it (ctest linked_libraries).
 add_executable(lost3dsg-images cli/images/lost3dsg_images.cpp)
 target_link_libraries(lost3dsg-images PRIVATE engine eval)
+add_dependencies(lost3dsg lost3dsg_perception)  # loaded by ingest on the first mask
 
 if(LOST3DSG_FUZZ)
   add_executable(ingest_fuzz EXCLUDE_FROM_ALL fuzz/ingest_fuzz.cpp)

@@ -3,6 +3,7 @@
 # Under the prefix (cmake --install BUILD --prefix P; the .deb: /usr):
 #   bin/lost3dsg                                 the command
 #   lib/liblost3dsg.so                           the loadable SQLite extension
+#   lib/lost3dsg/liblost3dsg_perception.so       the perception module, which ingest loads
 #   lib/liblost3dsg_<library>.a                  the engine's static libraries
 #   lib/cmake/lost3dsg/, lib/pkgconfig/          find_package(lost3dsg), pkg-config lost3dsg
 #   include/lost3dsg/{engine,ingest,query}/      the headers, at their paths in the checkout
@@ -59,6 +60,8 @@ add_library(lost3dsg::engine ALIAS lost3dsg_engine)
 
 install(TARGETS lost3dsg lost3dsg-images RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS lost3dsg_extension LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Loaded by ingest when a frame carries masks (ingest/perception_module.h).
+install(TARGETS lost3dsg_perception LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/lost3dsg)
 install(TARGETS ${LOST3DSG_LIBRARIES} lost3dsg_engine EXPORT lost3dsgTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 # Every header of the libraries, wherever it sits in their folders.

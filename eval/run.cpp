@@ -103,7 +103,7 @@ ParsedStream parse_stream(const std::vector<std::string>& texts, const std::stri
   for (std::size_t i = 0; i < texts.size(); ++i) {
     const std::int64_t line_no = static_cast<std::int64_t>(i) + 1;
     if (texts[i].find_first_not_of(" \t\r") == std::string::npos) continue;
-    auto parsed = parse_line(texts[i], ParseContext{line_no, base_dir, limits});
+    auto parsed = parse_line(texts[i], ParseContext{line_no, base_dir, limits, {}});
     if (auto* error = std::get_if<InputError>(&parsed))
       throw std::runtime_error(name + ": " + error->to_string());
     InputLine& line = std::get<InputLine>(parsed);

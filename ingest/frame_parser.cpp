@@ -10,6 +10,9 @@
 #include <string>
 
 #include "engine/image/png.h"
+#include "engine/similarity/colour.h"
+#include "ingest/instance_mask.h"
+#include "ingest/perception_module.h"
 
 namespace lost3dsg {
 
@@ -235,11 +238,12 @@ Camera parse_camera(const json& value) {
 
 // The file an image path names: relative, and inside the stream's folder once symbolic links are
 // resolved. Anything else is refused with one message whether or not it exists, so that a
-// stream cannot read or probe files elsewhere.
-std::filesystem::path image_inside(const Reader& owner, const json& value,
+// stream cannot read or probe files elsewhere. `field` names the path in messages.
+std::filesystem::path image_inside(const std::string& field, const json& path,
                                    const std::filesystem::path& base_dir) {
   namespace fs = std::filesystem;
-  const fs::path relative(owner.string("path"));
+  if (!path.is_string()) reject(field, path, "must be a string");
+  const fs::path relative(path.get<std::string>());
   std::error_code error;
   const fs::path folder = fs::weakly_canonical(base_dir.empty() ? "." : base_dir, error);
   fs::path resolved = error ? fs::path() : fs::weakly_canonical(folder / relative, error);
@@ -247,22 +251,28 @@ std::filesystem::path image_inside(const Reader& owner, const json& value,
       std::mismatch(folder.begin(), folder.end(), resolved.begin(), resolved.end());
   if (relative.empty() || relative.is_absolute() || error || in_folder != folder.end() ||
       in_resolved == resolved.end()) {
-    reject(owner.field("path"), value["path"], "must be a file inside the stream's folder");
+    reject(field, path, "must be a file inside the stream's folder");
   }
   return resolved;
 }
 
+// The PNG at `path` (the value of `field`), read whole: no larger than `max_pixels` pixels.
+image::PngImage read_image(const std::string& field, const json& path, const ParseContext& context,
+                           std::int64_t max_pixels) {
+  const std::filesystem::path file = image_inside(field, path, context.base_dir);
+  try {
+    return image::read_png(file, max_pixels);
+  } catch (const std::runtime_error& error) {
+    reject(field, path, std::string("cannot read ") + error.what());
+  }
+}
+
 DepthGrid parse_depth_image(const Reader& depth, const json& value, const ParseContext& context,
                             std::int64_t max_pixels) {
-  const std::filesystem::path path = image_inside(depth, value, context.base_dir);
   double scale = depth.number("scale");
   if (scale <= 0) reject(depth.field("scale"), scale, "must be positive");
-  image::PngImage image;
-  try {
-    image = image::read_png(path, max_pixels);
-  } catch (const std::runtime_error& error) {
-    reject(depth.field("path"), value["path"], std::string("cannot read ") + error.what());
-  }
+  const image::PngImage image =
+      read_image(depth.field("path"), depth.require("path"), context, max_pixels);
   if (image.bits != 16 || image.channels != 1) {
     reject(depth.field("path"), value["path"], "must be a 16-bit single-channel PNG");
   }
@@ -305,6 +315,124 @@ DepthGrid parse_depth(const json& value, const ParseContext& context, std::int64
   return grid;
 }
 
+// The colour image of `images.rgb`: an 8-bit RGB PNG (RGBA: the alpha is not read) at the
+// camera's resolution.
+perception::RgbImage parse_rgb_image(const json& value, const Camera& camera,
+                                     const ParseContext& context) {
+  Reader rgb(require_object(value, "images.rgb"), "images.rgb");
+  const Intrinsics& k = camera.intrinsics;
+  const image::PngImage image =
+      read_image(rgb.field("path"), rgb.require("path"), context, std::int64_t{k.width} * k.height);
+  if (image.bits != 8 || (image.channels != 3 && image.channels != 4)) {
+    reject(rgb.field("path"), value["path"], "must be an 8-bit RGB or RGBA PNG");
+  }
+  if (image.cols != k.width || image.rows != k.height) {
+    reject(rgb.field("path"), value["path"],
+           "is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+               " pixels, not the camera's " + std::to_string(k.width) + " x " +
+               std::to_string(k.height));
+  }
+  perception::RgbImage result{image.rows, image.cols, {}};
+  const std::size_t pixels = static_cast<std::size_t>(image.rows) * image.cols;
+  result.samples.reserve(3 * pixels);
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const std::size_t at = i * static_cast<std::size_t>(image.channels);
+    result.samples.insert(result.samples.end(), image.samples8.begin() + static_cast<long>(at),
+                          image.samples8.begin() + static_cast<long>(at + 3));
+  }
+  return result;
+}
+
+// What a frame's masks are read against.
+struct FramePixels {
+  const Camera* camera = nullptr;
+  const DepthGrid* depth = nullptr;  //!< null unless the frame has one at the camera's resolution
+  const perception::RgbImage* rgb = nullptr;
+};
+
+// A detection's mask: `mask` (a PNG path, or COCO's run-length encoding), else `bbox_px`.
+perception::Mask parse_mask(const Reader& detection, const FramePixels& pixels,
+                            const ParseContext& context) {
+  const json* mask = detection.find("mask");
+  const std::string field = detection.field(mask != nullptr ? "mask" : "bbox_px");
+  const json& value = mask != nullptr ? *mask : detection.require("bbox_px");
+  if (pixels.depth == nullptr) {
+    reject(field, value,
+           "a mask needs the frame's depth image (images.depth) at the camera's resolution");
+  }
+  const int rows = pixels.depth->rows, cols = pixels.depth->cols;
+  const std::string size = std::to_string(cols) + " x " + std::to_string(rows);
+  if (mask == nullptr) {
+    const Eigen::Vector4d box = detection.vector<4>("bbox_px");
+    if (!(box[2] > box[0] && box[3] > box[1])) {
+      reject(field, value,
+             "must be [u_min, v_min, u_max, v_max] with u_max > u_min, v_max > v_min");
+    }
+    return mask_from_pixel_box(rows, cols, box[0], box[1], box[2], box[3]);
+  }
+  if (mask->is_string()) {
+    image::PngImage image = read_image(field, *mask, context, std::int64_t{rows} * cols);
+    if (image.bits != 8 || image.channels != 1) {
+      reject(field, *mask, "must be an 8-bit single-channel PNG");
+    }
+    if (image.rows != rows || image.cols != cols) {
+      reject(field, *mask,
+             "is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
+                 " pixels, not the depth image's " + size);
+    }
+    return {rows, cols, std::move(image.samples8)};
+  }
+  Reader rle(require_object(*mask, field), field);
+  const Eigen::Vector2d rle_size = rle.vector<2>("size");
+  if (rle_size[0] != rows || rle_size[1] != cols) {
+    reject(rle.field("size"), (*mask)["size"],
+           "must be the depth image's [height, width], [" + std::to_string(rows) + ", " +
+               std::to_string(cols) + "]");
+  }
+  const json& counts = rle.require("counts");
+  std::string error;
+  std::optional<std::vector<std::int64_t>> runs;
+  if (counts.is_string()) {
+    runs = coco_counts(counts.get_ref<const std::string&>(), error);
+  } else if (counts.is_array()) {
+    runs.emplace();
+    for (const json& count : counts) {
+      if (!count.is_number_integer()) reject(rle.field("counts"), count, "must hold integers");
+      runs->push_back(count.get<std::int64_t>());
+    }
+  } else {
+    reject(rle.field("counts"), counts, "must be COCO's compressed string or an array of counts");
+  }
+  std::optional<perception::Mask> result;
+  if (runs) result = mask_from_counts(*runs, rows, cols, error);
+  if (!result) reject(rle.field("counts"), counts, error);
+  return std::move(*result);
+}
+
+// The box of a detection given by its pixels (docs/perception.md), and its colour measured when
+// the stream gave none.
+Box perceived_box(const Reader& reader, Detection& detection, const FramePixels& pixels,
+                  const ParseContext& context) {
+  const perception::Mask mask = parse_mask(reader, pixels, context);
+  const std::string field = reader.field(reader.find("mask") ? "mask" : "bbox_px");
+  const json& value = reader.require(reader.find("mask") ? "mask" : "bbox_px");
+  std::variant<perception::Object, perception::Failure> result;
+  try {
+    result = perception_module().perceive_object(*pixels.camera, *pixels.depth, pixels.rgb, mask,
+                                                 context.perception, nullptr);
+  } catch (const std::runtime_error& error) {
+    reject(field, value, error.what());
+  }
+  if (const auto* failure = std::get_if<perception::Failure>(&result)) {
+    reject(field, value, "gives no box: " + failure->message);
+  }
+  const auto& object = std::get<perception::Object>(result);
+  if (!detection.color && object.rgb) {
+    detection.color = nearest_colour_name({object.rgb->x(), object.rgb->y(), object.rgb->z()});
+  }
+  return object.box;
+}
+
 // A box no larger than its layer may be (InputLimits): a 10 km shelf is a perception fault, and
 // every gate that grows with the largest box would grow with it.
 void check_size(const Reader& reader, const Detection& detection, const InputLimits& limits) {
@@ -320,7 +448,9 @@ void check_size(const Reader& reader, const Detection& detection, const InputLim
              " m)");
 }
 
-Detection parse_detection(const json& value, const std::string& path, const InputLimits& limits) {
+Detection parse_detection(const json& value, const std::string& path, const FramePixels& pixels,
+                          const ParseContext& context) {
+  const InputLimits& limits = context.limits;
   Reader reader(require_object(value, path), path);
   Detection detection;
   detection.label = trimmed(required_text(reader, "label", limits));
@@ -328,7 +458,10 @@ Detection parse_detection(const json& value, const std::string& path, const Inpu
   detection.color = attribute(reader, "color", limits);
   detection.material = attribute(reader, "material", limits);
   detection.description = attribute(reader, "description", limits);
-  detection.box = reader.box();
+  // A box the stream gives is the box; else its pixels make one.
+  const bool pixels_only =
+      !reader.find("min") && !reader.find("max") && (reader.find("mask") || reader.find("bbox_px"));
+  detection.box = pixels_only ? perceived_box(reader, detection, pixels, context) : reader.box();
   if (reader.find("confidence")) {
     double confidence = reader.number("confidence");
     if (confidence < 0 || confidence > 1) {
@@ -370,8 +503,35 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
     const Intrinsics& k = frame.camera ? frame.camera->intrinsics : Intrinsics{};
     frame.depth = parse_depth(*depth, context, std::int64_t{k.width} * k.height);
   }
+  std::optional<perception::RgbImage> rgb;
+  if (const json* images = line.find("images")) {
+    Reader reader(require_object(*images, "images"), "images");
+    if (const json* depth = reader.find("depth")) {
+      if (frame.depth) {
+        reject("images.depth", *depth, "gives the depth image a second time (beside \"depth\")");
+      }
+      if (!frame.camera) reject("images.depth", *depth, "a depth image needs the frame's camera");
+      const Intrinsics& k = frame.camera->intrinsics;
+      frame.depth =
+          parse_depth_image(Reader(require_object(*depth, "images.depth"), "images.depth"), *depth,
+                            context, std::int64_t{k.width} * k.height);
+    }
+    if (const json* colour = reader.find("rgb")) {
+      if (!frame.camera) reject("images.rgb", *colour, "a colour image needs the frame's camera");
+      rgb = parse_rgb_image(*colour, *frame.camera, context);
+    }
+  }
   if (frame.depth && !frame.camera) {
     reject("depth", object["depth"], "a depth image needs the frame's camera");
+  }
+  FramePixels pixels;
+  if (frame.camera) {
+    pixels.camera = &*frame.camera;
+    const Intrinsics& k = frame.camera->intrinsics;
+    if (frame.depth && frame.depth->rows == k.height && frame.depth->cols == k.width) {
+      pixels.depth = &*frame.depth;
+    }
+    if (rgb) pixels.rgb = &*rgb;
   }
   if (line.find("detections")) {
     const json& detections = require_array(line, "detections");
@@ -384,7 +544,7 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
     frame.detections.reserve(detections.size());
     for (std::size_t i = 0; i < detections.size(); ++i) {
       frame.detections.push_back(
-          parse_detection(detections[i], "detections[" + std::to_string(i) + "]", limits));
+          parse_detection(detections[i], "detections[" + std::to_string(i) + "]", pixels, context));
     }
   }
   return frame;

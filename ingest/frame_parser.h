@@ -11,6 +11,7 @@
 #include <variant>
 
 #include "engine/base/frame.h"
+#include "engine/perception/perception.h"
 
 namespace lost3dsg {
 
@@ -25,8 +26,9 @@ struct InputError {
 
 struct ParseContext {
   std::int64_t line_no = 0;
-  std::filesystem::path base_dir;  //!< folder against which depth image paths are resolved
-  InputLimits limits;              //!< bounds on what the line may hold (config "input")
+  std::filesystem::path base_dir;   //!< folder against which image paths are resolved
+  InputLimits limits;               //!< bounds on what the line may hold (config "input")
+  perception::Settings perception;  //!< how masks become boxes (docs/perception.md)
 };
 
 //! Parses and validates one line.

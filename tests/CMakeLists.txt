@@ -44,6 +44,8 @@ foreach(source IN LISTS sources)
   add_dependencies(${name} lost3dsg)
 endforeach()
 target_compile_definitions(cli_test PRIVATE LOST3DSG_VERSION="${PROJECT_VERSION}")
+# Frames with masks load the perception module from the build folder.
+add_dependencies(masks_test lost3dsg_perception)
 
 # The query parser under libFuzzer (fuzz/query_parser_fuzz.cpp): built with clang when clang++
 # links -fsanitize=fuzzer (setup.sh installs clang and its runtime), then fuzzed for 30 s from the

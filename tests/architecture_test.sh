@@ -13,8 +13,9 @@ declare -A allowed=(
   [engine/store]="engine/base engine/embedding engine/similarity"
   [engine/tracking]="engine/base engine/embedding engine/similarity engine/store"
   [engine/export]="engine/base engine/similarity engine/store"
+  [engine/perception]="engine/base"
   [engine/draw]="engine/base engine/image engine/similarity engine/store engine/export"
-  [ingest]="engine/base engine/image engine/store engine/tracking"
+  [ingest]="engine/base engine/image engine/similarity engine/store engine/tracking engine/perception"
   [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking engine/draw"
   [eval]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export engine/draw ingest"
 )

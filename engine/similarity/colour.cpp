@@ -290,6 +290,28 @@ ColourParse parse_colour(std::string_view phrase) {
   return out;
 }
 
+std::string nearest_colour_name(const Rgb& rgb) {
+  static const std::vector<std::pair<std::string, Lab>> palette = [] {
+    std::vector<std::pair<std::string, Lab>> names;
+    const auto add = [&](const std::string& name) {
+      names.emplace_back(name, parse_colour(name).colours.at(0).lab);
+    };
+    for (const char* plain : {"black", "white", "grey", "beige", "navy blue"}) add(plain);
+    for (const char* hue :
+         {"red", "orange", "yellow", "green", "blue", "purple", "pink", "brown", "teal", "olive"}) {
+      for (const char* modifier : {"", "dark ", "light "}) add(std::string(modifier) + hue);
+    }
+    for (const char* shade : {"dark grey", "light grey"}) add(shade);
+    return names;
+  }();
+  const Lab lab = to_lab(rgb);
+  const auto nearest =
+      std::min_element(palette.begin(), palette.end(), [&](const auto& x, const auto& y) {
+        return ciede2000(lab, x.second) < ciede2000(lab, y.second);
+      });
+  return nearest->first;
+}
+
 Lab to_lab(const Rgb& rgb) {
   const double r = srgb_to_linear(rgb.r), g = srgb_to_linear(rgb.g), b = srgb_to_linear(rgb.b);
   const double x = 0.4124564 * r + 0.3575761 * g + 0.1804375 * b;

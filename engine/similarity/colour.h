@@ -66,6 +66,11 @@ std::optional<Rgb> colour_name(std::string_view name);
 std::size_t colour_name_count();
 //! Parses a colour phrase as described above.
 ColourParse parse_colour(std::string_view phrase);
+//! The colour word a person would give a measured colour: the nearest by CIEDE2000 of the basic
+//! colour terms (black, white, grey, red, orange, yellow, green, blue, purple, pink, brown, beige,
+//! teal, olive, navy blue), the chromatic ones also with "dark" and "light", each the colour
+//! parse_colour() reads from it ("light brown" is the table's light brown).
+std::string nearest_colour_name(const Rgb& rgb);
 
 //! CIELAB of an sRGB colour.
 Lab to_lab(const Rgb& rgb);

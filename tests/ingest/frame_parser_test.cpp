@@ -14,7 +14,7 @@ namespace {
 using ::testing::HasSubstr;
 
 InputError rejected(const std::string& line, std::int64_t line_no = 7) {
-  auto result = parse_line(line, {line_no, {}, {}});
+  auto result = parse_line(line, {line_no, {}, {}, {}});
   if (!std::holds_alternative<InputError>(result)) {
     ADD_FAILURE() << "accepted: " << line;
     return {};
@@ -23,7 +23,7 @@ InputError rejected(const std::string& line, std::int64_t line_no = 7) {
 }
 
 Frame accepted_frame(const std::string& line) {
-  auto result = parse_line(line, {1, {}, {}});
+  auto result = parse_line(line, {1, {}, {}, {}});
   if (auto* error = std::get_if<InputError>(&result)) {
     ADD_FAILURE() << error->to_string();
     return {};
@@ -76,7 +76,7 @@ TEST(FrameParser, ParsesAFullFrame) {
 
 // A depth image: a 16-bit grey PNG relative to the stream's folder, its pixels the cells.
 TEST(FrameParser, ADepthImageIsReadRelativeToTheStreamsFolderAndScaled) {
-  const ParseContext context{1, std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "png", {}};
+  const ParseContext context{1, std::filesystem::path(LOST3DSG_TEST_DATA_DIR) / "png", {}, {}};
   const auto line = [](const std::string& png) {
     return frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1]},)"
                       R"( "depth": {"path": ")" +
@@ -119,7 +119,7 @@ TEST(FrameParser, ADepthPathIsARegularFileInsideTheFolderNoFinerThanTheCamera) {
   ASSERT_EQ(::mkfifo((dir / "fifo.png").c_str(), 0600), 0);
   std::filesystem::create_symlink(pngs / "depth_4x3_16bit.png", dir / "link.png");
   std::filesystem::copy_file(pngs / "depth_4x3_16bit.png", dir / "depth.png");
-  const ParseContext context{1, dir.path(), {}};
+  const ParseContext context{1, dir.path(), {}, {}};
   const auto error_of = [&](const std::string& png, const std::string& intrinsics) {
     auto result = parse_line(
         frame_with(R"(, "camera": {"position": [0,0,0], "orientation": [0,0,0,1])" + intrinsics +
@@ -152,13 +152,13 @@ TEST(FrameParser, ParsesMapAndModeLines) {
   auto map =
       parse_line(R"({"type": "map", "rooms": [{"name": "kitchen", "min": [0,0,0], "max": [5,4,3]}],
     "surfaces": [{"name": "kitchen table", "label": "table", "min": [1,1,0], "max": [2.2,1.8,0.75]}]})",
-                 {1, {}, {}});
+                 {1, {}, {}, {}});
   const auto& update = std::get<MapUpdate>(std::get<InputLine>(map));
   ASSERT_EQ(update.rooms.size(), 1u);
   EXPECT_EQ(update.rooms[0].name, "kitchen");
   ASSERT_EQ(update.surfaces.size(), 1u);
   EXPECT_EQ(update.surfaces[0].label, "table");
-  auto mode = parse_line(R"({"type": "mode", "mode": "tracking"})", {2, {}, {}});
+  auto mode = parse_line(R"({"type": "mode", "mode": "tracking"})", {2, {}, {}, {}});
   EXPECT_EQ(std::get<ModeChange>(std::get<InputLine>(mode)).mode, Mode::kTracking);
 }
 
@@ -277,11 +277,12 @@ TEST(FrameParser, LinesBeyondTheInputLimitsAreRefusedNamingTheField) {
   InputLimits tight;
   tight.max_detections = 1;
   tight.max_text_bytes = 3;
-  auto result = parse_line(
-      frame_with(R"(, "detections": [)" + kDetection + ", " + kDetection + "]"), {1, {}, tight});
+  auto result =
+      parse_line(frame_with(R"(, "detections": [)" + kDetection + ", " + kDetection + "]"),
+                 {1, {}, tight, {}});
   ASSERT_TRUE(std::holds_alternative<InputError>(result));
   EXPECT_EQ(std::get<InputError>(result).field, "detections");
-  result = parse_line(frame_with(R"(, "detections": [)" + kDetection + "]"), {1, {}, tight});
+  result = parse_line(frame_with(R"(, "detections": [)" + kDetection + "]"), {1, {}, tight, {}});
   ASSERT_TRUE(std::holds_alternative<InputError>(result));
   EXPECT_EQ(std::get<InputError>(result).field, "detections[0].label") << "'hammer' is 6 bytes";
 }
@@ -321,8 +322,8 @@ TEST(FrameParser, NeverThrowsOnGarbage) {
                                 "{\"type\":\"frame\",\"seq\":99999999999999999999999,\"stamp\":1}",
                                 "{\"type\":\"frame\",\"seq\":1,\"stamp\":1,\"detections\":[null]}"};
   for (const std::string& input : inputs) {
-    EXPECT_NO_THROW(parse_line(input, {1, {}, {}})) << input;
-    EXPECT_TRUE(std::holds_alternative<InputError>(parse_line(input, {1, {}, {}}))) << input;
+    EXPECT_NO_THROW(parse_line(input, {1, {}, {}, {}})) << input;
+    EXPECT_TRUE(std::holds_alternative<InputError>(parse_line(input, {1, {}, {}, {}}))) << input;
   }
 }
 
