@@ -1,4 +1,4 @@
-// lost3dsg sim --level {1,2,3,4} --seed N --out DIR [noise options]
+// lost3dsg sim --level {1,2,3,4} --seed N --out DIR [noise options] [--rgbd [faults]]
 // Writes DIR/frames.jsonl (docs/ingest-format.md) and DIR/truth.json (docs/evaluation.md).
 #include <iostream>
 #include <memory>
@@ -84,7 +84,8 @@ int run_sim(const SimArgs& args) {
   set(n.depth_dropout, args.depth_dropout);
   set(n.min_visible, args.min_visible);
   if (args.no_depth) options.depth_cols = options.depth_rows = 0;
-  const sim::Scenario scenario = sim::generate_scenario(options);
+  const sim::Scenario scenario =
+      sim::generate_scenario(options, options.rgbd ? sim::png_sink(args.out) : sim::RgbdSink{});
   sim::write_scenario(scenario, args.out);
   std::size_t objects = 0;
   for (const sim::TruthObject& o : scenario.truth.objects) objects += o.support ? 0 : 1;
@@ -123,6 +124,30 @@ void add_sim_command(CLI::App& app, int& exit_status) {
       ->check(CLI::Range(1, 480))
       ->capture_default_str();
   command->add_flag("--no-depth", args->no_depth, "frames without depth grids");
+  command->add_flag("--rgbd", args->scenario.rgbd,
+                    "RGB-D frames: depth and colour PNGs (DIR/depth, DIR/rgb) and the objects as "
+                    "instance masks (COCO RLE) instead of boxes");
+  const auto pixels = CLI::NonNegativeNumber;
+  command
+      ->add_option("--mask-bleed", args->scenario.rgbd_faults.bleed_max,
+                   "RGB-D: masks spill over their objects by up to this many pixels")
+      ->check(pixels)
+      ->capture_default_str();
+  command
+      ->add_option("--mask-bleed-min", args->scenario.rgbd_faults.bleed_min,
+                   "RGB-D: ... by at least this many")
+      ->check(pixels)
+      ->capture_default_str();
+  command
+      ->add_option("--partial-mask-rate", args->scenario.rgbd_faults.partial_rate,
+                   "RGB-D: P(a mask misses a side of its object)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  command
+      ->add_option("--merged-mask-rate", args->scenario.rgbd_faults.merge_rate,
+                   "RGB-D: P(a mask takes in a touching object)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   command->add_flag("--surfaces-in-map", args->scenario.surfaces_in_map,
                     "also list the supporting surfaces in the map line");
   command->add_option("--far", args->scenario.far, "camera range: far limit, metres")

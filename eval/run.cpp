@@ -1,5 +1,7 @@
 #include "eval/run.h"
 
+#include <map>
+
 #include <chrono>
 #include <fstream>
 #include <iomanip>
@@ -124,6 +126,42 @@ ParsedStream parse_stream(const std::vector<std::string>& texts, const std::stri
   return out;
 }
 
+BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth) {
+  // The events of each object in seq order: its box at a frame is its last event's at or before.
+  std::map<std::string, std::vector<const TruthEvent*>> events;
+  for (const TruthEvent& event : truth.events) {
+    if (event.kind != EventKind::kRemove) events[event.id].push_back(&event);
+  }
+  std::vector<double> errors;
+  for (const InputLine& line : stream.lines) {
+    const auto* frame = std::get_if<Frame>(&line);
+    if (!frame) continue;
+    for (std::size_t d = 0; d < frame->detections.size(); ++d) {
+      const Detection& detection = frame->detections[d];
+      const int object = detection.truth ? truth.find(*detection.truth) : -1;
+      if (object < 0 || truth.objects[static_cast<std::size_t>(object)].support) continue;
+      const TruthEvent* latest = nullptr;
+      for (const TruthEvent* event : events[*detection.truth]) {
+        if (event->seq > frame->seq) break;
+        latest = event;
+      }
+      if (!latest) continue;
+      errors.push_back(std::max((detection.box.min - latest->box.min).norm(),
+                                (detection.box.max - latest->box.max).norm()));
+    }
+  }
+  BoxAccuracy accuracy;
+  accuracy.detections = static_cast<std::int64_t>(errors.size());
+  if (errors.empty()) return accuracy;
+  std::sort(errors.begin(), errors.end());
+  const auto at = [&](double fraction) {
+    return errors[std::min(errors.size() - 1, static_cast<std::size_t>(fraction * errors.size()))];
+  };
+  accuracy.median = at(0.5);
+  accuracy.p95 = at(0.95);
+  return accuracy;
+}
+
 ParsedStream read_stream(const fs::path& frames, const Truth& truth, const InputLimits& limits) {
   return parse_stream(read_lines(frames), frames.string(), frames.parent_path(), truth, limits);
 }
@@ -145,6 +183,7 @@ RunOutput run_engine(const ParsedStream& stream, Truth truth, const UpdateConfig
   run.detections = stream.truths;
   out.frames = record_run(stream, config, settings, db_path, run, out.footprint);
   out.report = evaluate(truth, run);
+  out.boxes = box_accuracy(stream, truth);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -177,6 +216,10 @@ void print_run(std::ostream& out, const RunOutput& run, const std::string& profi
       << "min " << fixed(purity.min) << "  pooled " << fixed(purity.pooled) << "  ("
       << purity.below_target << " of " << purity.nodes << " nodes below " << fixed(kPurityTarget, 2)
       << ", " << kPurityMinObservations << "+ observations each)\n";
+  out << "  " << std::setw(20) << "box corner error"
+      << "median " << fixed(run.boxes.median * 100, 1) << " cm  95th "
+      << fixed(run.boxes.p95 * 100, 1) << " cm  (" << run.boxes.detections
+      << " object detections)\n";
   out << "  " << std::setw(20) << "final" << score(r.final) << '\n';
   out << "  " << std::setw(20) << "final (objects)" << score(r.final_objects) << '\n';
   out << "  " << std::setw(20) << "history F1" << fixed(r.history_f1) << " over "
@@ -197,6 +240,8 @@ json run_json(const RunOutput& run, const Truth& truth, const UpdateConfig& conf
   out["profile"] = config.profile;
   out["frames"] = run.frames;
   out["seconds"] = run.seconds;
+  out["box_corner_error"] = {
+      {"detections", run.boxes.detections}, {"median", run.boxes.median}, {"p95", run.boxes.p95}};
   out["config"] = config.to_json();
   if (run.footprint) out["footprint"] = footprint_json(*run.footprint);
   return out;

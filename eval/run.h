@@ -54,8 +54,22 @@ struct RunSettings {
   std::filesystem::path keep_db;  //!< empty: a temporary database; else a new file, kept
 };
 
+//! How close the stream's object boxes lie to the true boxes (docs/perception.md): per detection
+//! with a truth tag, not of a surface, the corner error is the larger of the distances between
+//! its min corners and between its max corners (which fix all eight); the true box is the
+//! object's as of the detection's frame.
+struct BoxAccuracy {
+  std::int64_t detections = 0;
+  double median = 0;  //!< metres
+  double p95 = 0;
+};
+
+//! The box accuracy of the stream's detections against `truth`.
+BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth);
+
 struct RunOutput {
   Report report;
+  BoxAccuracy boxes;
   std::int64_t frames = 0;  //!< frames applied
   double seconds = 0;       //!< wall time of the run
   std::optional<Footprint> footprint;

@@ -1,5 +1,8 @@
 #include "eval/scenario.h"
 
+#include "engine/image/png.h"
+#include "ingest/instance_mask.h"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -18,13 +21,20 @@ namespace {
 using ordered_json = nlohmann::ordered_json;
 
 // Random streams, one per concern (derive_seed's `stream`).
-enum Stream : std::uint64_t { kWorldStream = 1, kDetectionStream, kFalseStream, kDepthStream };
+enum Stream : std::uint64_t {
+  kWorldStream = 1,
+  kDetectionStream,
+  kFalseStream,
+  kDepthStream,
+  kRgbdStream
+};
 
 constexpr double kStampOrigin = 1765650000.0;
 constexpr double kFramePeriod = 0.5;  // seconds between frames
 constexpr double kRobotRadius = 0.3;  // clearance of a viewpoint from walls and furniture
 constexpr double kMinMove = 0.6;      // a move changes the centre by at least this much
 constexpr double kMaxDepth = 6.0;     // the depth sensor reads 0 beyond
+constexpr int kMinMaskPixels = 20;    // the segmenter reports no smaller mask (pixels with depth)
 
 struct EventPlan {
   EventKind kind;
@@ -72,8 +82,8 @@ WrittenCamera written(const Camera& exact) {
 
 class Generator {
  public:
-  explicit Generator(const ScenarioOptions& options)
-      : options_(options), random_(derive_seed(options.seed, kWorldStream)) {}
+  Generator(const ScenarioOptions& options, const RgbdSink& sink)
+      : options_(options), sink_(sink), random_(derive_seed(options.seed, kWorldStream)) {}
 
   Scenario run() {
     switch (options_.level) {
@@ -748,9 +758,22 @@ class Generator {
           {"cx", k.cx},
           {"cy", k.cy}}},
         {"range", {cam.camera.near, cam.camera.far}}};
-    if (options_.depth_cols > 0 && options_.depth_rows > 0)
+    std::optional<RgbdFrame> pixels;
+    if (options_.rgbd) {
+      pixels =
+          render_rgbd(world_, cam.camera, options_.rgbd_faults, kMaxDepth,
+                      derive_seed(options_.seed, kRgbdStream, static_cast<std::uint64_t>(seq)));
+      char name[32];
+      std::snprintf(name, sizeof name, "%06lld.png", static_cast<long long>(seq));
+      const std::string depth_path = std::string("depth/") + name,
+                        rgb_path = std::string("rgb/") + name;
+      line["images"] = {{"depth", {{"path", depth_path}, {"scale", 0.001}}},
+                        {"rgb", {{"path", rgb_path}}}};
+      sink_(*pixels, depth_path, rgb_path);
+    } else if (options_.depth_cols > 0 && options_.depth_rows > 0) {
       line["depth"] = depth_json(cam.camera, seq);
-    line["detections"] = detections_json(cam.camera, seq);
+    }
+    line["detections"] = detections_json(cam.camera, seq, pixels ? &*pixels : nullptr);
     lines_.push_back(line.dump());
     ++next_seq_;
   }
@@ -768,20 +791,28 @@ class Generator {
     return {{"cols", grid.cols}, {"rows", grid.rows}, {"data", data}};
   }
 
+  // `region`, when given, replaces the box: an instance mask ("mask") or a pixel box ("bbox_px").
   ordered_json detection_json(const Attributes& words, const Box& box, double confidence,
-                              bool support, const std::string* truth) const {
+                              bool support, const std::string* truth,
+                              const ordered_json* region = nullptr) const {
     ordered_json d = {{"label", words.label},
                       {"color", words.color},
                       {"material", words.material},
                       {"description", words.description}};
-    d = box_fields(d, box);
+    if (region) {
+      d.update(*region);
+    } else {
+      d = box_fields(d, box);
+    }
     d["confidence"] = round_to(confidence, 1e-3);
     d["layer"] = support ? "support" : "object";
     d["truth"] = truth ? ordered_json(*truth) : ordered_json(nullptr);
     return d;
   }
 
-  ordered_json detections_json(const Camera& camera, std::int64_t seq) const {
+  // `pixels`: the frame's RGB-D images; objects are then detected by their masks.
+  ordered_json detections_json(const Camera& camera, std::int64_t seq,
+                               const RgbdFrame* pixels) const {
     const NoiseOptions& noise = options_.noise;
     std::vector<ordered_json> out;
     std::vector<int> visible_surfaces;
@@ -802,6 +833,17 @@ class Generator {
       if (e.support) visible_surfaces.push_back(static_cast<int>(i));
       if (missed) continue;
       const Box box = rounded(Box{centre - size / 2, centre + size / 2});
+      if (pixels && !e.support) {
+        const auto mask = pixels->masks.find(static_cast<int>(i));
+        // Merged into another's mask, or too small in the picture for the segmenter.
+        if (mask == pixels->masks.end() || measured_pixels(*pixels, mask->second) < kMinMaskPixels)
+          continue;
+        const ordered_json region = {{"mask",
+                                      {{"size", {mask->second.rows, mask->second.cols}},
+                                       {"counts", coco_string(counts_of(mask->second))}}}};
+        out.push_back(detection_json(words, box, confidence, false, &e.id, &region));
+        continue;
+      }
       out.push_back(detection_json(words, box, confidence, e.support, &e.id));
     }
 
@@ -826,11 +868,49 @@ class Generator {
       }
       const Box box = rounded(Box{base - Eigen::Vector3d(size.x() / 2, size.y() / 2, 0),
                                   base + Eigen::Vector3d(size.x() / 2, size.y() / 2, size.z())});
-      out.push_back(detection_json(vlm_attributes(look, noise.wording, random), box,
-                                   random.uniform(0.3, 0.7), false, nullptr));
+      const Attributes words = vlm_attributes(look, noise.wording, random);
+      const double confidence = random.uniform(0.3, 0.7);
+      if (pixels) {  // a segmenter's false positive: the pixels where the box would be
+        const std::optional<ordered_json> region = pixel_box_json(camera, box);
+        if (region &&
+            measured_pixels(*pixels,
+                            mask_from_pixel_box(pixels->rows, pixels->cols, (*region)["bbox_px"][0],
+                                                (*region)["bbox_px"][1], (*region)["bbox_px"][2],
+                                                (*region)["bbox_px"][3])) >= kMinMaskPixels)
+          out.push_back(detection_json(words, box, confidence, false, nullptr, &*region));
+        continue;
+      }
+      out.push_back(detection_json(words, box, confidence, false, nullptr));
     }
     random.shuffle(out);
     return ordered_json(out);
+  }
+
+  // The pixels of `mask` with depth.
+  static int measured_pixels(const RgbdFrame& frame, const perception::Mask& mask) {
+    int count = 0;
+    for (std::size_t i = 0; i < mask.pixels.size(); ++i)
+      count += mask.pixels[i] != 0 && frame.depth_mm[i] != 0 ? 1 : 0;
+    return count;
+  }
+
+  // {"bbox_px": [...]} of the box's image, nullopt when a corner is behind the camera.
+  static std::optional<ordered_json> pixel_box_json(const Camera& camera, const Box& box) {
+    const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d camera_P =
+          camera_T_world * Eigen::Vector3d((corner & 1 ? box.max : box.min).x(),
+                                           (corner & 2 ? box.max : box.min).y(),
+                                           (corner & 4 ? box.max : box.min).z());
+      if (camera_P.z() < 0.1) return std::nullopt;
+      const Eigen::Vector2d pixel = pixel_of(camera.intrinsics, camera_P);
+      lo = lo.cwiseMin(pixel);
+      hi = hi.cwiseMax(pixel);
+    }
+    return ordered_json{
+        {"bbox_px",
+         {std::round(lo.x()), std::round(lo.y()), std::round(hi.x()), std::round(hi.y())}}};
   }
 
   int entity_of(const std::string& id) const {
@@ -845,6 +925,7 @@ class Generator {
   };
 
   ScenarioOptions options_;
+  const RgbdSink& sink_;
   Random random_;  // the world and the camera path
   World world_;
   Truth truth_;
@@ -908,7 +989,7 @@ nlohmann::json to_json(const NoiseOptions& n) {
           {"min_visible", n.min_visible}};
 }
 
-Scenario generate_scenario(const ScenarioOptions& options) {
+Scenario generate_scenario(const ScenarioOptions& options, const RgbdSink& sink) {
   const NoiseOptions& n = options.noise;
   for (auto [value, name] : {std::pair{n.wording.synonym_rate, "synonym rate"},
                              {n.wording.color_variant_rate, "colour variant rate"},
@@ -930,7 +1011,19 @@ Scenario generate_scenario(const ScenarioOptions& options) {
   if (options.depth_cols < 0 || options.depth_rows < 0 || options.depth_cols > 640 ||
       options.depth_rows > 480)
     throw std::invalid_argument("sim: depth grid size must be within 0..640 x 0..480");
-  return Generator(options).run();
+  if (options.rgbd && !sink) throw std::invalid_argument("sim: RGB-D frames need a sink");
+  return Generator(options, sink).run();
+}
+
+RgbdSink png_sink(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "depth");
+  std::filesystem::create_directories(dir / "rgb");
+  return [dir](const RgbdFrame& frame, const std::string& depth_path, const std::string& rgb_path) {
+    image::write_png_grey16(dir / depth_path, frame.rows, frame.cols, frame.depth_mm.data(),
+                            image::PngCompression::kFast);
+    image::write_png_rgb8(dir / rgb_path, frame.rows, frame.cols, frame.rgb.data(),
+                          image::PngCompression::kFast);
+  };
 }
 
 void write_scenario(const Scenario& scenario, const std::filesystem::path& dir) {

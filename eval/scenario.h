@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -18,6 +19,7 @@
 
 #include "engine/base/frame.h"
 #include "eval/catalogue.h"
+#include "eval/rgbd.h"
 #include "eval/truth.h"
 
 namespace lost3dsg::sim {
@@ -47,7 +49,18 @@ struct ScenarioOptions {
   Intrinsics intrinsics;         //!< 640 x 480, f = 525
   double near = 0.3;             //!< camera range, metres
   double far = 4.0;
+  //! RGB-D frames: each frame's depth and colour images (images.depth, images.rgb, written by
+  //! the sink of generate_scenario) and the objects' detections as instance masks (COCO's
+  //! run-length strings) instead of boxes; surfaces keep their boxes, false detections are
+  //! pixel boxes. No depth grid.
+  bool rgbd = false;
+  RgbdFaults rgbd_faults;
 };
+
+//! Receives each RGB-D frame as it is made, with the paths its line gives its images
+//! (relative to the stream's folder).
+using RgbdSink = std::function<void(const RgbdFrame& frame, const std::string& depth_path,
+                                    const std::string& rgb_path)>;
 
 struct Scenario {
   std::string name;                //!< "level2-seed7"
@@ -55,9 +68,12 @@ struct Scenario {
   Truth truth;
 };
 
-//! Generates the scenario. Throws std::invalid_argument for a level other than 1..4 or a rate
-//! outside [0, 1].
-Scenario generate_scenario(const ScenarioOptions& options);
+//! Generates the scenario. Throws std::invalid_argument for a level other than 1..4, a rate
+//! outside [0, 1], or RGB-D frames without a sink.
+Scenario generate_scenario(const ScenarioOptions& options, const RgbdSink& sink = {});
+
+//! A sink that writes the images as PNGs into `dir` (depth/NNNNNN.png, rgb/NNNNNN.png).
+RgbdSink png_sink(const std::filesystem::path& dir);
 
 //! Writes dir/frames.jsonl and dir/truth.json (creating dir). Throws std::runtime_error naming
 //! the file on failure.

@@ -144,12 +144,15 @@ Sighting sighting(const World& world, const Camera& camera, const Box& target, i
   return {static_cast<double>(in_frustum.size()) / kSamples, static_cast<double>(seen) / kSamples};
 }
 
-DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,
-                       double max_depth) {
-  DepthGrid grid;
+RenderedView render_view(const World& world, const Camera& camera, int cols, int rows,
+                         double max_depth, double centre) {
+  RenderedView view;
+  DepthGrid& grid = view.depth;
   grid.cols = cols;
   grid.rows = rows;
   grid.data.resize(static_cast<std::size_t>(cols) * rows);
+  view.hit.assign(grid.data.size(), kHitShell);
+  view.face.assign(grid.data.size(), 0);
   const Eigen::Vector3d eye = camera.world_T_camera.translation();
   const Intrinsics& k = camera.intrinsics;
   std::vector<Eigen::Vector3d> directions;
@@ -157,29 +160,50 @@ DepthGrid render_depth(const World& world, const Camera& camera, int cols, int r
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c)
       directions.push_back(
-          ray_through(camera, (c + 0.5) * k.width / cols, (r + 0.5) * k.height / rows));
+          ray_through(camera, (c + centre) * k.width / cols, (r + centre) * k.height / rows));
   // The nearest entry into anything opaque per cell: each box is tried on the cells its image
   // can cover only, which changes nothing but the time.
   std::vector<double> nearest(grid.data.size(), std::numeric_limits<double>::infinity());
   const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
-  auto cast = [&](const Box& box) {
+  auto cast = [&](const Box& box, int hit) {
     const CellRange range = cells_covered(camera, camera_T_world, box, cols, rows);
     for (int r = range.row_min; r <= range.row_max; ++r)
       for (int c = range.col_min; c <= range.col_max; ++c) {
         const std::size_t cell = static_cast<std::size_t>(r) * cols + c;
-        if (auto t = ray_crossing(eye, directions[cell], box))
-          nearest[cell] = std::min(nearest[cell], t->first);
+        if (auto t = ray_crossing(eye, directions[cell], box); t && t->first < nearest[cell]) {
+          nearest[cell] = t->first;
+          view.hit[cell] = hit;
+        }
       }
   };
-  for (const Box& wall : world.walls) cast(wall);
-  for (const Entity& e : world.entities)
-    if (e.present) cast(e.box);
+  for (const Box& wall : world.walls) cast(wall, kHitWall);
+  for (std::size_t i = 0; i < world.entities.size(); ++i)
+    if (world.entities[i].present) cast(world.entities[i].box, static_cast<int>(i));
   const Box shell = world.shell();
   for (std::size_t cell = 0; cell < grid.data.size(); ++cell) {
-    const double depth = std::min(nearest[cell], exit_of(eye, directions[cell], shell));
+    const double exit = exit_of(eye, directions[cell], shell);
+    if (exit < nearest[cell]) view.hit[cell] = kHitShell;
+    const double depth = std::min(nearest[cell], exit);
     grid.data[cell] = depth <= max_depth ? static_cast<float>(depth) : 0.0f;
+    // The face entered: the axis along which the hit point lies on the box's boundary.
+    const Eigen::Vector3d point = eye + depth * directions[cell];
+    const Box* box = view.hit[cell] >= 0 ? &world.entities[view.hit[cell]].box : &shell;
+    double best = std::numeric_limits<double>::infinity();
+    for (int axis = 0; axis < 3; ++axis) {
+      const double off =
+          std::min(std::abs(point[axis] - box->min[axis]), std::abs(point[axis] - box->max[axis]));
+      if (off < best) {
+        best = off;
+        view.face[cell] = static_cast<std::uint8_t>(axis);
+      }
+    }
   }
-  return grid;
+  return view;
+}
+
+DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,
+                       double max_depth) {
+  return render_view(world, camera, cols, rows, max_depth, 0.5).depth;
 }
 
 bool place_in_view(const Camera& camera, const DepthGrid* depth, const Box& place) {

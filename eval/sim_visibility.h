@@ -4,7 +4,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "engine/base/frame.h"
 #include "engine/base/geometry.h"
@@ -39,8 +41,25 @@ inline double visible_fraction(const World& world, const Camera& camera, const B
   return sighting(world, camera, target, self).visible;
 }
 
-//! Renders a rows x cols depth grid by casting one ray through each cell's centre against the
-//! walls, entities and room shell; cells farther than `max_depth` read 0 (nothing measured).
+//! What render_view() saw in a cell besides an entity.
+inline constexpr int kHitWall = -1;   //!< an inner wall
+inline constexpr int kHitShell = -2;  //!< the floor, the ceiling or an outer wall
+
+//! A rendered image: per cell its depth, what it shows (an entity index, kHitWall or kHitShell)
+//! and the axis (0 x, 1 y, 2 z) of the face the ray entered.
+struct RenderedView {
+  DepthGrid depth;
+  std::vector<int> hit;
+  std::vector<std::uint8_t> face;
+};
+
+//! Renders rows x cols cells by casting one ray through each cell at `centre` (0.5: the cell's
+//! middle; 0: pixel (c, r) at u = c, v = r, the pinhole convention of a full-resolution image)
+//! against the walls, entities and room shell; cells farther than `max_depth` read 0.
+RenderedView render_view(const World& world, const Camera& camera, int cols, int rows,
+                         double max_depth, double centre);
+
+//! The depth of render_view(..., 0.5): the coarse depth grid of docs/ingest-format.md.
 DepthGrid render_depth(const World& world, const Camera& camera, int cols, int rows,
                        double max_depth);
 

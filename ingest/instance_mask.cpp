@@ -77,6 +77,41 @@ std::optional<perception::Mask> mask_from_counts(const std::vector<std::int64_t>
   return mask;
 }
 
+std::vector<std::int64_t> counts_of(const perception::Mask& mask) {
+  std::vector<std::int64_t> counts;
+  bool on = false;
+  std::int64_t run = 0;
+  for (int c = 0; c < mask.cols; ++c) {
+    for (int r = 0; r < mask.rows; ++r) {
+      const bool pixel = mask.pixels[static_cast<std::size_t>(r) * mask.cols + c] != 0;
+      if (pixel != on) {
+        counts.push_back(run);
+        run = 0;
+        on = pixel;
+      }
+      ++run;
+    }
+  }
+  counts.push_back(run);
+  return counts;
+}
+
+std::string coco_string(const std::vector<std::int64_t>& counts) {
+  std::string text;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    std::int64_t value = i > 2 ? counts[i] - counts[i - 2] : counts[i];
+    bool more = true;
+    while (more) {
+      int group = static_cast<int>(value & 0x1f);
+      value >>= 5;  // arithmetic: a negative value ends in -1
+      more = (group & 0x10) != 0 ? value != -1 : value != 0;
+      if (more) group |= 0x20;
+      text.push_back(static_cast<char>(group + 48));
+    }
+  }
+  return text;
+}
+
 perception::Mask mask_from_pixel_box(int rows, int cols, double u_min, double v_min, double u_max,
                                      double v_max) {
   perception::Mask mask{rows, cols,

@@ -29,6 +29,12 @@ std::optional<std::vector<std::int64_t>> coco_counts(std::string_view text, std:
 std::optional<perception::Mask> mask_from_counts(const std::vector<std::int64_t>& counts, int rows,
                                                  int cols, std::string& error);
 
+//! COCO's runs of `mask` (the inverse of mask_from_counts).
+std::vector<std::int64_t> counts_of(const perception::Mask& mask);
+
+//! COCO's compressed string of `counts` (the inverse of coco_counts), as pycocotools writes it.
+std::string coco_string(const std::vector<std::int64_t>& counts);
+
 //! The rows x cols mask on inside the pixel box [u_min, u_max) x [v_min, v_max), clipped to the
 //! image.
 perception::Mask mask_from_pixel_box(int rows, int cols, double u_min, double v_min, double u_max,

@@ -17,7 +17,7 @@ declare -A allowed=(
   [engine/draw]="engine/base engine/image engine/similarity engine/store engine/export"
   [ingest]="engine/base engine/image engine/similarity engine/store engine/tracking engine/perception"
   [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking engine/draw"
-  [eval]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export engine/draw ingest"
+  [eval]="engine/base engine/perception engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export engine/draw ingest"
 )
 crossings=0
 for room in "${!allowed[@]}"; do

@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "eval/metrics.h"
@@ -176,6 +177,46 @@ TEST(EvalCli, JsonReportOfALevelOneScenario) {
   for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path()))
     ++files;
   EXPECT_EQ(files, 2u);
+}
+
+// #15: an RGB-D scenario goes through the whole perception path: its frames carry images and
+// masks, not object boxes, every line is accepted, and the boxes made from the pixels lie near
+// the true ones. The same seed writes the same files.
+TEST(EvalCli, AnRgbdScenarioIsScoredThroughThePerceptionPath) {
+  TempDir dir, again;
+  simulate(dir, "--rgbd");
+  simulate(again, "--rgbd");
+  std::ifstream frames(dir / "frames.jsonl");
+  std::string map_line, first;
+  std::getline(frames, map_line);
+  std::getline(frames, first);
+  const json frame = json::parse(first);
+  EXPECT_EQ(frame["images"]["depth"]["path"], "depth/000000.png");
+  ASSERT_FALSE(frame["detections"].empty());
+  for (const json& detection : frame["detections"]) {
+    const bool surface = detection["layer"] == "support";
+    EXPECT_EQ(detection.contains("min"), surface) << detection.dump();
+    if (!surface) {
+      EXPECT_TRUE(detection["mask"]["counts"].is_string()) << detection.dump();
+    }
+  }
+  for (const char* file : {"frames.jsonl", "depth/000003.png", "rgb/000003.png"}) {
+    std::ifstream x(dir / file, std::ios::binary), y(again / file, std::ios::binary);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(x), {}),
+              std::string(std::istreambuf_iterator<char>(y), {}))
+        << file;
+  }
+  auto ingest =
+      lost3dsg("ingest " + quoted(dir / "db.sqlite") + " " + quoted(dir / "frames.jsonl"));
+  EXPECT_EQ(ingest.status, 0) << ingest.err;
+  EXPECT_THAT(ingest.err, HasSubstr("0 rejected"));
+  auto eval = lost3dsg("eval --frames " + quoted(dir / "frames.jsonl") + " --truth " +
+                       quoted(dir / "truth.json") + " --json");
+  ASSERT_EQ(eval.status, 0) << eval.err;
+  const json report = json::parse(eval.out);
+  EXPECT_GT(report["box_corner_error"]["detections"].get<int>(), 20);
+  EXPECT_LT(report["box_corner_error"]["median"].get<double>(), 0.03);
+  EXPECT_GT(report["final"]["f1"].get<double>(), 0.9);
 }
 
 // #19: `bench` runs its three passes and reports them (figures are never asserted: CI only

@@ -1,5 +1,7 @@
 #include "engine/image/png.h"
 
+#include <bit>
+
 #include <fcntl.h>
 #include <png.h>
 #include <sys/stat.h>
@@ -72,18 +74,21 @@ bool read_rows(png_structp png, png_infop info, png_bytepp row_pointers) {
   return true;
 }
 
-bool write_rows(png_structp png, png_infop info, std::FILE* file, int rows, int cols,
-                png_bytepp row_pointers, PngCompression compression) {
+// The PNG's pixels are `bits` deep, of colour type `colour_type`; 16-bit samples are in host
+// byte order (libpng swaps them to the file's big-endian on little-endian hosts).
+bool write_rows(png_structp png, png_infop info, std::FILE* file, int rows, int cols, int bits,
+                int colour_type, png_bytepp row_pointers, PngCompression compression) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, file);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), 8,
-               PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+  png_set_IHDR(png, info, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), bits,
+               colour_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   if (compression == PngCompression::kFast) {
     png_set_compression_level(png, 1);
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
   }
   png_write_info(png, info);
+  if (bits == 16 && std::endian::native == std::endian::little) png_set_swap(png);
   png_write_image(png, row_pointers);
   png_write_end(png, info);
   return true;
@@ -153,8 +158,12 @@ PngImage read_png(const std::filesystem::path& file, std::int64_t max_pixels) {
   return image;
 }
 
-void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb,
-                    PngCompression compression) {
+namespace {
+
+// Writes rows x cols pixels of `bytes_per_pixel` bytes from `samples` (see write_rows).
+void write_png(const std::filesystem::path& file, int rows, int cols, int bits, int colour_type,
+               std::size_t bytes_per_pixel, const std::uint8_t* samples,
+               PngCompression compression) {
   if (rows <= 0 || cols <= 0) fail(file, "an image needs at least one pixel");
   const File out(std::fopen(file.c_str(), "wb"));
   if (!out) fail(file, "cannot write");
@@ -169,12 +178,27 @@ void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const
   std::vector<png_bytep> row_pointers(static_cast<std::size_t>(rows));
   for (int r = 0; r < rows; ++r) {
     // libpng's write API takes non-const rows; it does not modify them.
-    row_pointers[r] = const_cast<png_bytep>(rgb + static_cast<std::size_t>(r) * cols * 3);
+    row_pointers[r] =
+        const_cast<png_bytep>(samples + static_cast<std::size_t>(r) * cols * bytes_per_pixel);
   }
-  const bool ok = write_rows(png, info, out.get(), rows, cols, row_pointers.data(), compression);
+  const bool ok = write_rows(png, info, out.get(), rows, cols, bits, colour_type,
+                             row_pointers.data(), compression);
   png_destroy_write_struct(&png, &info);
   if (!ok) fail(file, std::string("cannot write the PNG (") + message.text + ")");
   if (std::fflush(out.get()) != 0) fail(file, "cannot write");
+}
+
+}  // namespace
+
+void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb,
+                    PngCompression compression) {
+  write_png(file, rows, cols, 8, PNG_COLOR_TYPE_RGB, 3, rgb, compression);
+}
+
+void write_png_grey16(const std::filesystem::path& file, int rows, int cols,
+                      const std::uint16_t* samples, PngCompression compression) {
+  write_png(file, rows, cols, 16, PNG_COLOR_TYPE_GRAY, 2,
+            reinterpret_cast<const std::uint8_t*>(samples), compression);
 }
 
 }  // namespace lost3dsg::image

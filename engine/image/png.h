@@ -41,4 +41,10 @@ enum class PngCompression { kSmall, kFast };
 void write_png_rgb8(const std::filesystem::path& file, int rows, int cols, const std::uint8_t* rgb,
                     PngCompression compression = PngCompression::kSmall);
 
+//! Writes rows x cols 16-bit grey pixels (row-major, the top row first, host byte order) as a
+//! PNG: a depth image. Throws std::runtime_error naming the file when it cannot be written.
+void write_png_grey16(const std::filesystem::path& file, int rows, int cols,
+                      const std::uint16_t* samples,
+                      PngCompression compression = PngCompression::kSmall);
+
 }  // namespace lost3dsg::image

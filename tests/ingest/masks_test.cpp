@@ -25,6 +25,17 @@ TEST(CocoCounts, DecodesTheCompressedStringsOfPycocotools) {
   EXPECT_EQ(coco_counts("", error), (std::vector<std::int64_t>{}));
 }
 
+TEST(CocoCounts, TheEncoderWritesWhatTheDecoderReads) {
+  EXPECT_EQ(coco_string({5, 3, 1, 1}), "531N");
+  EXPECT_EQ(coco_string({1000}), "Xo0");
+  const std::vector<std::int64_t> counts{0, 17, 300000, 2, 1, 40000, 3, 3, 0};
+  std::string error;
+  EXPECT_EQ(coco_counts(coco_string(counts), error), counts);
+  const perception::Mask mask = mask_from_pixel_box(5, 7, 1, 2, 4, 5);
+  EXPECT_EQ(mask_from_counts(counts_of(mask), 5, 7, error)->pixels, mask.pixels);
+  EXPECT_EQ(counts_of(mask).front(), 7) << "column 0 (5 pixels) and 2 rows of column 1 are off";
+}
+
 TEST(CocoCounts, RefusesMalformedStringsSayingWhy) {
   std::string error;
   EXPECT_EQ(coco_counts("1 2", error), std::nullopt);

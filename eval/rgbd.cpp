@@ -1,0 +1,166 @@
+#include "eval/rgbd.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "engine/similarity/colour.h"
+#include "eval/catalogue.h"
+#include "eval/random.h"
+#include "eval/sim_visibility.h"
+
+namespace lost3dsg::sim {
+
+namespace {
+
+enum Stream : std::uint64_t { kPixelStream = 101, kMaskStream };
+
+Eigen::Vector3d colour_of(const std::string& name) {
+  const ColourParse parsed = parse_colour(name);
+  if (!parsed.found()) return {0.5, 0.5, 0.5};
+  const Rgb& rgb = parsed.colours.front().rgb;
+  return {rgb.r, rgb.g, rgb.b};
+}
+
+// Dark, metal or glass: a depth camera's light comes back weakly or not at all.
+bool absorbs(const Entity& entity) {
+  if (entity.look.material >= 0) {  // a kind may have no material
+    const std::string& material = catalogue().materials[entity.look.material].front();
+    for (const char* shiny : {"metal", "steel", "glass", "chrome", "aluminium"}) {
+      if (material.find(shiny) != std::string::npos) return true;
+    }
+  }
+  const Eigen::Vector3d rgb = colour_of(catalogue().colours[entity.look.colour].front());
+  return rgb.dot(Eigen::Vector3d(0.2126, 0.7152, 0.0722)) < 0.12;
+}
+
+cv::Mat mask_mat(const RgbdFrame& frame, int entity) {
+  cv::Mat mask(frame.rows, frame.cols, CV_8U);
+  for (std::size_t i = 0; i < frame.hit.size(); ++i) mask.data[i] = frame.hit[i] == entity ? 1 : 0;
+  return mask;
+}
+
+// The segmenter's mask of `entity`: its pixels, then spilled over by a few pixels, or missing
+// a side.
+cv::Mat faulty_mask(const cv::Mat& exact, const RgbdFaults& faults, Random& random) {
+  cv::Mat mask;
+  if (random.chance(faults.partial_rate)) {
+    const cv::Rect box = cv::boundingRect(exact);
+    const double cut = random.uniform(0.2, 0.5);  // of the box, from one side
+    cv::Rect kept = box;
+    switch (random.index(4)) {
+      case 0:
+        kept.x += static_cast<int>(cut * box.width);
+        [[fallthrough]];
+      case 1:
+        kept.width -= static_cast<int>(cut * box.width);
+        break;
+      case 2:
+        kept.y += static_cast<int>(cut * box.height);
+        [[fallthrough]];
+      default:
+        kept.height -= static_cast<int>(cut * box.height);
+        break;
+    }
+    mask = cv::Mat::zeros(exact.size(), CV_8U);
+    exact(kept).copyTo(mask(kept));
+    return mask;
+  }
+  const int bleed = faults.bleed_min + static_cast<int>(random.index(static_cast<std::size_t>(
+                                           std::max(0, faults.bleed_max - faults.bleed_min) + 1)));
+  if (bleed == 0) return exact.clone();
+  cv::dilate(exact, mask, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}), {-1, -1}, bleed);
+  return mask;
+}
+
+perception::Mask to_mask(const cv::Mat& mat) {
+  return {mat.rows, mat.cols, std::vector<std::uint8_t>(mat.datastart, mat.dataend)};
+}
+
+}  // namespace
+
+RgbdFrame render_rgbd(const World& world, const Camera& camera, const RgbdFaults& faults,
+                      double max_depth, std::uint64_t seed) {
+  const Intrinsics& k = camera.intrinsics;
+  const RenderedView view = render_view(world, camera, k.width, k.height, max_depth, 0.0);
+  RgbdFrame frame{k.height, k.width, {}, {}, {}, view.hit};
+  const std::size_t pixels = view.hit.size();
+  frame.depth_mm.resize(pixels);
+  frame.rgb.resize(3 * pixels);
+  std::vector<bool> absorbing(world.entities.size());
+  std::vector<Eigen::Vector3d> colours(world.entities.size());
+  for (std::size_t i = 0; i < world.entities.size(); ++i) {
+    absorbing[i] = absorbs(world.entities[i]);
+    colours[i] = colour_of(catalogue().colours[world.entities[i].look.colour].front());
+  }
+  Random random(derive_seed(seed, kPixelStream));
+  static constexpr double kShade[3] = {0.85, 0.7, 1.0};  // faces along x, y, z
+  for (std::size_t i = 0; i < pixels; ++i) {
+    const int hit = view.hit[i];
+    const int r = static_cast<int>(i) / k.width, c = static_cast<int>(i) % k.width;
+    Eigen::Vector3d colour = hit >= 0          ? colours[static_cast<std::size_t>(hit)]
+                             : hit == kHitWall ? Eigen::Vector3d(0.9, 0.89, 0.86)
+                                               : Eigen::Vector3d(0.8, 0.78, 0.74);
+    // Shading by the face's axis, and a pixel's brightness noise of about 1 %.
+    colour = (colour * kShade[view.face[i]] * random.uniform(0.98, 1.02)).cwiseMin(1.0);
+    for (int channel = 0; channel < 3; ++channel) {
+      frame.rgb[3 * i + channel] = static_cast<std::uint8_t>(std::lround(colour[channel] * 255));
+    }
+    const double depth = view.depth.data[i];
+    bool silhouette = false;
+    for (const auto& [dr, dc] : {std::pair{0, 1}, {1, 0}, {0, -1}, {-1, 0}}) {
+      const int rr = r + dr, cc = c + dc;
+      if (rr < 0 || rr >= k.height || cc < 0 || cc >= k.width) continue;
+      const std::size_t j = static_cast<std::size_t>(rr) * k.width + cc;
+      silhouette =
+          silhouette || (view.hit[j] != hit && std::abs(view.depth.data[j] - depth) > 0.05);
+    }
+    // Roughly normal noise (Irwin-Hall of four uniforms, unit variance): a quarter of the draws
+    // of Random::normal for 300,000 pixels a frame.
+    const double unit =
+        (random.uniform() + random.uniform() + random.uniform() + random.uniform() - 2) *
+        std::sqrt(3.0);
+    const double noisy = depth + unit * faults.depth_noise * depth * depth;
+    const bool dropped = (silhouette && random.chance(faults.edge_dropout)) ||
+                         (hit >= 0 && absorbing[static_cast<std::size_t>(hit)] &&
+                          random.chance(faults.dark_dropout));
+    frame.depth_mm[i] = dropped || depth <= 0
+                            ? 0
+                            : static_cast<std::uint16_t>(std::clamp(noisy * 1000, 1.0, 65535.0));
+  }
+  // The segmenter: each object in view gets its mask with its faults; a merge takes in the
+  // pixels of an object the spilled mask touches.
+  std::vector<bool> seen(world.entities.size(), false);
+  for (const int hit : view.hit) {
+    if (hit >= 0) seen[static_cast<std::size_t>(hit)] = true;
+  }
+  std::vector<int> in_view;
+  for (std::size_t i = 0; i < world.entities.size(); ++i) {
+    if (seen[i] && !world.entities[i].support) in_view.push_back(static_cast<int>(i));
+  }
+  std::vector<int> merged_away;
+  for (const int entity : in_view) {
+    if (std::find(merged_away.begin(), merged_away.end(), entity) != merged_away.end()) continue;
+    Random mask_random(derive_seed(seed, kMaskStream, static_cast<std::uint64_t>(entity)));
+    const cv::Mat exact = mask_mat(frame, entity);
+    cv::Mat mask = faulty_mask(exact, faults, mask_random);
+    if (mask_random.chance(faults.merge_rate)) {
+      cv::Mat reach;
+      cv::dilate(exact, reach, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}), {-1, -1}, 3);
+      for (const int other : in_view) {
+        if (other == entity || frame.masks.count(other)) continue;
+        const cv::Mat theirs = mask_mat(frame, other);
+        if (cv::countNonZero(theirs & reach) == 0) continue;
+        mask |= theirs;
+        merged_away.push_back(other);
+        break;
+      }
+    }
+    frame.masks[entity] = to_mask(mask);
+  }
+  return frame;
+}
+
+}  // namespace lost3dsg::sim
