@@ -171,7 +171,7 @@ endif()
 # Benchmarks (Google Benchmark): build/bench/<name>; never run by the tests.
 find_package(benchmark REQUIRED)
 foreach(bench embedding:engine_embedding similarity:engine_similarity scene_update:engine_tracking query:query
-              draw:engine_draw)
+              draw:engine_draw perception:eval)
   string(REPLACE ":" ";" parts ${bench})
   list(GET parts 0 name)
   list(GET parts 1 library)
@@ -179,6 +179,7 @@ foreach(bench embedding:engine_embedding similarity:engine_similarity scene_upda
   target_link_libraries(${name}_bench PRIVATE ${library} benchmark::benchmark)
   set_target_properties(${name}_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()
+add_dependencies(perception_bench lost3dsg_perception)
 
 enable_testing()
 add_subdirectory(tests)

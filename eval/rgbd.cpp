@@ -15,7 +15,7 @@ namespace lost3dsg::sim {
 
 namespace {
 
-enum Stream : std::uint64_t { kPixelStream = 101, kMaskStream };
+enum RgbdStream : std::uint64_t { kPixelStream = 101, kMaskStream };
 
 Eigen::Vector3d colour_of(const std::string& name) {
   const ColourParse parsed = parse_colour(name);
@@ -68,8 +68,8 @@ cv::Mat faulty_mask(const cv::Mat& exact, const RgbdFaults& faults, Random& rand
     exact(kept).copyTo(mask(kept));
     return mask;
   }
-  const int bleed = faults.bleed_min + static_cast<int>(random.index(static_cast<std::size_t>(
-                                           std::max(0, faults.bleed_max - faults.bleed_min) + 1)));
+  const auto spread = static_cast<std::size_t>(std::max(0, faults.bleed_max - faults.bleed_min));
+  const int bleed = faults.bleed_min + static_cast<int>(random.index(spread + 1));
   if (bleed == 0) return exact.clone();
   cv::dilate(exact, mask, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}), {-1, -1}, bleed);
   return mask;

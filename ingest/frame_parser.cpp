@@ -321,7 +321,7 @@ perception::RgbImage parse_rgb_image(const json& value, const Camera& camera,
                                      const ParseContext& context) {
   Reader rgb(require_object(value, "images.rgb"), "images.rgb");
   const Intrinsics& k = camera.intrinsics;
-  const image::PngImage image =
+  image::PngImage image =
       read_image(rgb.field("path"), rgb.require("path"), context, std::int64_t{k.width} * k.height);
   if (image.bits != 8 || (image.channels != 3 && image.channels != 4)) {
     reject(rgb.field("path"), value["path"], "must be an 8-bit RGB or RGBA PNG");
@@ -333,12 +333,16 @@ perception::RgbImage parse_rgb_image(const json& value, const Camera& camera,
                std::to_string(k.height));
   }
   perception::RgbImage result{image.rows, image.cols, {}};
+  if (image.channels == 3) {
+    result.samples = std::move(image.samples8);
+    return result;
+  }
   const std::size_t pixels = static_cast<std::size_t>(image.rows) * image.cols;
-  result.samples.reserve(3 * pixels);
+  result.samples.resize(3 * pixels);
   for (std::size_t i = 0; i < pixels; ++i) {
-    const std::size_t at = i * static_cast<std::size_t>(image.channels);
-    result.samples.insert(result.samples.end(), image.samples8.begin() + static_cast<long>(at),
-                          image.samples8.begin() + static_cast<long>(at + 3));
+    for (std::size_t channel = 0; channel < 3; ++channel) {
+      result.samples[3 * i + channel] = image.samples8[4 * i + channel];
+    }
   }
   return result;
 }

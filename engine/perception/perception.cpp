@@ -10,9 +10,12 @@
 #include <pcl/segmentation/extract_clusters.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <unordered_set>
 
 namespace lost3dsg::perception {
 
@@ -77,13 +80,27 @@ Cloud::Ptr back_project(const Camera& camera, const DepthGrid& depth, const Mask
   return cloud;
 }
 
-Cloud::Ptr voxel_and_outlier_filtered(const Cloud::Ptr& cloud, const Settings& settings) {
+// The centroids of the cloud's points in each voxel of a grid of `leaf` (aligned at the origin).
+Cloud::Ptr voxel_grid(const Cloud::Ptr& cloud, float leaf) {
   auto voxels = std::make_shared<Cloud>();
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   grid.setInputCloud(cloud);
-  const auto leaf = static_cast<float>(settings.voxel_size);
   grid.setLeafSize(leaf, leaf, leaf);
   grid.filter(*voxels);
+  return voxels;
+}
+
+// The key of the voxel of `leaf` (the voxel grid's: the floor of each coordinate over the leaf)
+// that holds `point`: 21 bits an axis, which a cloud of a camera's range never exceeds.
+std::int64_t voxel_key(const pcl::PointXYZ& point, float inverse_leaf) {
+  const auto axis = [&](float x) {
+    return (static_cast<std::int64_t>(std::floor(x * inverse_leaf)) + (1 << 20)) & 0x1fffff;
+  };
+  return (axis(point.x) << 42) | (axis(point.y) << 21) | axis(point.z);
+}
+
+Cloud::Ptr voxel_and_outlier_filtered(const Cloud::Ptr& cloud, const Settings& settings) {
+  Cloud::Ptr voxels = voxel_grid(cloud, static_cast<float>(settings.voxel_size));
   if (static_cast<int>(voxels->size()) <= settings.outlier_neighbours) return voxels;
   auto inliers = std::make_shared<Cloud>();
   pcl::StatisticalOutlierRemoval<pcl::PointXYZ> outliers;
@@ -132,12 +149,19 @@ std::vector<int> cluster_at_centre(const Cloud::Ptr& cloud, const Camera& camera
   return {chosen->indices.begin(), chosen->indices.end()};
 }
 
-// The points of `whole` within the cluster gap of a point of `cluster`, each at least `floor`
-// high; grown twice, so that they reach an object's own edge that the eroded mask lost (2 pixels
-// of a surface seen at a grazing angle are centimetres). They give the box, not the voxel
-// centroids, which lie up to half a leaf inside the surface.
+// The points of `whole` (the whole mask's) at or above `floor` that belong to `cluster`: those in
+// a voxel whose centroid lies within the cluster gap of the cluster, grown twice, so that they
+// reach an object's own edge that the eroded mask lost (2 pixels of a surface seen at a grazing
+// angle are centimetres). They give the box, not the voxel centroids, which lie up to half a
+// leaf inside the surface. Voxels, not points, are tested: a tenth of the queries.
 Cloud::Ptr members(const Cloud::Ptr& whole, const Cloud::Ptr& cluster, float floor,
                    const Settings& settings) {
+  auto standing = std::make_shared<Cloud>();
+  for (const pcl::PointXYZ& point : *whole) {
+    if (point.z >= floor) standing->push_back(point);
+  }
+  const auto leaf = static_cast<float>(settings.voxel_size);
+  const Cloud::Ptr voxels = voxel_grid(standing, leaf);
   const auto gap = static_cast<float>(settings.cluster_gap * settings.cluster_gap);
   Cloud::Ptr grown = cluster;
   std::vector<int> nearest(1);
@@ -146,16 +170,21 @@ Cloud::Ptr members(const Cloud::Ptr& whole, const Cloud::Ptr& cluster, float flo
     pcl::search::KdTree<pcl::PointXYZ> tree;
     tree.setInputCloud(grown);
     auto next = std::make_shared<Cloud>();
-    for (const pcl::PointXYZ& point : *whole) {
-      if (point.z >= floor && tree.nearestKSearch(point, 1, nearest, squared) == 1 &&
-          squared[0] <= gap) {
-        next->push_back(point);
+    for (const pcl::PointXYZ& voxel : *voxels) {
+      if (tree.nearestKSearch(voxel, 1, nearest, squared) == 1 && squared[0] <= gap) {
+        next->push_back(voxel);
       }
     }
     if (next->empty()) break;
     grown = next;
   }
-  return grown;
+  std::unordered_set<std::int64_t> kept;
+  for (const pcl::PointXYZ& voxel : *grown) kept.insert(voxel_key(voxel, 1.0f / leaf));
+  auto result = std::make_shared<Cloud>();
+  for (const pcl::PointXYZ& point : *standing) {
+    if (kept.count(voxel_key(point, 1.0f / leaf)) != 0) result->push_back(point);
+  }
+  return result;
 }
 
 // The points of `cloud` that `indices` name.
@@ -182,7 +211,7 @@ OrientedBox oriented_box(const Cloud::Ptr& cloud) {
 
 // The centre of the largest k-means cluster, in CIELAB, of the colour pixels under the region.
 Eigen::Vector3d dominant_colour(const RgbImage& rgb, const MaskRegion& region, int clusters) {
-  constexpr int kMaxSamples = 4096;  // every n-th pixel beyond this: the estimate needs no more
+  constexpr int kMaxSamples = 1024;  // every n-th pixel beyond this: the estimate needs no more
   const int stride = std::max(1, region.pixels / kMaxSamples);
   cv::Mat samples(0, 1, CV_32FC3);
   int seen = 0;

@@ -45,7 +45,7 @@ struct RgbImage {
 //! How perceive() filters (config group "perception", docs/perception.md).
 struct Settings {
   int erode_pixels = 2;             //!< the mask's edge dropped, in pixels (a 3 x 3 cross each)
-  double voxel_size = 0.01;         //!< metres: the voxel grid's leaf
+  double voxel_size = 0.02;         //!< metres: the voxel grid's leaf
   int outlier_neighbours = 16;      //!< the statistical filter's k nearest points
   double outlier_deviations = 2.0;  //!< ... a point farther than mean + this x stddev goes
   double cluster_gap = 0.03;        //!< metres: points closer than this are one cluster
