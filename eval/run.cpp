@@ -100,12 +100,13 @@ std::int64_t record_run(const ParsedStream& stream, const UpdateConfig& config,
 }  // namespace
 
 ParsedStream parse_stream(const std::vector<std::string>& texts, const std::string& name,
-                          const fs::path& base_dir, const Truth& truth, const InputLimits& limits) {
+                          const fs::path& base_dir, const Truth& truth, const InputLimits& limits,
+                          const perception::Settings& perception) {
   ParsedStream out;
   for (std::size_t i = 0; i < texts.size(); ++i) {
     const std::int64_t line_no = static_cast<std::int64_t>(i) + 1;
     if (texts[i].find_first_not_of(" \t\r") == std::string::npos) continue;
-    auto parsed = parse_line(texts[i], ParseContext{line_no, base_dir, limits, {}});
+    auto parsed = parse_line(texts[i], ParseContext{line_no, base_dir, limits, perception});
     if (auto* error = std::get_if<InputError>(&parsed))
       throw std::runtime_error(name + ": " + error->to_string());
     InputLine& line = std::get<InputLine>(parsed);
@@ -162,8 +163,10 @@ BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth) {
   return accuracy;
 }
 
-ParsedStream read_stream(const fs::path& frames, const Truth& truth, const InputLimits& limits) {
-  return parse_stream(read_lines(frames), frames.string(), frames.parent_path(), truth, limits);
+ParsedStream read_stream(const fs::path& frames, const Truth& truth, const InputLimits& limits,
+                         const perception::Settings& perception) {
+  return parse_stream(read_lines(frames), frames.string(), frames.parent_path(), truth, limits,
+                      perception);
 }
 
 RunOutput run_engine(const ParsedStream& stream, Truth truth, const UpdateConfig& config,

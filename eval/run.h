@@ -35,18 +35,20 @@ struct ParsedStream {
   DetectionTruths truths;
 };
 
-//! Parses every line of `texts` (blank lines are skipped) within `limits` (those of the run's
-//! configuration, as ingest applies them); `name` prefixes the messages and `base_dir` resolves
-//! relative paths in the lines. Throws std::runtime_error for the first invalid line, or a
-//! detection whose truth tag names no object of `truth`.
+//! Parses every line of `texts` (blank lines are skipped) within `limits`, its masks made boxes
+//! with `perception` (those of the run's configuration, as ingest applies them); `name` prefixes
+//! the messages and `base_dir` resolves relative paths in the lines. Throws std::runtime_error
+//! for the first invalid line, or a detection whose truth tag names no object of `truth`.
 ParsedStream parse_stream(const std::vector<std::string>& texts, const std::string& name,
                           const std::filesystem::path& base_dir, const Truth& truth,
-                          const InputLimits& limits = {});
+                          const InputLimits& limits = {},
+                          const perception::Settings& perception = {});
 
 //! parse_stream of a frames.jsonl file, named by its path, relative paths from its folder.
 //! Throws std::runtime_error when it cannot be read, or as parse_stream does.
 ParsedStream read_stream(const std::filesystem::path& frames, const Truth& truth,
-                         const InputLimits& limits = {});
+                         const InputLimits& limits = {},
+                         const perception::Settings& perception = {});
 
 struct RunSettings {
   int history_samples = 16;       //!< seqs at which time travel is scored

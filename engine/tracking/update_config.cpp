@@ -78,6 +78,14 @@ constexpr UpdateConfig::FlatAlias kFlatAliases[] = {
     {"max_text_bytes", "/input/max_text_bytes"},
     {"max_object_size", "/input/max_object_size"},
     {"max_surface_size", "/input/max_surface_size"},
+    {"mask_erode_pixels", "/perception/erode_pixels"},
+    {"mask_voxel_size", "/perception/voxel_size"},
+    {"mask_outlier_neighbours", "/perception/outlier_neighbours"},
+    {"mask_outlier_deviations", "/perception/outlier_deviations"},
+    {"mask_cluster_gap", "/perception/cluster_gap"},
+    {"mask_support_layer", "/perception/support_layer"},
+    {"mask_min_points", "/perception/min_points"},
+    {"mask_colour_clusters", "/perception/colour_clusters"},
 };
 
 const UpdateConfig::FlatAlias* alias_with_key(std::string_view key) {
@@ -188,6 +196,13 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(InputLimits, max_detections, max_text_bytes, 
                                    max_surface_size)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ModelsConfig, embedding_url, embedding_model,
                                    embedding_api_key_env)
+}  // namespace lost3dsg
+namespace lost3dsg::perception {  // where argument-dependent lookup finds them
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Settings, erode_pixels, voxel_size, outlier_neighbours,
+                                   outlier_deviations, cluster_gap, support_layer, min_points,
+                                   colour_clusters)
+}  // namespace lost3dsg::perception
+namespace lost3dsg {
 
 void to_json(json& j, const AssociationConfig& association) {
   variant_to_json(j, association, kAssociations);
@@ -202,7 +217,7 @@ void from_json(const json& j, AbsenceConfig& absence) {
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(UpdateConfig, profile, lsf, match, association, box, attributes,
                                    confirmation, view, absence, reidentify, hierarchy, input,
-                                   models)
+                                   perception, models)
 
 // ---------------------------------------------------------------------------------------------
 // Overrides.
@@ -424,6 +439,22 @@ void UpdateConfig::validate() const {
           input.max_object_size);
   require(input.max_surface_size > 0, "/input/max_surface_size", "above 0 metres",
           input.max_surface_size);
+  require(perception.erode_pixels >= 0 && perception.erode_pixels <= 50,
+          "/perception/erode_pixels", "in 0..50", perception.erode_pixels);
+  require(perception.voxel_size >= 0.001 && perception.voxel_size <= 1, "/perception/voxel_size",
+          "in [0.001, 1] metres", perception.voxel_size);
+  require(perception.outlier_neighbours >= 1 && perception.outlier_neighbours <= 100,
+          "/perception/outlier_neighbours", "in 1..100", perception.outlier_neighbours);
+  require(perception.outlier_deviations > 0, "/perception/outlier_deviations", "above 0",
+          perception.outlier_deviations);
+  require(perception.cluster_gap > 0 && perception.cluster_gap <= 10, "/perception/cluster_gap",
+          "in (0, 10] metres", perception.cluster_gap);
+  require(perception.support_layer >= 0 && perception.support_layer <= 1,
+          "/perception/support_layer", "in [0, 1] metres", perception.support_layer);
+  require(perception.min_points >= 1, "/perception/min_points", "at least 1",
+          perception.min_points);
+  require(perception.colour_clusters >= 1 && perception.colour_clusters <= 16,
+          "/perception/colour_clusters", "in 1..16", perception.colour_clusters);
   if (const auto* frustum = std::get_if<FrustumAbsence>(&absence)) {
     require(frustum->remove_after_misses >= 1, "/absence/remove_after_misses", "at least 1",
             frustum->remove_after_misses);

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/base/frame.h"
+#include "engine/perception/perception.h"
 #include "engine/similarity/lsf.h"
 #include "engine/tracking/similarity_models.h"
 #include "engine/tracking/visibility.h"
@@ -197,6 +198,8 @@ struct HierarchyConfig {
 
 //! "input": InputLimits (engine/base/frame.h), the bounds the parser applies to every line.
 using InputConfig = InputLimits;
+//! "perception": how the parser makes a detection's box from its mask (engine/perception).
+using PerceptionConfig = perception::Settings;
 
 //! The scene update's options. JSON (to_json, --config): {"profile": ..., "lsf": {...}, "match":
 //! {...}, "association": {"kind": "assignment", ...}, ...}, a key per group as named above.
@@ -213,6 +216,7 @@ struct UpdateConfig {
   ReidentifyConfig reidentify;
   HierarchyConfig hierarchy;
   InputConfig input;
+  PerceptionConfig perception;
   ModelsConfig models;  //!< the sentence model (SimilarityModels::from_config)
 
   //! A built-in profile by name; throws std::invalid_argument listing the known names.

@@ -168,6 +168,15 @@ TEST(UpdateConfig, EveryFlatKeyIsAnAliasOfItsNestedOption) {
       {"max_text_bytes", 64, [](auto& c) { return c.input.max_text_bytes == 64; }},
       {"max_object_size", 3.5, [](auto& c) { return c.input.max_object_size == 3.5; }},
       {"max_surface_size", 12, [](auto& c) { return c.input.max_surface_size == 12; }},
+      {"mask_erode_pixels", 3, [](auto& c) { return c.perception.erode_pixels == 3; }},
+      {"mask_voxel_size", 0.01, [](auto& c) { return c.perception.voxel_size == 0.01; }},
+      {"mask_outlier_neighbours", 8, [](auto& c) { return c.perception.outlier_neighbours == 8; }},
+      {"mask_outlier_deviations", 1.5,
+       [](auto& c) { return c.perception.outlier_deviations == 1.5; }},
+      {"mask_cluster_gap", 0.05, [](auto& c) { return c.perception.cluster_gap == 0.05; }},
+      {"mask_support_layer", 0.01, [](auto& c) { return c.perception.support_layer == 0.01; }},
+      {"mask_min_points", 9, [](auto& c) { return c.perception.min_points == 9; }},
+      {"mask_colour_clusters", 4, [](auto& c) { return c.perception.colour_clusters == 4; }},
   };
   std::set<std::string> keys;
   for (const Flat& f : flat) {
@@ -178,9 +187,9 @@ TEST(UpdateConfig, EveryFlatKeyIsAnAliasOfItsNestedOption) {
     EXPECT_TRUE(f.holds(config)) << f.key;
     keys.insert(f.key);
   }
-  // The table is the flat format's whole list (the 51 keys of the flat struct, and the 4 of
-  // "input" since), and every alias.
-  EXPECT_EQ(keys.size(), 55u);
+  // The table is the flat format's whole list (the 51 keys of the flat struct, the 4 of "input"
+  // and the 8 of "perception" since), and every alias.
+  EXPECT_EQ(keys.size(), 63u);
   std::set<std::string> aliases;
   for (const UpdateConfig::FlatAlias& alias : UpdateConfig::flat_aliases()) {
     aliases.insert(std::string(alias.key));
@@ -217,7 +226,9 @@ const char* const kFlatDefault = R"({"aggregate_attributes": true, "association"
     "confirm_within": 50, "depth_noise": 0.01, "embedding_api_key_env": "LOST3DSG_EMBEDDING_API_KEY",
     "embedding_model": "", "embedding_url": "", "label_only_place_iou": 0.25, "lsf_semantics": "ours",
     "max_detections": 1000, "max_object_size": 10.0, "max_surface_size": 50.0,
-    "max_text_bytes": 4096,
+    "max_text_bytes": 4096, "mask_erode_pixels": 2, "mask_voxel_size": 0.02,
+    "mask_outlier_neighbours": 16, "mask_outlier_deviations": 2.0, "mask_cluster_gap": 0.03,
+    "mask_support_layer": 0.02, "mask_min_points": 5, "mask_colour_clusters": 3,
     "min_visible_fraction": 0.3, "move_ambiguity_margin": 0.05, "move_min_label_similarity": 0.15,
     "moves_in_exploration": false, "near_gate": 0.3, "near_gate_per_size": 0.3,
     "near_min_agreement": 0.5, "occlusion": true, "occlusion_margin": 0.15,
