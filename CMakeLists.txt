@@ -180,6 +180,11 @@ foreach(bench embedding:engine_embedding similarity:engine_similarity scene_upda
   set_target_properties(${name}_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 endforeach()
 add_dependencies(perception_bench lost3dsg_perception)
+# The pictures of docs/perception.md: build/bench/perception_pictures docs/perception_steps.png
+add_executable(perception_pictures bench/perception_pictures.cpp)
+target_link_libraries(perception_pictures PRIVATE eval engine_perception opencv_core opencv_imgproc)
+target_include_directories(perception_pictures SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+set_target_properties(perception_pictures PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
 
 enable_testing()
 add_subdirectory(tests)

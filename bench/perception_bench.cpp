@@ -9,9 +9,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "eval/rgbd.h"
+#include "bench/table_scene.h"
 #include "eval/scenario.h"
-#include "eval/sim_visibility.h"
 #include "ingest/frame_parser.h"
 #include "ingest/instance_mask.h"
 
@@ -20,28 +19,14 @@ namespace {
 
 // The frame's line, its images written into `dir`.
 std::string table_frame(const std::filesystem::path& dir) {
-  sim::World world;
-  world.rooms.push_back({"kitchen", Box{{0, 0, 0}, {5, 5, 2.6}}});
-  sim::Random random(7);
-  sim::Entity table{"table-1", sim::random_appearance(sim::catalogue().kind("table"), 0, random),
-                    true,      Box{{1.5, 2, 0}, {3.5, 3, 0.75}},
-                    true,      -1};
-  world.entities.push_back(table);
-  const char* kinds[] = {"mug",   "book", "bottle", "apple", "bowl",
-                         "phone", "can",  "vase",   "glass", "wallet"};
-  for (int i = 0; i < 10; ++i) {
-    const double x = 1.65 + 0.36 * (i % 5), y = 2.15 + 0.45 * (i / 5);
-    world.entities.push_back({std::string(kinds[i]) + "-1",
-                              sim::random_appearance(sim::catalogue().kind(kinds[i]), 0, random),
-                              false, Box{{x, y, 0.75}, {x + 0.12, y + 0.12, 0.9}}, true, 0});
-  }
-  const Camera camera = sim::look_at({2.5, 0.9, 1.3}, {2.5, 2.5, 0.8}, {}, 0.3, 4.0);
+  const sim::World world = bench::table_world();
+  const Camera camera = bench::table_camera();
   const sim::RgbdFrame frame = sim::render_rgbd(world, camera, {}, 6.0, 11);
   sim::png_sink(dir)(frame, "depth/0.png", "rgb/0.png");
   nlohmann::json detections = nlohmann::json::array();
   for (const auto& [entity, mask] : frame.masks) {
     detections.push_back(
-        {{"label", kinds[entity - 1]},
+        {{"label", bench::kTableKinds[entity - 1]},
          {"mask", {{"size", {mask.rows, mask.cols}}, {"counts", coco_string(counts_of(mask))}}}});
   }
   const Eigen::Quaterniond q(camera.world_T_camera.linear());

@@ -45,7 +45,8 @@ int run_suite(const EvalArgs& args) {
 int run_scenario(const EvalArgs& args) {
   const UpdateConfig config = args.profile.load();
   const sim::Truth truth = sim::read_truth_file(args.truth);
-  const sim::ParsedStream stream = sim::read_stream(args.frames, truth, config.input, config.perception);
+  const sim::ParsedStream stream =
+      sim::read_stream(args.frames, truth, config.input, config.perception);
   sim::RunSettings settings;
   settings.history_samples = args.history_samples;
   settings.footprint = args.footprint;

@@ -81,7 +81,7 @@ void StreamIngester::consume(std::string_view text, std::size_t length, std::int
                                std::to_string(kMaxLineBytes) + " (the first " +
                                std::to_string(text.size()) + " are kept)"})
           : parse_line(text, {line_no, options_.base_dir, updater_.config().input,
-                                       updater_.config().perception});
+                              updater_.config().perception});
   if (auto* error = std::get_if<InputError>(&parsed)) {
     reject(text, length, *error);
     return;

@@ -24,7 +24,8 @@ namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
 // The mask's pixels within their bounding rectangle, eroded by `pixels` (a 3 x 3 cross each
-// time). A mask that erosion would empty is kept whole: a thin or distant object is all edge.
+// time). A mask that erosion would empty is kept whole: a thin or distant object is all edge
+// (so is one that erosion leaves with fewer than min_points pixels with depth; perceive()).
 struct MaskRegion {
   cv::Rect rect;   // in the image
   cv::Mat whole;   // CV_8U, rect's size, 255 where the mask is
@@ -256,12 +257,18 @@ std::vector<Eigen::Vector3f> points_of(const Cloud& cloud) {
 std::variant<Object, Failure> perceive(const Camera& camera, const DepthGrid& depth,
                                        const RgbImage* rgb, const Mask& mask,
                                        const Settings& settings, Steps* steps) {
-  const std::optional<MaskRegion> region = eroded_region(mask, settings.erode_pixels);
+  std::optional<MaskRegion> region = eroded_region(mask, settings.erode_pixels);
   if (!region) return Failure{"the mask has no pixel on"};
   Object object;
   object.mask_pixels = region->pixels;
   Eigen::Vector2d centre, whole_centre;
-  const Cloud::Ptr masked = back_project(camera, depth, *region, region->on, centre);
+  Cloud::Ptr masked = back_project(camera, depth, *region, region->on, centre);
+  if (static_cast<int>(masked->size()) < settings.min_points) {
+    // A sliver that erosion thinned to too few points with depth: the whole mask, then.
+    masked = back_project(camera, depth, *region, region->whole, centre);
+    object.mask_pixels = region->pixels = cv::countNonZero(region->whole);
+    region->on = region->whole;
+  }
   object.points = static_cast<int>(masked->size());
   if (object.points < settings.min_points) {
     return Failure{"only " + std::to_string(object.points) + " of the mask's " +

@@ -439,8 +439,8 @@ void UpdateConfig::validate() const {
           input.max_object_size);
   require(input.max_surface_size > 0, "/input/max_surface_size", "above 0 metres",
           input.max_surface_size);
-  require(perception.erode_pixels >= 0 && perception.erode_pixels <= 50,
-          "/perception/erode_pixels", "in 0..50", perception.erode_pixels);
+  require(perception.erode_pixels >= 0 && perception.erode_pixels <= 50, "/perception/erode_pixels",
+          "in 0..50", perception.erode_pixels);
   require(perception.voxel_size >= 0.001 && perception.voxel_size <= 1, "/perception/voxel_size",
           "in [0.001, 1] metres", perception.voxel_size);
   require(perception.outlier_neighbours >= 1 && perception.outlier_neighbours <= 100,

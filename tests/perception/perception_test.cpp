@@ -159,6 +159,25 @@ TEST(Perception, MasksWithoutPixelsOrDepthAreFailuresThatSayWhy) {
       << std::get<Failure>(dark).message;
 }
 
+TEST(Perception, AMaskThatErosionThinsToTooFewPointsIsKeptWhole) {
+  const Camera camera = table_camera();
+  const Rendered frame = render(camera, {kTable, kWall, kMug});
+  Mask sliver = mask_of(frame, 2);
+  // Six columns of the mug's pixels: two rows survive erosion by 2, with fewer than 50 points.
+  int first = sliver.cols;
+  for (std::size_t i = 0; i < sliver.pixels.size(); ++i) {
+    if (sliver.pixels[i]) first = std::min(first, static_cast<int>(i % sliver.cols));
+  }
+  for (std::size_t i = 0; i < sliver.pixels.size(); ++i) {
+    const int u = static_cast<int>(i % sliver.cols);
+    if (u < first + 20 || u >= first + 26) sliver.pixels[i] = 0;
+  }
+  Settings many;
+  many.min_points = 150;  // more than erosion leaves, fewer than the sliver has
+  const Object mug = perceived(perceive(camera, frame.depth, nullptr, sliver, many));
+  EXPECT_GE(mug.points, 150);
+}
+
 TEST(Perception, AMaskOfOnePixelIsKeptWholeRatherThanErodedAway) {
   const Camera camera = table_camera();
   const Rendered frame = render(camera, {kTable, kWall, kMug});
