@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "engine/similarity/colour.h"
@@ -36,47 +34,81 @@ bool absorbs(const Entity& entity) {
   return rgb.dot(Eigen::Vector3d(0.2126, 0.7152, 0.0722)) < 0.12;
 }
 
-cv::Mat mask_mat(const RgbdFrame& frame, int entity) {
-  cv::Mat mask(frame.rows, frame.cols, CV_8U);
-  for (std::size_t i = 0; i < frame.hit.size(); ++i) mask.data[i] = frame.hit[i] == entity ? 1 : 0;
+perception::Mask mask_of(const RgbdFrame& frame, int entity) {
+  perception::Mask mask{frame.rows, frame.cols, std::vector<std::uint8_t>(frame.hit.size(), 0)};
+  for (std::size_t i = 0; i < frame.hit.size(); ++i) mask.pixels[i] = frame.hit[i] == entity;
   return mask;
 }
 
-// The segmenter's mask of `entity`: its pixels, then spilled over by a few pixels, or missing
-// a side.
-cv::Mat faulty_mask(const cv::Mat& exact, const RgbdFaults& faults, Random& random) {
-  cv::Mat mask;
+// `mask` grown by `pixels` in every direction (a square's dilation: the maximum over a window
+// of 2 x pixels + 1, along the rows, then along the columns). By hand, not OpenCV's dilate:
+// the simulator is part of lost3dsg, which loads no OpenCV (docs/architecture.md).
+perception::Mask dilated(const perception::Mask& mask, int pixels) {
+  const auto grow = [&](const std::vector<std::uint8_t>& in, bool along_rows) {
+    std::vector<std::uint8_t> out(in.size(), 0);
+    const int lines = along_rows ? mask.rows : mask.cols,
+              length = along_rows ? mask.cols : mask.rows;
+    for (int line = 0; line < lines; ++line) {
+      const auto at = [&](int i) {
+        return static_cast<std::size_t>(along_rows ? line * mask.cols + i : i * mask.cols + line);
+      };
+      int last_on = -1 - pixels;  // the nearest pixel on at or before i
+      for (int i = 0; i < length; ++i) {
+        if (in[at(i)]) last_on = i;
+        if (i - last_on <= pixels) out[at(i)] = 1;
+      }
+      last_on = length + pixels;  // ... at or after i
+      for (int i = length - 1; i >= 0; --i) {
+        if (in[at(i)]) last_on = i;
+        if (last_on - i <= pixels) out[at(i)] = 1;
+      }
+    }
+    return out;
+  };
+  return {mask.rows, mask.cols, grow(grow(mask.pixels, true), false)};
+}
+
+// The segmenter's mask of an object whose exact pixels are `exact`: spilled over by a few
+// pixels, or missing a side.
+perception::Mask faulty_mask(const perception::Mask& exact, const RgbdFaults& faults,
+                             Random& random) {
   if (random.chance(faults.partial_rate)) {
-    const cv::Rect box = cv::boundingRect(exact);
+    int u0 = exact.cols, v0 = exact.rows, u1 = -1, v1 = -1;  // the pixels' box
+    for (int v = 0; v < exact.rows; ++v) {
+      for (int u = 0; u < exact.cols; ++u) {
+        if (!exact.pixels[static_cast<std::size_t>(v) * exact.cols + u]) continue;
+        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+      }
+    }
     const double cut = random.uniform(0.2, 0.5);  // of the box, from one side
-    cv::Rect kept = box;
+    const int width = static_cast<int>(cut * (u1 - u0 + 1)),
+              height = static_cast<int>(cut * (v1 - v0 + 1));
     switch (random.index(4)) {
       case 0:
-        kept.x += static_cast<int>(cut * box.width);
-        [[fallthrough]];
+        u0 += width;
+        break;
       case 1:
-        kept.width -= static_cast<int>(cut * box.width);
+        u1 -= width;
         break;
       case 2:
-        kept.y += static_cast<int>(cut * box.height);
-        [[fallthrough]];
+        v0 += height;
+        break;
       default:
-        kept.height -= static_cast<int>(cut * box.height);
+        v1 -= height;
         break;
     }
-    mask = cv::Mat::zeros(exact.size(), CV_8U);
-    exact(kept).copyTo(mask(kept));
+    perception::Mask mask = exact;
+    for (int v = 0; v < exact.rows; ++v) {
+      for (int u = 0; u < exact.cols; ++u) {
+        if (u < u0 || u > u1 || v < v0 || v > v1)
+          mask.pixels[static_cast<std::size_t>(v) * exact.cols + u] = 0;
+      }
+    }
     return mask;
   }
   const auto spread = static_cast<std::size_t>(std::max(0, faults.bleed_max - faults.bleed_min));
   const int bleed = faults.bleed_min + static_cast<int>(random.index(spread + 1));
-  if (bleed == 0) return exact.clone();
-  cv::dilate(exact, mask, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}), {-1, -1}, bleed);
-  return mask;
-}
-
-perception::Mask to_mask(const cv::Mat& mat) {
-  return {mat.rows, mat.cols, std::vector<std::uint8_t>(mat.datastart, mat.dataend)};
+  return bleed == 0 ? exact : dilated(exact, bleed);
 }
 
 }  // namespace
@@ -144,21 +176,24 @@ RgbdFrame render_rgbd(const World& world, const Camera& camera, const RgbdFaults
   for (const int entity : in_view) {
     if (std::find(merged_away.begin(), merged_away.end(), entity) != merged_away.end()) continue;
     Random mask_random(derive_seed(seed, kMaskStream, static_cast<std::uint64_t>(entity)));
-    const cv::Mat exact = mask_mat(frame, entity);
-    cv::Mat mask = faulty_mask(exact, faults, mask_random);
+    const perception::Mask exact = mask_of(frame, entity);
+    perception::Mask mask = faulty_mask(exact, faults, mask_random);
     if (mask_random.chance(faults.merge_rate)) {
-      cv::Mat reach;
-      cv::dilate(exact, reach, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}), {-1, -1}, 3);
+      const perception::Mask reach = dilated(exact, 3);
       for (const int other : in_view) {
         if (other == entity || frame.masks.count(other)) continue;
-        const cv::Mat theirs = mask_mat(frame, other);
-        if (cv::countNonZero(theirs & reach) == 0) continue;
-        mask |= theirs;
+        const perception::Mask theirs = mask_of(frame, other);
+        bool touching = false;
+        for (std::size_t i = 0; i < theirs.pixels.size() && !touching; ++i) {
+          touching = theirs.pixels[i] && reach.pixels[i];
+        }
+        if (!touching) continue;
+        for (std::size_t i = 0; i < theirs.pixels.size(); ++i) mask.pixels[i] |= theirs.pixels[i];
         merged_away.push_back(other);
         break;
       }
     }
-    frame.masks[entity] = to_mask(mask);
+    frame.masks[entity] = std::move(mask);
   }
   return frame;
 }
