@@ -3,6 +3,7 @@
 #include "engine/embedding/http_encoder.h"
 
 #include "engine/embedding/curl_library.h"
+#include "engine/embedding/http_client.h"
 
 #include <algorithm>
 #include <cctype>
@@ -18,203 +19,9 @@ namespace {
 
 using nlohmann::json;
 
-constexpr size_t kMaxReplyBytes = size_t{256} << 20;  // far above any sane batch of vectors
-
-struct CurlDeleter {
-  void operator()(CURL* handle) const { curl().easy_cleanup(handle); }
-  void operator()(curl_slist* list) const { curl().slist_free_all(list); }
-};
-
-// What one POST gave: a status and body, or a transport error.
-struct Reply {
-  CURLcode transport = CURLE_OK;
-  std::string transport_error;
-  long status = 0;
-  std::string body;
-  bool too_large = false;
-  std::optional<long> retry_after_seconds;
-};
-
-size_t append_body(char* data, size_t size, size_t count, void* user) {
-  auto* reply = static_cast<Reply*>(user);
-  const size_t bytes = size * count;
-  if (reply->body.size() + bytes > kMaxReplyBytes) {
-    reply->too_large = true;
-    return 0;  // makes curl stop with CURLE_WRITE_ERROR
-  }
-  reply->body.append(data, bytes);
-  return bytes;
-}
-
-size_t read_header(char* data, size_t size, size_t count, void* user) {
-  auto* reply = static_cast<Reply*>(user);
-  const std::string_view line(data, size * count);
-  constexpr std::string_view kRetryAfter = "retry-after:";
-  if (line.starts_with("HTTP/")) reply->retry_after_seconds.reset();  // a new response begins
-  if (line.size() > kRetryAfter.size() &&
-      std::equal(kRetryAfter.begin(), kRetryAfter.end(), line.begin(),
-                 [](char a, char b) { return a == std::tolower(static_cast<unsigned char>(b)); })) {
-    const std::string value(line.substr(kRetryAfter.size()));
-    char* end = nullptr;
-    const long seconds = std::strtol(value.c_str(), &end, 10);
-    if (end != value.c_str() && seconds >= 0) reply->retry_after_seconds = seconds;
-  }
-  return size * count;
-}
-
-// Printable beginning of a reply body for messages.
-std::string excerpt(std::string_view body) {
-  std::string out;
-  for (char c : body.substr(0, 200)) out += std::isprint(static_cast<unsigned char>(c)) ? c : ' ';
-  if (body.size() > 200) out += "...";
-  return out.empty() ? "(empty body)" : out;
-}
-
-// The error message servers put in their replies: OpenAI {"error": {"message": ...}}, llama.cpp
-// and Ollama {"error": "..."}, FastAPI (vLLM) {"detail": ...}, others {"message": ...}.
-std::string server_message(const std::string& body) {
-  const json j = json::parse(body, nullptr, false);
-  if (j.is_object()) {
-    if (const auto e = j.find("error"); e != j.end()) {
-      if (e->is_string()) return e->get<std::string>();
-      if (e->is_object() && e->contains("message") && (*e)["message"].is_string()) {
-        return (*e)["message"].get<std::string>();
-      }
-    }
-    for (const char* key : {"message", "detail"}) {
-      if (const auto m = j.find(key); m != j.end()) {
-        return m->is_string() ? m->get<std::string>() : excerpt(m->dump());
-      }
-    }
-  }
-  return excerpt(body);
-}
-
-bool retryable_transport(CURLcode code) {
-  switch (code) {
-    case CURLE_OPERATION_TIMEDOUT:
-    case CURLE_COULDNT_CONNECT:
-    case CURLE_SEND_ERROR:
-    case CURLE_RECV_ERROR:
-    case CURLE_GOT_NOTHING:
-    case CURLE_PARTIAL_FILE:
-      return true;
-    default:
-      return false;
-  }
-}
-
-bool retryable_status(long status) { return status == 408 || status == 429 || status >= 500; }
-
-std::string normalised_base(std::string base) {
-  while (!base.empty() && base.back() == '/') base.pop_back();
-  if (base.ends_with("/v1")) base.resize(base.size() - 3);
-  while (!base.empty() && base.back() == '/') base.pop_back();
-  return base;
-}
-
-// One curl handle set up for the endpoint, reused (with its connection) by the requests of one
-// embed() call. Not movable: curl keeps a pointer to `error`.
-struct Connection {
-  Connection(const std::string& endpoint, const HttpEncoderConfig& config,
-             const std::string& api_key) {
-    if (!handle) throw HttpEmbeddingError("embedding server " + endpoint + ": no curl handle", 0);
-    curl_slist* list = curl().slist_append(nullptr, "Content-Type: application/json");
-    list = curl().slist_append(list, "Accept: application/json");
-    list = curl().slist_append(list, "Expect:");  // no 100-continue round trip
-    if (!api_key.empty())
-      list = curl().slist_append(list, ("Authorization: Bearer " + api_key).c_str());
-    headers.reset(list);
-    CURL* h = handle.get();
-    curl().easy_setopt(h, CURLOPT_URL, endpoint.c_str());
-    curl().easy_setopt(h, CURLOPT_PROTOCOLS_STR, "http,https");
-    curl().easy_setopt(h, CURLOPT_HTTPHEADER, headers.get());
-    curl().easy_setopt(h, CURLOPT_USERAGENT, "lost3dsg");
-    curl().easy_setopt(h, CURLOPT_ACCEPT_ENCODING, "");
-    curl().easy_setopt(h, CURLOPT_NOSIGNAL, 1L);
-    curl().easy_setopt(h, CURLOPT_CONNECTTIMEOUT_MS,
-                       static_cast<long>(config.connect_timeout.count()));
-    curl().easy_setopt(h, CURLOPT_TIMEOUT_MS, static_cast<long>(config.request_timeout.count()));
-    curl().easy_setopt(h, CURLOPT_WRITEFUNCTION, append_body);
-    curl().easy_setopt(h, CURLOPT_HEADERFUNCTION, read_header);
-    curl().easy_setopt(h, CURLOPT_ERRORBUFFER, error);
-  }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
-  std::unique_ptr<CURL, CurlDeleter> handle{curl().easy_init()};
-  std::unique_ptr<curl_slist, CurlDeleter> headers;
-  char error[CURL_ERROR_SIZE] = {};
-};
-
-// `text` with every occurrence of `key` replaced: a server's error message may echo the
-// Authorization header it was sent.
-std::string without_key(std::string text, const std::string& key) {
-  if (key.empty()) return text;
-  constexpr std::string_view kShown = "[key]";
-  for (std::size_t at = text.find(key); at != std::string::npos;
-       at = text.find(key, at + kShown.size())) {
-    text.replace(at, key.size(), kShown);
-  }
-  return text;
-}
-
-// POSTs `body` until it succeeds, fails for good (HttpEmbeddingError prefixed with `where`) or
-// the retries run out. Returns the successful reply.
-Reply post_with_retries(Connection& connection, const std::string& body,
-                        const HttpEncoderConfig& config, const std::string& api_key,
-                        const std::string& where) {
-  CURL* h = connection.handle.get();
-  curl().easy_setopt(h, CURLOPT_POSTFIELDS, body.c_str());
-  curl().easy_setopt(h, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-  for (int attempt = 0;; ++attempt) {
-    Reply reply;
-    connection.error[0] = '\0';
-    curl().easy_setopt(h, CURLOPT_WRITEDATA, &reply);
-    curl().easy_setopt(h, CURLOPT_HEADERDATA, &reply);
-    reply.transport = curl().easy_perform(h);
-    if (reply.transport == CURLE_OK) curl().easy_getinfo(h, CURLINFO_RESPONSE_CODE, &reply.status);
-    std::string problem;
-    bool retry = false;
-    if (reply.too_large) {
-      problem = "reply larger than " + std::to_string(kMaxReplyBytes >> 20) + " MiB";
-    } else if (reply.transport == CURLE_OPERATION_TIMEDOUT) {
-      problem = "timed out (connect timeout " + std::to_string(config.connect_timeout.count()) +
-                " ms, request timeout " + std::to_string(config.request_timeout.count()) + " ms)";
-      retry = true;
-    } else if (reply.transport != CURLE_OK) {
-      problem = std::string(curl().easy_strerror(reply.transport)) +
-                (connection.error[0] != '\0' ? std::string(": ") + connection.error : "");
-      retry = retryable_transport(reply.transport);
-    } else if (reply.status < 200 || reply.status >= 300) {
-      problem = "HTTP " + std::to_string(reply.status) + ": " + server_message(reply.body);
-      if ((reply.status == 401 || reply.status == 403) && api_key.empty()) {
-        problem += config.api_key_env.empty()
-                       ? " (no API key configured)"
-                       : " (environment variable " + config.api_key_env + " is not set)";
-      }
-      retry = retryable_status(reply.status);
-    } else {
-      return reply;
-    }
-    if (!retry || attempt == config.max_retries) {
-      if (attempt > 0) problem += " (after " + std::to_string(attempt + 1) + " attempts)";
-      throw HttpEmbeddingError(where + without_key(problem, api_key), reply.status);
-    }
-    auto wait = std::min(config.max_backoff,
-                         config.initial_backoff * (int64_t{1} << std::min(attempt, 20)));
-    if (reply.retry_after_seconds) {
-      wait =
-          std::min(config.max_backoff, std::max<std::chrono::milliseconds>(
-                                           wait, std::chrono::seconds(*reply.retry_after_seconds)));
-    }
-    std::this_thread::sleep_for(wait);
-  }
-}
-
 // Checks a reply to a request of out.size() texts and stores its unit vectors in `out`, in
 // request order. `dimension` is the expected length, set from this reply if still 0.
-void read_vectors(const Reply& reply, const std::string& where, bool dimension_configured,
+void read_vectors(const HttpReply& reply, const std::string& where, bool dimension_configured,
                   std::atomic<int>& dimension, std::span<std::vector<float>> out) {
   const size_t count = out.size();
   const auto malformed = [&](const std::string& why) {
@@ -270,52 +77,7 @@ void read_vectors(const Reply& reply, const std::string& where, bool dimension_c
   }
 }
 
-// `url` as libcurl's parser reads it, freed whatever happens; `parsed` false when it is no URL.
-struct UrlHandle {
-  explicit UrlHandle(const std::string& url)
-      : parsed(handle && curl().url_set(handle.get(), CURLUPART_URL, url.c_str(), 0) == CURLUE_OK) {
-  }
-  std::unique_ptr<CURLU, void (*)(CURLU*)> handle{curl().url(), curl().url_cleanup};
-  const bool parsed;
-  // Whether `part` is present (libcurl answers CURLUE_NO_USER, CURLUE_NO_QUERY, ... when not).
-  bool has(CURLUPart part) const {
-    char* value = nullptr;
-    const bool present = curl().url_get(handle.get(), part, &value, 0) == CURLUE_OK;
-    curl().free(value);
-    return present;
-  }
-};
-
 }  // namespace
-
-std::string url_without_secrets(const std::string& url) {
-  const UrlHandle u(url);
-  if (!u.parsed) return "(a URL that cannot be parsed)";
-  for (CURLUPart part :
-       {CURLUPART_USER, CURLUPART_PASSWORD, CURLUPART_OPTIONS, CURLUPART_QUERY, CURLUPART_FRAGMENT})
-    curl().url_set(u.handle.get(), part, nullptr, 0);
-  char* text = nullptr;
-  if (curl().url_get(u.handle.get(), CURLUPART_URL, &text, 0) != CURLUE_OK) {
-    return "(a URL that cannot be parsed)";
-  }
-  std::string shown(text);
-  curl().free(text);
-  return shown;
-}
-
-void refuse_secrets_in_url(const std::string& url, const std::string& api_key_env) {
-  const UrlHandle u(url);
-  if (!u.parsed) return;  // not a URL: the caller's own checks say so
-  const bool credentials = u.has(CURLUPART_USER) || u.has(CURLUPART_PASSWORD);
-  if (!credentials && !u.has(CURLUPART_QUERY)) return;
-  throw std::invalid_argument(
-      "embedding server: the URL " + url_without_secrets(url) + " carries " +
-      (credentials ? "credentials" : "a query") +
-      ", which would be printed and stored with the model id; give the server's root URL and put "
-      "the key in the environment variable " +
-      (api_key_env.empty() ? std::string("named by embedding_api_key_env") : api_key_env) +
-      " (sent as Authorization: Bearer)");
-}
 
 HttpEncoder::HttpEncoder(HttpEncoderConfig config)
     : config_(std::move(config)), dimension_(config_.dimension) {
@@ -334,10 +96,7 @@ HttpEncoder::HttpEncoder(HttpEncoderConfig config)
         "embedding server: max_inputs_per_request and timeouts must be positive, dimension, "
         "retries and backoffs not negative");
   }
-  if (!config_.api_key_env.empty()) {
-    const char* key = std::getenv(config_.api_key_env.c_str());
-    if (key != nullptr) api_key_ = key;
-  }
+  api_key_ = api_key_from(config_.api_key_env);
   endpoint_ = base + "/v1/embeddings";
   model_id_ = "http:" + base + "/" + config_.model;
   curl();  // loaded now: a missing libcurl is said when the encoder is made, not at its first use
@@ -347,7 +106,10 @@ std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> 
   std::vector<std::vector<float>> vectors(texts.size());
   if (texts.empty()) return vectors;
 
-  Connection connection(endpoint_, config_, api_key_);
+  JsonPoster poster(endpoint_,
+                    {config_.connect_timeout, config_.request_timeout, config_.max_retries,
+                     config_.initial_backoff, config_.max_backoff},
+                    api_key_, config_.api_key_env);
   const auto batch_size = static_cast<size_t>(config_.max_inputs_per_request);
   for (size_t first = 0; first < texts.size(); first += batch_size) {
     const size_t count = std::min(batch_size, texts.size() - first);
@@ -358,7 +120,7 @@ std::vector<std::vector<float>> HttpEncoder::embed(std::span<const std::string> 
     json request = {{"model", config_.model}, {"input", json::array()}};
     for (size_t i = first; i < first + count; ++i) request["input"].push_back(texts[i]);
     const std::string body = request.dump(-1, ' ', false, json::error_handler_t::replace);
-    const Reply reply = post_with_retries(connection, body, config_, api_key_, where);
+    const HttpReply reply = poster.post(body, where);
     read_vectors(reply, where, config_.dimension != 0, dimension_,
                  std::span(vectors).subspan(first, count));
   }

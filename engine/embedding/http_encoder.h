@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/embedding/http_client.h"
 #include "engine/embedding/sentence_encoder.h"
 
 namespace lost3dsg {
@@ -38,29 +39,10 @@ struct HttpEncoderConfig {
   std::chrono::milliseconds max_backoff{8000};
 };
 
-//! A request that failed for good. what() names the endpoint, model, the texts of the failed
-//! request (their positions in the embed() call), the HTTP status or transport error and the
-//! server's own error message.
-class HttpEmbeddingError : public std::runtime_error {
- public:
-  HttpEmbeddingError(const std::string& message, long status)
-      : std::runtime_error(message), status_(status) {}
-  //! HTTP status of the last reply; 0 if there was none (timeout, no connection, bad config).
-  long status() const { return status_; }
-
- private:
-  long status_;
-};
-
-//! `url` without what may be a secret: its user, password, query and fragment (libcurl's URL
-//! parser reads it). What messages show of a URL; "(a URL that cannot be parsed)" if it is none.
-std::string url_without_secrets(const std::string& url);
-
-//! Throws std::invalid_argument when `url` carries credentials (user or password) or a query
-//! (where keys such as ?api_key= travel): a key in a URL is printed, logged and stored with the
-//! model id. The message shows url_without_secrets(url) and names `api_key_env`, the environment
-//! variable the key belongs in.
-void refuse_secrets_in_url(const std::string& url, const std::string& api_key_env);
+//! A request that failed for good (http_client.h): what() names the endpoint, model, the texts
+//! of the failed request (their positions in the embed() call), the HTTP status or transport
+//! error and the server's own error message.
+using HttpEmbeddingError = HttpError;
 
 //! SentenceEncoder over HTTP (libcurl). Vectors are L2-normalised here, whatever the server does.
 //! Texts are sent as they are (invalid UTF-8 bytes become U+FFFD); some servers (OpenAI) reject
