@@ -24,6 +24,7 @@ void add_history_command(CLI::App& app, int& exit_status);
 void add_import_command(CLI::App& app, int& exit_status);
 void add_ingest_command(CLI::App& app, int& exit_status);
 void add_models_command(CLI::App& app, int& exit_status);
+void add_perceive_command(CLI::App& app, int& exit_status);
 void add_query_command(CLI::App& app, int& exit_status);
 void add_shell_command(CLI::App& app, int& exit_status);
 void add_sim_command(CLI::App& app, int& exit_status);

@@ -58,7 +58,8 @@ int run(int argc, char** argv) {
   for (auto add : {add_bench_command, add_check_command, add_compact_command, add_daemon_command,
                    add_draw_command, add_embed_command, add_eval_command, add_export_command,
                    add_history_command, add_import_command, add_ingest_command, add_models_command,
-                   add_query_command, add_shell_command, add_sim_command, add_similarity_command}) {
+                   add_perceive_command, add_query_command, add_shell_command, add_sim_command,
+                   add_similarity_command}) {
     add(app, exit_status);
   }
   if (refuse_unknown_command(app, argc, argv)) return 2;

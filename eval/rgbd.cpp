@@ -111,6 +111,42 @@ perception::Mask faulty_mask(const perception::Mask& exact, const RgbdFaults& fa
   return bleed == 0 ? exact : dilated(exact, bleed);
 }
 
+// The segmenter: each object in view (in frame.hit) gets its mask with its faults; a merge
+// takes in the pixels of an object the spilled mask touches, which then has no mask.
+void segment(const World& world, const RgbdFaults& faults, std::uint64_t seed, RgbdFrame& frame) {
+  std::vector<bool> seen(world.entities.size(), false);
+  for (const int hit : frame.hit) {
+    if (hit >= 0) seen[static_cast<std::size_t>(hit)] = true;
+  }
+  std::vector<int> in_view;
+  for (std::size_t i = 0; i < world.entities.size(); ++i) {
+    if (seen[i] && !world.entities[i].support) in_view.push_back(static_cast<int>(i));
+  }
+  std::vector<int> merged_away;
+  for (const int entity : in_view) {
+    if (std::find(merged_away.begin(), merged_away.end(), entity) != merged_away.end()) continue;
+    Random mask_random(derive_seed(seed, kMaskStream, static_cast<std::uint64_t>(entity)));
+    const perception::Mask exact = mask_of(frame, entity);
+    perception::Mask mask = faulty_mask(exact, faults, mask_random);
+    if (mask_random.chance(faults.merge_rate)) {
+      const perception::Mask reach = dilated(exact, 3);
+      for (const int other : in_view) {
+        if (other == entity || frame.masks.count(other)) continue;
+        const perception::Mask theirs = mask_of(frame, other);
+        bool touching = false;
+        for (std::size_t i = 0; i < theirs.pixels.size() && !touching; ++i) {
+          touching = theirs.pixels[i] && reach.pixels[i];
+        }
+        if (!touching) continue;
+        for (std::size_t i = 0; i < theirs.pixels.size(); ++i) mask.pixels[i] |= theirs.pixels[i];
+        merged_away.push_back(other);
+        break;
+      }
+    }
+    frame.masks[entity] = std::move(mask);
+  }
+}
+
 }  // namespace
 
 RgbdFrame render_rgbd(const World& world, const Camera& camera, const RgbdFaults& faults,
@@ -162,39 +198,7 @@ RgbdFrame render_rgbd(const World& world, const Camera& camera, const RgbdFaults
                             ? 0
                             : static_cast<std::uint16_t>(std::clamp(noisy * 1000, 1.0, 65535.0));
   }
-  // The segmenter: each object in view gets its mask with its faults; a merge takes in the
-  // pixels of an object the spilled mask touches.
-  std::vector<bool> seen(world.entities.size(), false);
-  for (const int hit : view.hit) {
-    if (hit >= 0) seen[static_cast<std::size_t>(hit)] = true;
-  }
-  std::vector<int> in_view;
-  for (std::size_t i = 0; i < world.entities.size(); ++i) {
-    if (seen[i] && !world.entities[i].support) in_view.push_back(static_cast<int>(i));
-  }
-  std::vector<int> merged_away;
-  for (const int entity : in_view) {
-    if (std::find(merged_away.begin(), merged_away.end(), entity) != merged_away.end()) continue;
-    Random mask_random(derive_seed(seed, kMaskStream, static_cast<std::uint64_t>(entity)));
-    const perception::Mask exact = mask_of(frame, entity);
-    perception::Mask mask = faulty_mask(exact, faults, mask_random);
-    if (mask_random.chance(faults.merge_rate)) {
-      const perception::Mask reach = dilated(exact, 3);
-      for (const int other : in_view) {
-        if (other == entity || frame.masks.count(other)) continue;
-        const perception::Mask theirs = mask_of(frame, other);
-        bool touching = false;
-        for (std::size_t i = 0; i < theirs.pixels.size() && !touching; ++i) {
-          touching = theirs.pixels[i] && reach.pixels[i];
-        }
-        if (!touching) continue;
-        for (std::size_t i = 0; i < theirs.pixels.size(); ++i) mask.pixels[i] |= theirs.pixels[i];
-        merged_away.push_back(other);
-        break;
-      }
-    }
-    frame.masks[entity] = std::move(mask);
-  }
+  segment(world, faults, seed, frame);
   return frame;
 }
 

@@ -15,7 +15,7 @@ declare -A allowed=(
   [engine/export]="engine/base engine/similarity engine/store"
   [engine/perception]="engine/base"
   [engine/draw]="engine/base engine/image engine/similarity engine/store engine/export"
-  [ingest]="engine/base engine/image engine/similarity engine/store engine/tracking engine/perception"
+  [ingest]="engine/base engine/image engine/embedding engine/similarity engine/store engine/tracking engine/perception"
   [query]="engine/base engine/embedding engine/similarity engine/store engine/tracking engine/draw"
   [eval]="engine/base engine/perception engine/image engine/embedding engine/similarity engine/store engine/tracking engine/export engine/draw ingest"
 )

@@ -22,6 +22,14 @@ struct ModelsConfig {
   //! NAME of the environment variable holding the server's API key (never the key itself); an
   //! empty name sends no key. The default is HttpEncoderConfig's (a test keeps them equal).
   std::string embedding_api_key_env = "LOST3DSG_EMBEDDING_API_KEY";
+  //! "": no vision-language model (the default); else the root of an OpenAI-compatible
+  //! /v1/chat/completions server that `lost3dsg perceive` asks for the objects in an image
+  //! (ingest/vlm_adapter.h).
+  std::string vision_url;
+  //! The server's model name; required with vision_url.
+  std::string vision_model;
+  //! NAME of the environment variable holding that server's API key (never the key itself).
+  std::string vision_api_key_env = "LOST3DSG_VISION_API_KEY";
 };
 
 //! Word vectors and WordNet for labels, colours and materials; a sentence encoder for

@@ -33,6 +33,9 @@ constexpr UpdateConfig::FlatAlias kFlatAliases[] = {
     {"embedding_url", "/models/embedding_url"},
     {"embedding_model", "/models/embedding_model"},
     {"embedding_api_key_env", "/models/embedding_api_key_env"},
+    {"vision_url", "/models/vision_url"},
+    {"vision_model", "/models/vision_model"},
+    {"vision_api_key_env", "/models/vision_api_key_env"},
     {"association", "/association/kind"},
     {"tau", "/association/tau"},
     {"paper_exploration_iou", "/association/exploration_iou"},
@@ -195,7 +198,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(HierarchyConfig, support_height_tolerance, su
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(InputLimits, max_detections, max_text_bytes, max_object_size,
                                    max_surface_size)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(ModelsConfig, embedding_url, embedding_model,
-                                   embedding_api_key_env)
+                                   embedding_api_key_env, vision_url, vision_model,
+                                   vision_api_key_env)
 }  // namespace lost3dsg
 namespace lost3dsg::perception {  // where argument-dependent lookup finds them
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(Settings, erode_pixels, voxel_size, outlier_neighbours,
@@ -347,7 +351,25 @@ void require(bool ok, std::string_view pointer, const std::string& requirement, 
                               ", not " + std::to_string(value));
 }
 
+void validate_vision(const ModelsConfig& models) {
+  const std::string& url = models.vision_url;
+  if (!url.empty() && !url.starts_with("http://") && !url.starts_with("https://")) {
+    throw std::invalid_argument("config key " + key_name("/models/vision_url") + " is \"" +
+                                url_without_secrets(url) +
+                                "\"; expected an http:// or https:// URL, or \"\" for none");
+  }
+  if (!url.empty()) {
+    refuse_secrets_in_url(url, models.vision_api_key_env, "vision model", "vision_api_key_env");
+  }
+  if (url.empty() != models.vision_model.empty()) {
+    throw std::invalid_argument(
+        "config key " + key_name("/models/vision_model") +
+        (url.empty() ? " is set without \"vision_url\"" : " is required with \"vision_url\""));
+  }
+}
+
 void validate_models(const ModelsConfig& models) {
+  validate_vision(models);
   const std::string& url = models.embedding_url;
   if (!url.empty() && !url.starts_with("http://") && !url.starts_with("https://")) {
     throw std::invalid_argument("config key " + key_name("/models/embedding_url") + " is \"" +

@@ -177,19 +177,24 @@ TEST(UpdateConfig, EveryFlatKeyIsAnAliasOfItsNestedOption) {
       {"mask_support_layer", 0.01, [](auto& c) { return c.perception.support_layer == 0.01; }},
       {"mask_min_points", 9, [](auto& c) { return c.perception.min_points == 9; }},
       {"mask_colour_clusters", 4, [](auto& c) { return c.perception.colour_clusters == 4; }},
+      {"vision_url", "http://v:1", [](auto& c) { return c.models.vision_url == "http://v:1"; }},
+      {"vision_model", "", [](auto& c) { return c.models.vision_model.empty(); }},
+      {"vision_api_key_env", "MY_KEY",
+       [](auto& c) { return c.models.vision_api_key_env == "MY_KEY"; }},
   };
   std::set<std::string> keys;
   for (const Flat& f : flat) {
     json overrides = {{f.key, f.value}};
     if (std::string(f.key) == "embedding_url") overrides["embedding_model"] = "m";
+    if (std::string(f.key) == "vision_url") overrides["vision_model"] = "m";
     const UpdateConfig config =
         UpdateConfig::with_overrides(UpdateConfig::builtin(f.profile), overrides);
     EXPECT_TRUE(f.holds(config)) << f.key;
     keys.insert(f.key);
   }
-  // The table is the flat format's whole list (the 51 keys of the flat struct, the 4 of "input"
-  // and the 8 of "perception" since), and every alias.
-  EXPECT_EQ(keys.size(), 63u);
+  // The table is the flat format's whole list (the 51 keys of the flat struct, the 4 of "input",
+  // the 8 of "perception" and the 3 of the vision model since), and every alias.
+  EXPECT_EQ(keys.size(), 66u);
   std::set<std::string> aliases;
   for (const UpdateConfig::FlatAlias& alias : UpdateConfig::flat_aliases()) {
     aliases.insert(std::string(alias.key));
@@ -226,7 +231,8 @@ const char* const kFlatDefault = R"({"aggregate_attributes": true, "association"
     "confirm_within": 50, "depth_noise": 0.01, "embedding_api_key_env": "LOST3DSG_EMBEDDING_API_KEY",
     "embedding_model": "", "embedding_url": "", "label_only_place_iou": 0.25, "lsf_semantics": "ours",
     "max_detections": 1000, "max_object_size": 10.0, "max_surface_size": 50.0,
-    "max_text_bytes": 4096, "mask_erode_pixels": 2, "mask_voxel_size": 0.02,
+    "max_text_bytes": 4096, "vision_url": "", "vision_model": "",
+    "vision_api_key_env": "LOST3DSG_VISION_API_KEY", "mask_erode_pixels": 2, "mask_voxel_size": 0.02,
     "mask_outlier_neighbours": 16, "mask_outlier_deviations": 2.0, "mask_cluster_gap": 0.03,
     "mask_support_layer": 0.02, "mask_min_points": 5, "mask_colour_clusters": 3,
     "min_visible_fraction": 0.3, "move_ambiguity_margin": 0.05, "move_min_label_similarity": 0.15,
