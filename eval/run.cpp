@@ -1,5 +1,7 @@
 #include "eval/run.h"
 
+#include "engine/similarity/colour.h"
+
 #include <map>
 
 #include <chrono>
@@ -134,6 +136,7 @@ BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth) {
     if (event.kind != EventKind::kRemove) events[event.id].push_back(&event);
   }
   std::vector<double> errors;
+  std::pair<std::int64_t, std::int64_t> colours;  // with a colour, agreeing
   for (const InputLine& line : stream.lines) {
     const auto* frame = std::get_if<Frame>(&line);
     if (!frame) continue;
@@ -149,9 +152,18 @@ BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth) {
       if (!latest) continue;
       errors.push_back(std::max((detection.box.min - latest->box.min).norm(),
                                 (detection.box.max - latest->box.max).norm()));
+      const ColourParse seen = parse_colour(detection.color.value_or(""));
+      const ColourParse truth_colour =
+          parse_colour(truth.objects[static_cast<std::size_t>(object)].color);
+      if (!seen.found() || !truth_colour.found()) continue;
+      ++colours.first;
+      colours.second += *colour_set_similarity(seen.colours, truth_colour.colours,
+                                               ColourMetric::rgb_euclidean) >= kColourBar;
     }
   }
   BoxAccuracy accuracy;
+  accuracy.coloured = colours.first;
+  accuracy.colour_agrees = colours.second;
   accuracy.detections = static_cast<std::int64_t>(errors.size());
   if (errors.empty()) return accuracy;
   std::sort(errors.begin(), errors.end());
@@ -223,6 +235,10 @@ void print_run(std::ostream& out, const RunOutput& run, const std::string& profi
       << "median " << fixed(run.boxes.median * 100, 1) << " cm  95th "
       << fixed(run.boxes.p95 * 100, 1) << " cm  (" << run.boxes.detections
       << " object detections)\n";
+  const Count colours{static_cast<int>(run.boxes.colour_agrees),
+                      static_cast<int>(run.boxes.coloured)};
+  out << "  " << std::setw(20) << "colour agreement" << std::setw(9) << ratio(colours)
+      << rate(colours) << "  (colour term >= " << fixed(kColourBar, 2) << " with the truth's)\n";
   out << "  " << std::setw(20) << "final" << score(r.final) << '\n';
   out << "  " << std::setw(20) << "final (objects)" << score(r.final_objects) << '\n';
   out << "  " << std::setw(20) << "history F1" << fixed(r.history_f1) << " over "
@@ -245,6 +261,7 @@ json run_json(const RunOutput& run, const Truth& truth, const UpdateConfig& conf
   out["seconds"] = run.seconds;
   out["box_corner_error"] = {
       {"detections", run.boxes.detections}, {"median", run.boxes.median}, {"p95", run.boxes.p95}};
+  out["colour_agreement"] = {{"coloured", run.boxes.coloured}, {"agrees", run.boxes.colour_agrees}};
   out["config"] = config.to_json();
   if (run.footprint) out["footprint"] = footprint_json(*run.footprint);
   return out;

@@ -60,11 +60,18 @@ struct RunSettings {
 //! with a truth tag, not of a surface, the corner error is the larger of the distances between
 //! its min corners and between its max corners (which fix all eight); the true box is the
 //! object's as of the detection's frame.
+//! Its colours: of the same detections, those with a colour, and of them those whose colour is
+//! within the similarity bar of the true colour (the LSF's colour term, RGB distance, at least
+//! kColourBar). On a stream of RGB-D frames without colours (sim --rgbd --unknown-rate 1) every
+//! colour is measured from the pixels (docs/perception.md).
 struct BoxAccuracy {
   std::int64_t detections = 0;
   double median = 0;  //!< metres
   double p95 = 0;
+  std::int64_t coloured = 0;
+  std::int64_t colour_agrees = 0;
 };
+inline constexpr double kColourBar = 0.75;
 
 //! The box accuracy of the stream's detections against `truth`.
 BoxAccuracy box_accuracy(const ParsedStream& stream, const Truth& truth);

@@ -216,6 +216,8 @@ TEST(EvalCli, AnRgbdScenarioIsScoredThroughThePerceptionPath) {
   const json report = json::parse(eval.out);
   EXPECT_GT(report["box_corner_error"]["detections"].get<int>(), 20);
   EXPECT_LT(report["box_corner_error"]["median"].get<double>(), 0.03);
+  EXPECT_GT(report["colour_agreement"]["agrees"].get<int>(),
+            0.8 * report["colour_agreement"]["coloured"].get<int>());
   EXPECT_GT(report["final"]["f1"].get<double>(), 0.9);
 }
 
