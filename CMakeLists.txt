@@ -132,10 +132,11 @@ foreach(layer ingest query)
     target_link_libraries(${layer} INTERFACE engine)
   endif()
 endforeach()
-# The perception module's paths (ingest/perception_module.h): the build folder's, the installed.
+# The perception module's paths (ingest/perception_module.h): the build folder's, and the installed
+# one's relative to the prefix (PREFIX/bin/lost3dsg finds PREFIX/LIBDIR/lost3dsg/).
 target_compile_definitions(ingest PRIVATE
   LOST3DSG_PERCEPTION_BUILD_PATH="$<TARGET_FILE:lost3dsg_perception>"
-  LOST3DSG_PERCEPTION_INSTALL_PATH="${CMAKE_INSTALL_FULL_LIBDIR}/lost3dsg/$<TARGET_FILE_NAME:lost3dsg_perception>")
+  LOST3DSG_PERCEPTION_INSTALLED="${CMAKE_INSTALL_LIBDIR}/lost3dsg/$<TARGET_FILE_NAME:lost3dsg_perception>")
 target_link_libraries(ingest PUBLIC ${CMAKE_DL_LIBS})
 
 # eval: the simulator, the metrics and the evaluation suites (docs/evaluation.md); the engine

@@ -2,8 +2,9 @@
 // PCL and OpenCV and the ~40 libraries they need would cost every start of `lost3dsg` tens of
 // milliseconds, for the frames that carry masks alone; so the room is built as a module
 // (liblost3dsg_perception.so) that is loaded when a frame first needs it. Where it is looked up,
-// in order: the file that LOST3DSG_PERCEPTION_MODULE names, the build folder's, the installed one
-// (LIBDIR/lost3dsg/). Errors: std::runtime_error naming every path tried and why each failed.
+// in order: the file that LOST3DSG_PERCEPTION_MODULE names, the installed one beside the running
+// program (PREFIX/LIBDIR/lost3dsg/ for PREFIX/bin/lost3dsg), the build folder's. Errors:
+// std::runtime_error naming every path tried and why each failed.
 // Thread safety: perception_module() may be called from any thread; the module is loaded once.
 #pragma once
 
