@@ -52,23 +52,18 @@ std::optional<MaskRegion> eroded_region(const Mask& mask, int pixels) {
   return region;
 }
 
-// The world points of the pixels of `on` (a mask over region.rect) that have depth, and their
-// centre in pixels.
+// The world points of the pixels of `on` (a mask over region.rect) that have depth.
 Cloud::Ptr back_project(const Camera& camera, const DepthGrid& depth, const MaskRegion& region,
-                        const cv::Mat& on_pixels, Eigen::Vector2d& centre) {
+                        const cv::Mat& on_pixels) {
   auto cloud = std::make_shared<Cloud>();
   const Intrinsics& k = camera.intrinsics;
   const Eigen::Isometry3f world_T_camera = camera.world_T_camera.cast<float>();
-  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-  int count = 0;
   for (int r = 0; r < region.rect.height; ++r) {
     const std::uint8_t* on = on_pixels.ptr<std::uint8_t>(r);
     const int v = region.rect.y + r;
     for (int c = 0; c < region.rect.width; ++c) {
       if (on[c] == 0) continue;
       const int u = region.rect.x + c;
-      sum += Eigen::Vector2d(u, v);
-      ++count;
       const float d = depth.data[static_cast<std::size_t>(v) * depth.cols + u];
       if (!(d > 0)) continue;
       const Eigen::Vector3f camera_P(static_cast<float>((u - k.cx) / k.fx) * d,
@@ -77,8 +72,13 @@ Cloud::Ptr back_project(const Camera& camera, const DepthGrid& depth, const Mask
       cloud->push_back(pcl::PointXYZ(world_P.x(), world_P.y(), world_P.z()));
     }
   }
-  centre = sum / std::max(count, 1);
   return cloud;
+}
+
+// The centre in pixels of the pixels of `on` (a mask over region.rect, not empty).
+Eigen::Vector2d centre_of(const MaskRegion& region, const cv::Mat& on) {
+  const cv::Moments moments = cv::moments(on, true);
+  return {region.rect.x + moments.m10 / moments.m00, region.rect.y + moments.m01 / moments.m00};
 }
 
 // The centroids of the cloud's points in each voxel of a grid of `leaf` (aligned at the origin).
@@ -261,14 +261,18 @@ std::variant<Object, Failure> perceive(const Camera& camera, const DepthGrid& de
   if (!region) return Failure{"the mask has no pixel on"};
   Object object;
   object.mask_pixels = region->pixels;
-  Eigen::Vector2d centre, whole_centre;
-  Cloud::Ptr masked = back_project(camera, depth, *region, region->on, centre);
+  // The eroded mask shares its pixels with the whole one when erosion was not applied.
+  const Cloud::Ptr whole = back_project(camera, depth, *region, region->whole);
+  Cloud::Ptr masked = region->on.data == region->whole.data
+                          ? whole
+                          : back_project(camera, depth, *region, region->on);
   if (static_cast<int>(masked->size()) < settings.min_points) {
     // A sliver that erosion thinned to too few points with depth: the whole mask, then.
-    masked = back_project(camera, depth, *region, region->whole, centre);
+    masked = whole;
     object.mask_pixels = region->pixels = cv::countNonZero(region->whole);
     region->on = region->whole;
   }
+  const Eigen::Vector2d centre = centre_of(*region, region->on);
   object.points = static_cast<int>(masked->size());
   if (object.points < settings.min_points) {
     return Failure{"only " + std::to_string(object.points) + " of the mask's " +
@@ -294,7 +298,6 @@ std::variant<Object, Failure> perceive(const Camera& camera, const DepthGrid& de
   } else {  // a flat object: all foot
     floor = -std::numeric_limits<float>::infinity();
   }
-  const Cloud::Ptr whole = back_project(camera, depth, *region, region->whole, whole_centre);
   const Cloud::Ptr kept = members(whole, standing, floor, settings);
   if (kept->empty()) return Failure{"no cluster of the mask's points lies in front of the camera"};
   object.kept_points = static_cast<int>(kept->size());
