@@ -315,6 +315,16 @@ DepthGrid parse_depth(const json& value, const ParseContext& context, std::int64
   return grid;
 }
 
+// Refuses an image (at `field`, its path `path`) that is not cols x rows pixels, naming `whose`
+// size it must have ("the camera's").
+void require_size(const std::string& field, const json& path, const image::PngImage& image,
+                  int cols, int rows, const char* whose) {
+  if (image.cols == cols && image.rows == rows) return;
+  reject(field, path,
+         "is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) + " pixels, not " +
+             whose + " " + std::to_string(cols) + " x " + std::to_string(rows));
+}
+
 // The colour image of `images.rgb`: an 8-bit RGB PNG (RGBA: the alpha is not read) at the
 // camera's resolution.
 perception::RgbImage parse_rgb_image(const json& value, const Camera& camera,
@@ -326,12 +336,7 @@ perception::RgbImage parse_rgb_image(const json& value, const Camera& camera,
   if (image.bits != 8 || (image.channels != 3 && image.channels != 4)) {
     reject(rgb.field("path"), value["path"], "must be an 8-bit RGB or RGBA PNG");
   }
-  if (image.cols != k.width || image.rows != k.height) {
-    reject(rgb.field("path"), value["path"],
-           "is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
-               " pixels, not the camera's " + std::to_string(k.width) + " x " +
-               std::to_string(k.height));
-  }
+  require_size(rgb.field("path"), value["path"], image, k.width, k.height, "the camera's");
   perception::RgbImage result{image.rows, image.cols, {}};
   if (image.channels == 3) {
     result.samples = std::move(image.samples8);
@@ -354,18 +359,22 @@ struct FramePixels {
   const perception::RgbImage* rgb = nullptr;
 };
 
-// A detection's mask: `mask` (a PNG path, or COCO's run-length encoding), else `bbox_px`.
-perception::Mask parse_mask(const Reader& detection, const FramePixels& pixels,
-                            const ParseContext& context) {
+// Whether a detection is given by its pixels: a mask or a pixel box, and no box of its own.
+bool given_by_pixels(const Reader& detection) {
+  return !detection.find("min") && !detection.find("max") &&
+         (detection.find("mask") || detection.find("bbox_px"));
+}
+
+// A detection's mask, `value` at `field`: its `mask` (a PNG path, or COCO's run-length
+// encoding), else its `bbox_px`.
+perception::Mask parse_mask(const Reader& detection, const std::string& field, const json& value,
+                            const FramePixels& pixels, const ParseContext& context) {
   const json* mask = detection.find("mask");
-  const std::string field = detection.field(mask != nullptr ? "mask" : "bbox_px");
-  const json& value = mask != nullptr ? *mask : detection.require("bbox_px");
   if (pixels.depth == nullptr) {
     reject(field, value,
            "a mask needs the frame's depth image (images.depth) at the camera's resolution");
   }
   const int rows = pixels.depth->rows, cols = pixels.depth->cols;
-  const std::string size = std::to_string(cols) + " x " + std::to_string(rows);
   if (mask == nullptr) {
     const Eigen::Vector4d box = detection.vector<4>("bbox_px");
     if (!(box[2] > box[0] && box[3] > box[1])) {
@@ -379,11 +388,7 @@ perception::Mask parse_mask(const Reader& detection, const FramePixels& pixels,
     if (image.bits != 8 || image.channels != 1) {
       reject(field, *mask, "must be an 8-bit single-channel PNG");
     }
-    if (image.rows != rows || image.cols != cols) {
-      reject(field, *mask,
-             "is " + std::to_string(image.cols) + " x " + std::to_string(image.rows) +
-                 " pixels, not the depth image's " + size);
-    }
+    require_size(field, *mask, image, cols, rows, "the depth image's");
     return {rows, cols, std::move(image.samples8)};
   }
   Reader rle(require_object(*mask, field), field);
@@ -417,9 +422,10 @@ perception::Mask parse_mask(const Reader& detection, const FramePixels& pixels,
 // the stream gave none.
 Box perceived_box(const Reader& reader, Detection& detection, const FramePixels& pixels,
                   const ParseContext& context) {
-  const perception::Mask mask = parse_mask(reader, pixels, context);
-  const std::string field = reader.field(reader.find("mask") ? "mask" : "bbox_px");
-  const json& value = reader.require(reader.find("mask") ? "mask" : "bbox_px");
+  const char* name = reader.find("mask") ? "mask" : "bbox_px";
+  const std::string field = reader.field(name);
+  const json& value = reader.require(name);
+  const perception::Mask mask = parse_mask(reader, field, value, pixels, context);
   std::variant<perception::Object, perception::Failure> result;
   try {
     result = perception_module().perceive_object(*pixels.camera, *pixels.depth, pixels.rgb, mask,
@@ -463,9 +469,8 @@ Detection parse_detection(const json& value, const std::string& path, const Fram
   detection.material = attribute(reader, "material", limits);
   detection.description = attribute(reader, "description", limits);
   // A box the stream gives is the box; else its pixels make one.
-  const bool pixels_only =
-      !reader.find("min") && !reader.find("max") && (reader.find("mask") || reader.find("bbox_px"));
-  detection.box = pixels_only ? perceived_box(reader, detection, pixels, context) : reader.box();
+  detection.box =
+      given_by_pixels(reader) ? perceived_box(reader, detection, pixels, context) : reader.box();
   if (reader.find("confidence")) {
     double confidence = reader.number("confidence");
     if (confidence < 0 || confidence > 1) {
