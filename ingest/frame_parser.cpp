@@ -512,8 +512,16 @@ Frame parse_frame(const Reader& line, const json& object, const ParseContext& co
     const Intrinsics& k = frame.camera ? frame.camera->intrinsics : Intrinsics{};
     frame.depth = parse_depth(*depth, context, std::int64_t{k.width} * k.height);
   }
+  // `images` is read only for detections given by their pixels: to a stream of boxes it is a
+  // field the observation stream does not define, ignored as every unknown field is.
+  const json* detections = line.find("detections");
+  const bool pixels_needed =
+      detections != nullptr && detections->is_array() &&
+      std::any_of(detections->begin(), detections->end(), [](const json& detection) {
+        return detection.is_object() && given_by_pixels(Reader(detection, ""));
+      });
   std::optional<perception::RgbImage> rgb;
-  if (const json* images = line.find("images")) {
+  if (const json* images = pixels_needed ? line.find("images") : nullptr) {
     Reader reader(require_object(*images, "images"), "images");
     if (const json* depth = reader.find("depth")) {
       if (frame.depth) {

@@ -115,9 +115,26 @@ TEST(Masks, RunLengthsPngsAndPixelBoxesGiveTheBoxOfTheirDepthPixels) {
   EXPECT_EQ(frame.detections[4].box, (Box{{0, 0, 0}, {1, 1, 1}}));
 }
 
+// The observation stream ignores fields it does not define: a frame of boxes is read as it is,
+// whatever an `images` field beside them holds.
+TEST(Masks, AFrameOfBoxesDoesNotReadItsImages) {
+  const std::string boxes = R"({"label": "a", "min": [0, 0, 0], "max": [1, 1, 1]})";
+  for (const std::string& images :
+       {std::string(R"("images": "somewhere",)"),
+        std::string(R"("images": {"depth": {"path": "absent.png", "scale": 0.001}, "rgb": 3},)")}) {
+    const auto result = parsed(frame_of(boxes, images));
+    ASSERT_TRUE(std::holds_alternative<InputLine>(result))
+        << std::get<InputError>(result).to_string();
+    const Frame frame = std::get<Frame>(std::get<InputLine>(result));
+    EXPECT_FALSE(frame.depth.has_value()) << images;
+    EXPECT_EQ(frame.detections.at(0).box, (Box{{0, 0, 0}, {1, 1, 1}}));
+  }
+}
+
 TEST(Masks, EveryBadMaskOrImageIsRejectedNamingItsField) {
   const std::string depth_only =
       R"("images": {"depth": {"path": "depth_4x3_16bit.png", "scale": 0.001}},)";
+  const std::string by_mask = R"({"label": "a", "mask": "mask_4x3.png"})";
   struct Case {
     std::string line, field, message;
   };
@@ -149,13 +166,15 @@ TEST(Masks, EveryBadMaskOrImageIsRejectedNamingItsField) {
       {frame_of(R"({"label": "a", "bbox_px": [0, 0, 1]})"), "detections[0].bbox_px",
        "must be an array of 4 numbers"},
       {frame_of(R"({"label": "a"})"), "detections[0].min", "required field is missing"},
-      {frame_of("", R"("images": {"rgb": {"path": "rgb_2x2.png"}},)"), "images.rgb.path",
+      // The images, read for a detection given by its pixels.
+      {frame_of(by_mask, R"("images": {"rgb": {"path": "rgb_2x2.png"}},)"), "images.rgb.path",
        "is 2 x 2 pixels, not the camera's 4 x 3"},
-      {frame_of("", R"("images": {"rgb": {"path": "depth_4x3_16bit.png"}},)"), "images.rgb.path",
-       "must be an 8-bit RGB or RGBA PNG"},
-      {frame_of("", R"("depth": {"path": "depth_4x3_16bit.png", "scale": 0.001}, )" + depth_only),
+      {frame_of(by_mask, R"("images": {"rgb": {"path": "depth_4x3_16bit.png"}},)"),
+       "images.rgb.path", "must be an 8-bit RGB or RGBA PNG"},
+      {frame_of(by_mask,
+                R"("depth": {"path": "depth_4x3_16bit.png", "scale": 0.001}, )" + depth_only),
        "images.depth", "gives the depth image a second time"},
-      {frame_of("", R"("images": {"depth": {"path": "rgb_4x3.png", "scale": 0.001}},)"),
+      {frame_of(by_mask, R"("images": {"depth": {"path": "rgb_4x3.png", "scale": 0.001}},)"),
        "images.depth.path", "must be a 16-bit single-channel PNG"},
   };
   for (const Case& c : cases) {
