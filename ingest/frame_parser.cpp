@@ -179,13 +179,8 @@ std::optional<std::string> optional_text(const Reader& reader, const std::string
 // "unknown", "" (after trimming) or absent mean missing: never a value to match on.
 std::optional<std::string> attribute(const Reader& reader, const std::string& name,
                                      const InputLimits& limits) {
-  std::optional<std::string> text = optional_text(reader, name, limits);
-  if (!text) return std::nullopt;
-  std::string value = trimmed(*text);
-  std::string lower = value;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (lower.empty() || lower == "unknown") return std::nullopt;
-  return value;
+  const std::optional<std::string> text = optional_text(reader, name, limits);
+  return text ? known_attribute(*text) : std::nullopt;
 }
 
 Mode parse_mode(const Reader& reader, const std::string& name) {
@@ -652,6 +647,14 @@ std::string InputError::to_string() const {
   text += message;
   if (!value.empty()) text += " (value: " + value + ")";
   return text;
+}
+
+std::optional<std::string> known_attribute(const std::string& text) {
+  std::string value = trimmed(text);
+  std::string lower = value;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower.empty() || lower == "unknown") return std::nullopt;
+  return value;
 }
 
 std::variant<InputLine, InputError> parse_line(std::string_view text, const ParseContext& context) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <variant>
@@ -30,6 +31,10 @@ struct ParseContext {
   InputLimits limits;               //!< bounds on what the line may hold (config "input")
   perception::Settings perception;  //!< how masks become boxes (docs/perception.md)
 };
+
+//! An attribute's value as the format reads it (colour, material, description): trimmed;
+//! nullopt when that leaves "" or "unknown" (any case), which mean missing.
+std::optional<std::string> known_attribute(const std::string& text);
 
 //! Parses and validates one line.
 std::variant<InputLine, InputError> parse_line(std::string_view text, const ParseContext& context);

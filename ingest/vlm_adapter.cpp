@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "ingest/frame_parser.h"
+
 namespace lost3dsg {
 
 namespace {
@@ -39,18 +41,13 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-// The text of an object's field: a string; "", "unknown" or absent are nullopt.
+// The text of an object's field, read as the ingest format reads attributes (known_attribute).
 std::optional<std::string> text_field(const json& object, const std::string& name,
                                       const std::string& at) {
   const auto it = object.find(name);
   if (it == object.end() || it->is_null()) return std::nullopt;
   if (!it->is_string()) throw std::runtime_error(at + "." + name + ": must be a string");
-  std::string value = it->get<std::string>();
-  std::string lower = value;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (lower.find_first_not_of(" \t") == std::string::npos || lower == "unknown")
-    return std::nullopt;
-  return value;
+  return known_attribute(it->get<std::string>());
 }
 
 }  // namespace
