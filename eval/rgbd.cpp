@@ -73,13 +73,9 @@ perception::Mask dilated(const perception::Mask& mask, int pixels) {
 perception::Mask faulty_mask(const perception::Mask& exact, const RgbdFaults& faults,
                              Random& random) {
   if (random.chance(faults.partial_rate)) {
-    int u0 = exact.cols, v0 = exact.rows, u1 = -1, v1 = -1;  // the pixels' box
-    for (int v = 0; v < exact.rows; ++v) {
-      for (int u = 0; u < exact.cols; ++u) {
-        if (!exact.pixels[static_cast<std::size_t>(v) * exact.cols + u]) continue;
-        u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
-      }
-    }
+    // The pixels' box, inclusive (an object in view has pixels).
+    const std::array<int, 4> box = *perception::pixel_box_of(exact);
+    int u0 = box[0], v0 = box[1], u1 = box[2] - 1, v1 = box[3] - 1;
     const double cut = random.uniform(0.2, 0.5);  // of the box, from one side
     const int width = static_cast<int>(cut * (u1 - u0 + 1)),
               height = static_cast<int>(cut * (v1 - v0 + 1));

@@ -158,15 +158,10 @@ std::vector<int> pair_with_masks(const std::vector<VisionObject>& objects,
   // Each mask's pixel box (u_min, v_min, u_max, v_max), empty masks none.
   std::vector<std::optional<std::array<double, 4>>> boxes;
   for (const perception::Mask& mask : masks) {
-    std::array<double, 4> box{1e18, 1e18, -1e18, -1e18};
-    for (int v = 0; v < mask.rows; ++v) {
-      for (int u = 0; u < mask.cols; ++u) {
-        if (!mask.pixels[static_cast<std::size_t>(v) * mask.cols + u]) continue;
-        box = {std::min(box[0], 1.0 * u), std::min(box[1], 1.0 * v), std::max(box[2], u + 1.0),
-               std::max(box[3], v + 1.0)};
-      }
-    }
-    boxes.push_back(box[2] > box[0] ? std::optional(box) : std::nullopt);
+    const std::optional<std::array<int, 4>> box = perception::pixel_box_of(mask);
+    boxes.push_back(box ? std::optional(std::array<double, 4>{1.0 * (*box)[0], 1.0 * (*box)[1],
+                                                              1.0 * (*box)[2], 1.0 * (*box)[3]})
+                        : std::nullopt);
   }
   const auto iou = [](const std::array<double, 4>& a, const std::array<double, 4>& b) {
     const double w = std::min(a[2], b[2]) - std::max(a[0], b[0]);

@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -34,6 +36,21 @@ struct Mask {
   int cols = 0;
   std::vector<std::uint8_t> pixels;
 };
+
+//! The box of a mask's pixels that are on: {u_min, v_min, u_max, v_max}, the max one past the
+//! last column and row; nullopt when none is on.
+inline std::optional<std::array<int, 4>> pixel_box_of(const Mask& mask) {
+  std::array<int, 4> box{mask.cols, mask.rows, 0, 0};
+  for (int v = 0; v < mask.rows; ++v) {
+    for (int u = 0; u < mask.cols; ++u) {
+      if (mask.pixels[static_cast<std::size_t>(v) * mask.cols + u] == 0) continue;
+      box = {std::min(box[0], u), std::min(box[1], v), std::max(box[2], u + 1),
+             std::max(box[3], v + 1)};
+    }
+  }
+  if (box[2] <= box[0]) return std::nullopt;
+  return box;
+}
 
 //! An 8-bit sRGB image: rows x cols pixels of 3 samples (R, G, B), row-major, top row first.
 struct RgbImage {
