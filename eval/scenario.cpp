@@ -871,13 +871,14 @@ class Generator {
       const Attributes words = vlm_attributes(look, noise.wording, random);
       const double confidence = random.uniform(0.3, 0.7);
       if (pixels) {  // a segmenter's false positive: the pixels where the box would be
-        const std::optional<ordered_json> region = pixel_box_json(camera, box);
-        if (region &&
-            measured_pixels(*pixels,
-                            mask_from_pixel_box(pixels->rows, pixels->cols, (*region)["bbox_px"][0],
-                                                (*region)["bbox_px"][1], (*region)["bbox_px"][2],
-                                                (*region)["bbox_px"][3])) >= kMinMaskPixels)
-          out.push_back(detection_json(words, box, confidence, false, nullptr, &*region));
+        const auto image = image_rectangle(camera, camera.world_T_camera.inverse(), box, 0.1);
+        if (!image) continue;
+        const Eigen::Vector2d lo = image->first.array().round(), hi = image->second.array().round();
+        if (measured_pixels(*pixels, mask_from_pixel_box(pixels->rows, pixels->cols, lo.x(), lo.y(),
+                                                         hi.x(), hi.y())) < kMinMaskPixels)
+          continue;
+        const ordered_json region = {{"bbox_px", {lo.x(), lo.y(), hi.x(), hi.y()}}};
+        out.push_back(detection_json(words, box, confidence, false, nullptr, &region));
         continue;
       }
       out.push_back(detection_json(words, box, confidence, false, nullptr));
@@ -892,25 +893,6 @@ class Generator {
     for (std::size_t i = 0; i < mask.pixels.size(); ++i)
       count += mask.pixels[i] != 0 && frame.depth_mm[i] != 0 ? 1 : 0;
     return count;
-  }
-
-  // {"bbox_px": [...]} of the box's image, nullopt when a corner is behind the camera.
-  static std::optional<ordered_json> pixel_box_json(const Camera& camera, const Box& box) {
-    const Eigen::Isometry3d camera_T_world = camera.world_T_camera.inverse();
-    Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
-    for (int corner = 0; corner < 8; ++corner) {
-      const Eigen::Vector3d camera_P =
-          camera_T_world * Eigen::Vector3d((corner & 1 ? box.max : box.min).x(),
-                                           (corner & 2 ? box.max : box.min).y(),
-                                           (corner & 4 ? box.max : box.min).z());
-      if (camera_P.z() < 0.1) return std::nullopt;
-      const Eigen::Vector2d pixel = pixel_of(camera.intrinsics, camera_P);
-      lo = lo.cwiseMin(pixel);
-      hi = hi.cwiseMax(pixel);
-    }
-    return ordered_json{
-        {"bbox_px",
-         {std::round(lo.x()), std::round(lo.y()), std::round(hi.x()), std::round(hi.y())}}};
   }
 
   int entity_of(const std::string& id) const {

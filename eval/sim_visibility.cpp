@@ -45,6 +45,28 @@ std::vector<const Box*> occluders_between(const World& world, const Eigen::Vecto
   return out;
 }
 
+}  // namespace
+
+std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> image_rectangle(
+    const Camera& camera, const Eigen::Isometry3d& camera_T_world, const Box& box,
+    double min_depth) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d world_P((corner & 1 ? box.max : box.min).x(),
+                                  (corner & 2 ? box.max : box.min).y(),
+                                  (corner & 4 ? box.max : box.min).z());
+    const Eigen::Vector3d camera_P = camera_T_world * world_P;
+    if (camera_P.z() < min_depth) return std::nullopt;
+    const Eigen::Vector2d pixel = pixel_of(camera.intrinsics, camera_P);
+    lo = lo.cwiseMin(pixel);
+    hi = hi.cwiseMax(pixel);
+  }
+  return std::pair{lo, hi};
+}
+
+namespace {
+
 // The cells of a cols x rows grid over the image whose centre rays may enter `box`: all of them
 // when a corner of the box is not in front of the camera, else those whose centre lies in the
 // rectangle spanned by the corners' pixels (the image of a box in front of the camera lies in
@@ -56,18 +78,9 @@ struct CellRange {
 CellRange cells_covered(const Camera& camera, const Eigen::Isometry3d& camera_T_world,
                         const Box& box, int cols, int rows) {
   const Intrinsics& k = camera.intrinsics;
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d world_P((corner & 1 ? box.max : box.min).x(),
-                                  (corner & 2 ? box.max : box.min).y(),
-                                  (corner & 4 ? box.max : box.min).z());
-    const Eigen::Vector3d camera_P = camera_T_world * world_P;
-    if (camera_P.z() < 1e-3) return CellRange{0, cols - 1, 0, rows - 1};
-    const Eigen::Vector2d pixel = pixel_of(k, camera_P);
-    lo = lo.cwiseMin(pixel);
-    hi = hi.cwiseMax(pixel);
-  }
+  const auto image = image_rectangle(camera, camera_T_world, box, 1e-3);
+  if (!image) return CellRange{0, cols - 1, 0, rows - 1};
+  const auto& [lo, hi] = *image;
   // Cell c's centre is at (c + 0.5) * width / cols.
   auto first = [](double pixel, double cell_size) {
     return static_cast<int>(std::ceil((pixel - 1.0) / cell_size - 0.5));

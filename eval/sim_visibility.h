@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "engine/base/frame.h"
@@ -24,6 +25,13 @@ Camera look_at(const Eigen::Vector3d& world_P_eye, const Eigen::Vector3d& world_
 //! The pixel of a world point and its depth along the optical axis, if the point is in front of
 //! the camera, inside the image and within [near, far].
 std::optional<Eigen::Vector3d> project(const Camera& camera, const Eigen::Vector3d& world_P);
+
+//! The rectangle (lowest, highest pixel) spanned by the images of `box`'s eight corners; nullopt
+//! when a corner is less than `min_depth` in front of the camera. The image of a box wholly in
+//! front of the camera lies inside it.
+std::optional<std::pair<Eigen::Vector2d, Eigen::Vector2d>> image_rectangle(
+    const Camera& camera, const Eigen::Isometry3d& camera_T_world, const Box& box,
+    double min_depth);
 
 //! How much of a box a camera takes in, as fractions (0..1) of sample points spread through it.
 struct Sighting {
