@@ -22,15 +22,15 @@ Eigen::Vector3d colour_of(const std::string& name) {
   return {rgb.r, rgb.g, rgb.b};
 }
 
-// Dark, metal or glass: a depth camera's light comes back weakly or not at all.
-bool absorbs(const Entity& entity) {
+// Dark (its colour `rgb`), metal or glass: a depth camera's light comes back weakly or not at
+// all.
+bool absorbs(const Entity& entity, const Eigen::Vector3d& rgb) {
   if (entity.look.material >= 0) {  // a kind may have no material
     const std::string& material = catalogue().materials[entity.look.material].front();
     for (const char* shiny : {"metal", "steel", "glass", "chrome", "aluminium"}) {
       if (material.find(shiny) != std::string::npos) return true;
     }
   }
-  const Eigen::Vector3d rgb = colour_of(catalogue().colours[entity.look.colour].front());
   return rgb.dot(Eigen::Vector3d(0.2126, 0.7152, 0.0722)) < 0.12;
 }
 
@@ -156,8 +156,8 @@ RgbdFrame render_rgbd(const World& world, const Camera& camera, const RgbdFaults
   std::vector<bool> absorbing(world.entities.size());
   std::vector<Eigen::Vector3d> colours(world.entities.size());
   for (std::size_t i = 0; i < world.entities.size(); ++i) {
-    absorbing[i] = absorbs(world.entities[i]);
     colours[i] = colour_of(catalogue().colours[world.entities[i].look.colour].front());
+    absorbing[i] = absorbs(world.entities[i], colours[i]);
   }
   Random random(derive_seed(seed, kPixelStream));
   static constexpr double kShade[3] = {0.85, 0.7, 1.0};  // faces along x, y, z
